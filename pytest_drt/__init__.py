@@ -1,0 +1,58 @@
+"""pytest-drt: falsify robot path planners with Dynamic Random Testing.
+
+``falsify(planner, budget=130)`` runs a campaign without pytest; the pytest plugin offers the
+same through ``@pytest.mark.drt(budget=130)`` and the ``drt_scenarios`` fixture.
+
+Attributes load lazily, so that importing the plugin does not import numpy.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.1.0"
+
+_EXPORTS = {
+    "falsify": "campaign",
+    "run_campaign": "campaign",
+    "call_planner": "campaign",
+    "Settings": "settings",
+    "SettingsError": "settings",
+    "make_settings": "settings",
+    "Scenario": "scenario",
+    "Workspace": "scenario",
+    "Circle": "scenario",
+    "Verdict": "oracle",
+    "judge": "oracle",
+    "Result": "result",
+    "ScenarioRecord": "result",
+    "failure_message": "message",
+}
+
+_SUBMODULES = ("ompl",)
+
+__all__ = sorted(_EXPORTS)
+
+if TYPE_CHECKING:
+    from .campaign import call_planner, falsify, run_campaign
+    from .message import failure_message
+    from .oracle import Verdict, judge
+    from .result import Result, ScenarioRecord
+    from .scenario import Circle, Scenario, Workspace
+    from .settings import Settings, SettingsError, make_settings
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        if name in _SUBMODULES:
+            return importlib.import_module(f".{name}", __name__)
+        raise AttributeError(f"module 'pytest_drt' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

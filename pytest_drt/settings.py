@@ -1,0 +1,210 @@
+"""Campaign settings: one frozen dataclass, its defaults, and every validation message.
+
+Pure Python on purpose: the plugin validates marker keywords at collection time without
+importing numpy.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import asdict, dataclass, fields
+from numbers import Integral, Real
+from typing import Any, Callable, Mapping
+
+Point = tuple[float, float]
+Bounds = tuple[float, float, float, float]
+
+STRATEGY_NAMES = ("drt", "random")
+
+
+class SettingsError(ValueError):
+    """A setting with a value that is not allowed; the message names both and what is allowed."""
+
+    def __init__(self, name: str, value: Any, allowed: str, *, unknown: bool = False) -> None:
+        self.name = name
+        self.value = value
+        self.unknown = unknown
+        self.explanation = allowed if unknown else f"{name} must be {allowed}"
+        """What is allowed, as a sentence."""
+        problem = "is not a setting" if unknown else "is not allowed"
+        super().__init__(f"{name}={value!r} {problem}: {self.explanation}")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything that defines a campaign. Build it with :func:`make_settings`, which validates."""
+
+    budget: float
+    iterations: int = 200
+    grid: tuple[int, int] = (9, 9)
+    region: Bounds = (0.0, 0.0, 100.0, 100.0)
+    start: Point = (0.0, 50.0)
+    goal: Point = (100.0, 50.0)
+    seed: int = 0
+    strategy: str = "drt"
+    delta: float = 0.1
+    delta_prime: float = 0.05
+    initial: float = 0.5
+    explore: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        """The settings as JSON-ready plain data (tuples become lists)."""
+        return {key: list(value) if isinstance(value, tuple) else value for key, value in asdict(self).items()}
+
+
+SETTING_NAMES: tuple[str, ...] = tuple(field.name for field in fields(Settings))
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _is_whole(value: Any) -> bool:
+    return isinstance(value, Integral) and not isinstance(value, bool)
+
+
+def _budget(value: Any) -> float:
+    if not _is_number(value) or math.isnan(value) or value <= 0:
+        raise SettingsError("budget", value, "a number > 0, the longest acceptable path length (math.inf for none)")
+    return float(value)
+
+
+def _iterations(value: Any) -> int:
+    if not _is_whole(value) or value < 1:
+        raise SettingsError("iterations", value, "a whole number >= 1")
+    return int(value)
+
+
+def _grid(value: Any) -> tuple[int, int]:
+    allowed = "(rows, cols): two whole numbers >= 1"
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise SettingsError("grid", value, allowed)
+    if not all(_is_whole(n) and n >= 1 for n in value):
+        raise SettingsError("grid", value, allowed)
+    return int(value[0]), int(value[1])
+
+
+def _region(value: Any) -> Bounds:
+    allowed = "(width, height) from (0, 0) or (xmin, ymin, xmax, ymax): finite numbers with width and height > 0"
+    if not isinstance(value, (tuple, list)) or len(value) not in (2, 4):
+        raise SettingsError("region", value, allowed)
+    if not all(_is_number(v) and math.isfinite(v) for v in value):
+        raise SettingsError("region", value, allowed)
+    xmin, ymin, xmax, ymax = (0.0, 0.0, *value) if len(value) == 2 else value
+    if not (xmax > xmin and ymax > ymin):
+        raise SettingsError("region", value, allowed)
+    return float(xmin), float(ymin), float(xmax), float(ymax)
+
+
+def _point(name: str, value: Any, region: Bounds) -> Point:
+    xmin, ymin, xmax, ymax = region
+    allowed = f"a point (x, y) inside the region [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]"
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise SettingsError(name, value, allowed)
+    if not all(_is_number(v) and math.isfinite(v) for v in value):
+        raise SettingsError(name, value, allowed)
+    x, y = float(value[0]), float(value[1])
+    if not (xmin <= x <= xmax and ymin <= y <= ymax):
+        raise SettingsError(name, value, allowed)
+    return x, y
+
+
+def _seed(value: Any) -> int:
+    if not _is_whole(value) or value < 0:
+        raise SettingsError("seed", value, "a whole number >= 0")
+    return int(value)
+
+
+def _strategy(value: Any) -> str:
+    if value not in STRATEGY_NAMES:
+        raise SettingsError("strategy", value, "one of " + ", ".join(repr(name) for name in STRATEGY_NAMES))
+    return str(value)
+
+
+def _unit(name: str) -> Callable[[Any], float]:
+    def check(value: Any) -> float:
+        if not _is_number(value) or not 0 <= value <= 1:
+            raise SettingsError(name, value, "a number in [0, 1]")
+        return float(value)
+
+    return check
+
+
+def _explore(value: Any) -> bool:
+    if not isinstance(value, bool):
+        raise SettingsError("explore", value, "True or False")
+    return value
+
+
+_CHECKS: dict[str, Callable[[Any], Any]] = {
+    "budget": _budget,
+    "iterations": _iterations,
+    "grid": _grid,
+    "seed": _seed,
+    "strategy": _strategy,
+    "delta": _unit("delta"),
+    "delta_prime": _unit("delta_prime"),
+    "initial": _unit("initial"),
+    "explore": _explore,
+}
+
+
+def check_names(options: Mapping[str, Any]) -> None:
+    """Raise SettingsError for the first key that is not a setting, suggesting the closest one."""
+    for name, value in options.items():
+        if name not in SETTING_NAMES:
+            close = difflib.get_close_matches(name, SETTING_NAMES, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise SettingsError(name, value, hint + "the settings are " + ", ".join(SETTING_NAMES), unknown=True)
+
+
+def make_settings(**options: Any) -> Settings:
+    """Validate ``options`` (any subset of the setting names) and fill in the defaults.
+
+    ``region`` may be ``(width, height)`` from (0, 0) or ``(xmin, ymin, xmax, ymax)``; ``start`` and
+    ``goal`` default to the mid-height points of the region's left and right edges.
+    """
+    check_names(options)
+    if "budget" not in options:
+        raise SettingsError("budget", None, "given: a number > 0, the longest acceptable path length")
+    values: dict[str, Any] = {name: check(options[name]) for name, check in _CHECKS.items() if name in options}
+    region = _region(options["region"]) if "region" in options else Settings.region
+    xmin, ymin, xmax, ymax = region
+    middle = (ymin + ymax) / 2
+    values["region"] = region
+    values["start"] = _point("start", options.get("start", (xmin, middle)), region)
+    values["goal"] = _point("goal", options.get("goal", (xmax, middle)), region)
+    return Settings(**values)
+
+
+def parse_ini(name: str, text: str) -> Any:
+    """Turn an ini string into the Python value of setting ``name`` (validation comes after).
+
+    Pairs and quadruples are written ``9x9``, ``9,9`` or ``9 9``; ``explore`` takes true/false.
+    """
+    text = text.strip()
+    if name in ("grid", "region", "start", "goal"):
+        parts = text.replace("x", " ").replace(",", " ").split()
+        return tuple(_parse_number(part) for part in parts)
+    if name == "explore":
+        lowered = text.lower()
+        if lowered in ("true", "yes", "1", "on"):
+            return True
+        if lowered in ("false", "no", "0", "off"):
+            return False
+        return text
+    if name == "strategy":
+        return text
+    return _parse_number(text)
+
+
+def _parse_number(text: str) -> Any:
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text

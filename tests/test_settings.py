@@ -1,0 +1,104 @@
+import math
+
+import pytest
+
+from pytest_drt.settings import SETTING_NAMES, STRATEGY_NAMES, Settings, SettingsError, make_settings, parse_ini
+from pytest_drt.strategies import STRATEGIES
+
+
+def test_defaults_are_the_papers():
+    settings = make_settings(budget=130)
+    assert settings == Settings(budget=130.0)
+    assert settings.grid == (9, 9)
+    assert settings.region == (0.0, 0.0, 100.0, 100.0)
+    assert settings.start == (0.0, 50.0) and settings.goal == (100.0, 50.0)
+    assert (settings.iterations, settings.seed, settings.strategy) == (200, 0, "drt")
+    assert (settings.delta, settings.delta_prime, settings.initial, settings.explore) == (0.1, 0.05, 0.5, False)
+
+
+def test_start_and_goal_follow_the_region():
+    settings = make_settings(budget=10, region=(10, 20, 30, 60))
+    assert settings.start == (10.0, 40.0) and settings.goal == (30.0, 40.0)
+    assert make_settings(budget=10, region=(50, 20)).region == (0.0, 0.0, 50.0, 20.0)
+
+
+@pytest.mark.parametrize(
+    "name, value, allowed",
+    [
+        ("budget", 0, "a number > 0"),
+        ("budget", -3, "a number > 0"),
+        ("budget", math.nan, "a number > 0"),
+        ("budget", "130", "a number > 0"),
+        ("budget", True, "a number > 0"),
+        ("iterations", 0, "a whole number >= 1"),
+        ("iterations", 2.5, "a whole number >= 1"),
+        ("grid", (9, 0), "(rows, cols): two whole numbers >= 1"),
+        ("grid", 9, "(rows, cols)"),
+        ("grid", (9, 9, 9), "(rows, cols)"),
+        ("grid", (9.0, 9), "(rows, cols)"),
+        ("region", (100, 0), "width and height > 0"),
+        ("region", (0, 0, math.inf, 100), "finite numbers"),
+        ("region", (1, 2, 3), "(width, height)"),
+        ("start", (-1, 50), "inside the region [0, 100] x [0, 100]"),
+        ("goal", (50, 101), "inside the region"),
+        ("goal", (50,), "a point (x, y)"),
+        ("seed", -1, "a whole number >= 0"),
+        ("seed", 1.5, "a whole number >= 0"),
+        ("strategy", "cma", "one of 'drt', 'random'"),
+        ("delta", 1.5, "a number in [0, 1]"),
+        ("delta_prime", -0.1, "a number in [0, 1]"),
+        ("initial", 2, "a number in [0, 1]"),
+        ("explore", "yes", "True or False"),
+    ],
+)
+def test_a_bad_value_names_the_setting_the_value_and_what_is_allowed(name, value, allowed):
+    options = {"budget": 130, name: value}
+    with pytest.raises(SettingsError) as caught:
+        make_settings(**options)
+    error = caught.value
+    assert error.name == name
+    assert allowed in str(error)
+    assert f"{name}={value!r} is not allowed" in str(error)
+
+
+def test_an_unknown_setting_suggests_the_closest():
+    with pytest.raises(SettingsError, match=r"budgt=130 is not a setting: did you mean 'budget'\?") as caught:
+        make_settings(budgt=130)
+    assert caught.value.unknown
+    assert ", ".join(SETTING_NAMES) in str(caught.value)
+
+
+def test_budget_is_required_and_may_be_infinite():
+    with pytest.raises(SettingsError, match="budget"):
+        make_settings(iterations=3)
+    assert make_settings(budget=math.inf).budget == math.inf
+
+
+def test_to_dict_is_plain_data():
+    data = make_settings(budget=130, grid=[4, 5]).to_dict()
+    assert data["grid"] == [4, 5] and data["region"] == [0.0, 0.0, 100.0, 100.0]
+    assert set(data) == set(SETTING_NAMES)
+
+
+def test_every_strategy_name_has_a_factory():
+    assert set(STRATEGY_NAMES) == set(STRATEGIES)
+
+
+@pytest.mark.parametrize(
+    "name, text, value",
+    [
+        ("grid", "9x12", (9, 12)),
+        ("grid", "9, 12", (9, 12)),
+        ("region", "0 0 50 60", (0, 0, 50, 60)),
+        ("start", "0,2.5", (0, 2.5)),
+        ("budget", "130.5", 130.5),
+        ("budget", "inf", math.inf),
+        ("iterations", "40", 40),
+        ("explore", "True", True),
+        ("explore", "off", False),
+        ("strategy", " random ", "random"),
+        ("iterations", "many", "many"),
+    ],
+)
+def test_parse_ini(name, text, value):
+    assert parse_ini(name, text) == value
