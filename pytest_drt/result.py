@@ -1,0 +1,122 @@
+"""What a campaign found, as plain data: per-scenario records and the campaign result."""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .oracle import Verdict
+from .settings import Settings
+
+
+@dataclass(frozen=True)
+class ScenarioRecord:
+    """One scenario of a campaign and what the oracle said of the planner's answer."""
+
+    iteration: int
+    """1-based position in the campaign."""
+    seed: int
+    """The planner seed the scenario carried."""
+    matrix: np.ndarray
+    """Obstacle matrix C (bool, rows x cols), True = obstacle, row 0 at the lowest y."""
+    profile: np.ndarray
+    """The profile X the matrix was drawn from."""
+    verdict: Verdict
+    path: np.ndarray | None
+    """The planner's path as a float array (k, 2), when it was a well-formed one."""
+    planner_seconds: float
+
+    @property
+    def kind(self) -> str:
+        return self.verdict.kind
+
+    @property
+    def length(self) -> float | None:
+        return self.verdict.length
+
+    @property
+    def quality(self) -> float:
+        return self.verdict.quality
+
+    @property
+    def failed(self) -> bool:
+        return self.verdict.failed
+
+    @property
+    def obstacle_count(self) -> int:
+        return int(self.matrix.sum())
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "iteration": self.iteration,
+            "seed": self.seed,
+            "matrix": self.matrix.astype(int).tolist(),
+            "profile": self.profile.tolist(),
+            "verdict": self.verdict.to_dict(),
+            "path": None if self.path is None else self.path.tolist(),
+            "planner_seconds": self.planner_seconds,
+        }
+
+
+@dataclass(frozen=True)
+class Result:
+    """A whole campaign: its settings, every scenario in order, the final profile and timings."""
+
+    settings: Settings
+    history: tuple[ScenarioRecord, ...]
+    profile: np.ndarray
+    """The final test profile X."""
+    seconds: float
+    """Wall time of the campaign."""
+    planner_seconds: float = field(default=0.0)
+    """Time spent inside the planner."""
+
+    @property
+    def seed(self) -> int:
+        """The campaign seed."""
+        return self.settings.seed
+
+    @property
+    def failures(self) -> tuple[ScenarioRecord, ...]:
+        return tuple(record for record in self.history if record.failed)
+
+    @property
+    def passed(self) -> bool:
+        return not self.failures
+
+    @property
+    def first_failure(self) -> ScenarioRecord | None:
+        return next((record for record in self.history if record.failed), None)
+
+    @property
+    def worst(self) -> ScenarioRecord | None:
+        """The scenario of lowest quality (longest path; a failure other than ``budget`` counts as
+        quality 0); the earliest among equals."""
+        if not self.history:
+            return None
+        return min(self.history, key=lambda record: (record.quality, record.iteration))
+
+    @property
+    def failure_counts(self) -> dict[str, int]:
+        """Failures by verdict kind."""
+        return dict(Counter(record.kind for record in self.failures))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready plain data."""
+        worst = self.worst
+        return {
+            "settings": self.settings.to_dict(),
+            "seed": self.seed,
+            "passed": self.passed,
+            "scenarios": len(self.history),
+            "failure_counts": self.failure_counts,
+            "worst_iteration": None if worst is None else worst.iteration,
+            "failure_iterations": [record.iteration for record in self.failures],
+            "profile": self.profile.tolist(),
+            "seconds": self.seconds,
+            "planner_seconds": self.planner_seconds,
+            "history": [record.to_dict() for record in self.history],
+        }

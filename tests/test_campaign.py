@@ -1,0 +1,169 @@
+import json
+import sys
+
+import numpy as np
+import pytest
+
+from pytest_drt import SettingsError, falsify, failure_message
+from pytest_drt.seeds import derive_seed, scenario_seed
+
+
+def below(scenario):
+    """Along the region's lowest edge: never collides, length 100 + 2 * 50 on the default region."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    ymin = scenario.bounds[1]
+    return [(x0, y0), (x0, ymin), (x1, ymin), (x1, y1)]
+
+
+def straight(scenario):
+    return [scenario.start, scenario.goal]
+
+
+def test_a_passing_campaign_runs_every_iteration():
+    result = falsify(below, budget=250, iterations=25)
+    assert result.passed and not result.failures
+    assert [record.iteration for record in result.history] == list(range(1, 26))
+    assert all(record.kind == "ok" and record.length == pytest.approx(200.0) for record in result.history)
+    assert result.worst.iteration == 1  # all equal: the earliest
+    assert result.seed == 0 and result.settings.budget == 250
+
+
+def test_the_campaign_stops_at_the_first_failure():
+    result = falsify(straight, budget=130, iterations=50)
+    assert not result.passed
+    assert len(result.history) == 1 and result.history[0].kind == "collision"
+    assert result.first_failure is result.history[0]
+
+
+def test_explore_runs_every_iteration_and_keeps_every_failure():
+    result = falsify(straight, budget=130, iterations=30, explore=True)
+    assert len(result.history) == 30
+    assert len(result.failures) == sum(record.matrix[4].any() for record in result.history)
+    assert result.failure_counts == {"collision": len(result.failures)}
+
+
+def test_same_seed_same_campaign_other_seed_other_campaign():
+    first = falsify(below, budget=250, iterations=20, seed=5)
+    again = falsify(below, budget=250, iterations=20, seed=5)
+    other = falsify(below, budget=250, iterations=20, seed=6)
+    assert [r.matrix.tolist() for r in first.history] == [r.matrix.tolist() for r in again.history]
+    assert [r.seed for r in first.history] == [r.seed for r in again.history]
+    assert [r.matrix.tolist() for r in first.history] != [r.matrix.tolist() for r in other.history]
+
+
+def test_scenario_seeds_derive_from_campaign_seed_and_iteration():
+    seen = []
+    falsify(lambda s: seen.append(s.seed) or below(s), budget=250, iterations=4, seed=9)
+    assert seen == [scenario_seed(9, k) for k in range(1, 5)]
+    assert len(set(seen)) == 4 and all(1 <= seed < 2**31 for seed in seen)
+
+
+def test_derived_seeds_are_stable_across_processes():
+    # pinned: a change here changes every user's campaigns
+    assert derive_seed(0, "tests/test_x.py::test_voyage") == derive_seed(0, "tests/test_x.py::test_voyage")
+    assert scenario_seed(0, 1) == 167660860
+    assert derive_seed(0, "a") != derive_seed(1, "a") != derive_seed(0, "b")
+
+
+def test_history_records_the_profile_each_matrix_was_drawn_from():
+    result = falsify(straight, budget=130, iterations=12, explore=True)
+    profiles = [record.profile for record in result.history]
+    assert (profiles[0] == 0.5).all() and (profiles[1] == 0.5).all()
+    # replay eq. (1) over the recorded history and meet every recorded profile
+    expected = profiles[0].copy()
+    for previous, record, following in zip(result.history, result.history[1:], profiles[2:] + [result.profile]):
+        s = np.sign(previous.quality - record.quality)
+        expected = np.clip(expected + np.where(record.matrix, s * 0.1, -s * 0.05), 0, 1)
+        assert following == pytest.approx(expected)
+
+
+def test_random_strategy_keeps_the_initial_profile():
+    result = falsify(straight, budget=130, iterations=10, explore=True, strategy="random", initial=0.2)
+    assert all((record.profile == 0.2).all() for record in result.history)
+    assert (result.profile == 0.2).all()
+
+
+def around(scenario):
+    """Straight when the way is clear, along the bottom edge otherwise."""
+    return below(scenario) if scenario.matrix.any() else straight(scenario)
+
+
+def test_drt_learns_that_the_obstacle_makes_paths_longer():
+    result = falsify(around, budget=250, iterations=40, explore=True, grid=(1, 1))
+    assert result.profile[0, 0] == 1.0
+    assert [record.length for record in result.history[-5:]] == [200.0] * 5
+    assert falsify(around, budget=250, iterations=40, strategy="random", grid=(1, 1)).profile[0, 0] == 0.5
+
+
+def test_profile_extremes_give_empty_and_full_maps():
+    empty = falsify(straight, budget=130, iterations=5, initial=0.0, strategy="random")
+    assert empty.passed and all(not record.matrix.any() for record in empty.history)
+    full = falsify(straight, budget=130, iterations=1, initial=1.0, grid=(3, 3))
+    assert full.history[0].matrix.all()
+
+
+def test_a_raising_planner_gets_an_error_verdict_with_its_traceback():
+    def broken(scenario):
+        return 1 / 0
+
+    result = falsify(broken, budget=130, iterations=5)
+    record = result.history[0]
+    assert record.kind == "error" and record.quality == 0
+    assert "ZeroDivisionError" in record.verdict.traceback
+    assert "in broken" in record.verdict.traceback
+    assert "call_planner" not in record.verdict.traceback  # the engine's own frame is dropped
+
+
+def test_sys_exit_in_a_planner_is_a_verdict_not_an_exit():
+    result = falsify(lambda s: sys.exit(3), budget=130, iterations=2)
+    assert result.history[0].kind == "error" and "SystemExit" in result.history[0].verdict.traceback
+
+
+def test_a_generator_planner_failing_midway_is_an_error():
+    def generator(scenario):
+        yield scenario.start
+        raise RuntimeError("lost the map")
+
+    assert falsify(generator, budget=130, iterations=1).history[0].kind == "error"
+
+
+def test_a_planner_cannot_change_the_scenario():
+    def vandal(scenario):
+        scenario.matrix[0, 0] = True
+        return below(scenario)
+
+    assert falsify(vandal, budget=250, iterations=1).history[0].kind == "error"
+
+
+def test_keyboard_interrupt_is_not_swallowed():
+    def interrupted(scenario):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        falsify(interrupted, budget=130, iterations=2)
+
+
+def test_settings_are_validated():
+    with pytest.raises(SettingsError, match="grid"):
+        falsify(below, budget=130, grid=(0, 3))
+    with pytest.raises(TypeError, match="planner must be a callable"):
+        falsify("rrt", budget=130)
+
+
+def test_to_dict_is_json_and_complete():
+    result = falsify(straight, budget=130, iterations=6, explore=True, grid=(4, 3))
+    data = json.loads(json.dumps(result.to_dict()))
+    assert data["scenarios"] == 6 and data["seed"] == 0
+    assert data["settings"]["grid"] == [4, 3]
+    first = data["history"][0]
+    assert np.array(first["matrix"]).shape == (4, 3) and np.array(first["profile"]).shape == (4, 3)
+    assert first["verdict"]["kind"] in ("ok", "collision")
+    assert first["path"] == [[0.0, 50.0], [100.0, 50.0]]
+    assert data["failure_iterations"] == [record.iteration for record in result.failures]
+    assert np.array(data["profile"]).shape == (4, 3)
+
+
+def test_failure_message_is_deterministic():
+    first = failure_message(falsify(straight, budget=130, iterations=20, seed=3))
+    assert first == failure_message(falsify(straight, budget=130, iterations=20, seed=3))
+    assert "seed=3" in first
