@@ -1,0 +1,243 @@
+"""The pytest plugin: options, marker, fixture. It only turns pytest's configuration into engine
+settings and engine results into pytest outcomes; the campaign itself is :func:`pytest_drt.falsify`.
+
+Heavy imports (numpy, shapely, ompl) happen inside the fixture, never at plugin load.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable
+
+import pytest
+
+from .seeds import derive_seed
+from .settings import Settings, SettingsError, check_names, make_settings, parse_ini
+
+if TYPE_CHECKING:
+    from .result import Result
+
+MARKER = "drt"
+FIXTURE = "drt_scenarios"
+OPTION_SEED = "--drt-seed"
+OPTION_ITERATIONS = "--drt-iterations"
+INI_PREFIX = "drt_"
+INI_SETTINGS = {
+    "budget": "default path-length budget of drt tests (a marker's budget= wins)",
+    "iterations": "default scenarios per campaign (200)",
+    "grid": "default grid as ROWSxCOLS (9x9)",
+    "region": "default region as WIDTH,HEIGHT or XMIN,YMIN,XMAX,YMAX (100,100)",
+    "start": "default start as X,Y (mid-height of the left edge)",
+    "goal": "default goal as X,Y (mid-height of the right edge)",
+    "strategy": "default search strategy: drt or random (drt)",
+    "delta": "default profile step towards an obstacle (0.1)",
+    "delta_prime": "default profile step away from a free cell (0.05)",
+    "initial": "default initial obstacle probability per cell (0.5)",
+    "explore": "run every iteration instead of stopping at the first failure: true/false (false)",
+}
+MARKER_HELP = (
+    "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
+    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False): "
+    "run a Dynamic Random Testing campaign through the drt_scenarios fixture (pytest-drt)"
+)
+
+
+@dataclass(frozen=True)
+class DrtConfig:
+    """Built once in pytest_configure: the base seed, the CI override and the validated ini defaults."""
+
+    base_seed: int
+    iterations_override: int | None
+    ini: dict[str, Any]
+    ini_text: dict[str, str] = field(default_factory=dict)
+
+
+CONFIG_KEY = pytest.StashKey[DrtConfig]()
+SETTINGS_KEY = pytest.StashKey[Settings]()
+RESULTS_KEY = pytest.StashKey[list]()
+
+
+def _whole_number(option: str, low: int) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{option} must be a whole number >= {low}, got {text!r}")
+        return value
+
+    return parse
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("drt", "pytest-drt: Dynamic Random Testing of path planners")
+    group.addoption(
+        OPTION_SEED,
+        type=_whole_number(OPTION_SEED, 0),
+        default=0,
+        metavar="N",
+        help="base seed of every drt campaign (default 0); a test's campaign seed derives from it and the "
+        "test's node id, unless its marker gives seed=",
+    )
+    group.addoption(
+        OPTION_ITERATIONS,
+        type=_whole_number(OPTION_ITERATIONS, 1),
+        default=None,
+        metavar="N",
+        help="run every drt campaign for N scenarios, overriding markers and ini (e.g. a quick CI job)",
+    )
+    for name, text in INI_SETTINGS.items():
+        parser.addini(INI_PREFIX + name, help="drt: " + text, default=None)
+
+
+def _read_ini(config: pytest.Config) -> tuple[dict[str, Any], dict[str, str]]:
+    values: dict[str, Any] = {}
+    texts: dict[str, str] = {}
+    for name in INI_SETTINGS:
+        text = config.getini(INI_PREFIX + name)
+        if text is None or str(text).strip() == "":
+            continue
+        texts[name] = str(text)
+        values[name] = parse_ini(name, str(text))
+    try:
+        make_settings(**{"budget": 1.0, **values})
+    except SettingsError as error:
+        raise pytest.UsageError(
+            f"ini option {INI_PREFIX}{error.name} = {texts.get(error.name, '')!r} is not allowed: {error.explanation}"
+        ) from None
+    return values, texts
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", MARKER_HELP)
+    ini, ini_text = _read_ini(config)
+    config.stash[CONFIG_KEY] = DrtConfig(
+        base_seed=config.getoption(OPTION_SEED),
+        iterations_override=config.getoption(OPTION_ITERATIONS),
+        ini=ini,
+        ini_text=ini_text,
+    )
+
+
+def pytest_report_header(config: pytest.Config) -> str:
+    drt = config.stash[CONFIG_KEY]
+    header = f"drt: base seed {drt.base_seed} ({OPTION_SEED}={drt.base_seed})"
+    if drt.iterations_override is not None:
+        header += f", every campaign {drt.iterations_override} scenarios ({OPTION_ITERATIONS})"
+    return header
+
+
+def _marker_options(item: pytest.Item) -> dict[str, Any]:
+    """Keywords of every drt marker on the item, the closest (the function's) winning."""
+    options: dict[str, Any] = {}
+    for marker in reversed(list(item.iter_markers(MARKER))):
+        if marker.args:
+            raise _usage(item, f"@pytest.mark.drt takes keywords only (e.g. budget=130), got {marker.args!r}")
+        options.update(marker.kwargs)
+    return options
+
+
+def _usage(item: pytest.Item, text: str) -> pytest.UsageError:
+    return pytest.UsageError(f"{item.nodeid}: {text}")
+
+
+def settings_for(item: pytest.Item, drt: DrtConfig) -> Settings:
+    """The engine settings of one drt test: marker beats ini beats defaults; --drt-iterations beats all."""
+    marked = _marker_options(item)
+    try:
+        check_names(marked)
+    except SettingsError as error:
+        raise _usage(item, f"@pytest.mark.drt({error.name}={error.value!r}) is not a setting: {error.explanation}") from None
+    options = {**drt.ini, **marked}
+    if "budget" not in options:
+        raise _usage(
+            item,
+            "@pytest.mark.drt needs budget=<the longest acceptable path length>, a number > 0 "
+            f"(or set the ini option {INI_PREFIX}budget)",
+        )
+    if "seed" not in options:
+        options["seed"] = derive_seed(drt.base_seed, item.nodeid)
+    if drt.iterations_override is not None:
+        options["iterations"] = drt.iterations_override
+    try:
+        return make_settings(**options)
+    except SettingsError as error:
+        if error.name in marked:
+            where = f"@pytest.mark.drt({error.name}={error.value!r})"
+        else:
+            where = f"ini option {INI_PREFIX}{error.name} = {drt.ini_text.get(error.name, '')!r} (with this test's marker)"
+        raise _usage(item, f"{where} is not allowed: {error.explanation}") from None
+
+
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Validate every drt test before anything runs; report all bad ones at once as a usage error."""
+    drt = config.stash[CONFIG_KEY]
+    problems: list[str] = []
+    for item in items:
+        marked = item.get_closest_marker(MARKER) is not None
+        if not marked:
+            if FIXTURE in getattr(item, "fixturenames", ()):
+                problems.append(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker")
+            continue
+        try:
+            item.stash[SETTINGS_KEY] = settings_for(item, drt)
+        except pytest.UsageError as error:
+            problems.append(str(error))
+    if problems:
+        raise pytest.UsageError("\n".join(problems))
+
+
+class DrtScenarios:
+    """The ``drt_scenarios`` fixture: runs this test's campaign against a planner."""
+
+    def __init__(self, settings: Settings, rerun: str, results: list[Result]) -> None:
+        self.settings = settings
+        """This test's validated campaign settings."""
+        self.rerun = rerun
+        """The command that repeats this test's campaign."""
+        self.results = results
+        """Results of the campaigns run so far in this test."""
+
+    def check(self, planner: Callable[[Any], Any]) -> Result:
+        """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
+
+        ``planner`` is any callable taking a :class:`pytest_drt.Scenario` and returning a list of
+        (x, y) points from start to goal, or None when it finds no path. Returns the
+        :class:`pytest_drt.Result` when no scenario failed.
+        """
+        __tracebackhide__ = True
+        from .campaign import run_campaign
+        from .message import failure_message
+
+        if not callable(planner):
+            pytest.fail(f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False)
+        result = run_campaign(planner, self.settings)
+        self.results.append(result)
+        if not result.passed:
+            pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
+        return result
+
+
+def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
+    command = f"pytest '{item.nodeid}'"
+    if "seed" in _marker_options(item):
+        command += " (the marker fixes the campaign seed)"
+    else:
+        command += f" {OPTION_SEED}={drt.base_seed}"
+    if drt.iterations_override is not None:
+        command += f" {OPTION_ITERATIONS}={drt.iterations_override}"
+    return command
+
+
+@pytest.fixture
+def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
+    """Runs this test's DRT campaign (settings from its ``@pytest.mark.drt`` marker): ``drt_scenarios.check(planner)``."""
+    item = request.node
+    settings = item.stash.get(SETTINGS_KEY, None)
+    if settings is None:
+        pytest.fail(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker", pytrace=False)
+    results: list[Result] = []
+    item.stash[RESULTS_KEY] = results
+    return DrtScenarios(settings, _rerun_hint(item, request.config.stash[CONFIG_KEY]), results)
