@@ -7,6 +7,7 @@ Heavy imports (numpy, shapely, ompl) happen inside the fixture, never at plugin 
 from __future__ import annotations
 
 import argparse
+import sys
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -119,6 +120,13 @@ def pytest_configure(config: pytest.Config) -> None:
         ini=ini,
         ini_text=ini_text,
     )
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    if "ompl" in sys.modules:  # a user's own OMPL planner may leave objects alive at exit
+        from .ompl import hide_exit_report
+
+        hide_exit_report()
 
 
 def pytest_report_header(config: pytest.Config) -> str:
