@@ -32,7 +32,22 @@ _EXPORTS = {
 
 _SUBMODULES = ("ompl",)
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "Circle",
+    "Result",
+    "Scenario",
+    "ScenarioRecord",
+    "Settings",
+    "SettingsError",
+    "Verdict",
+    "Workspace",
+    "call_planner",
+    "failure_message",
+    "falsify",
+    "judge",
+    "make_settings",
+    "run_campaign",
+]
 
 if TYPE_CHECKING:
     from .campaign import call_planner, falsify, run_campaign

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -47,7 +47,9 @@ def call_planner(planner: Planner, scenario: Scenario) -> PlannerAnswer:
     return PlannerAnswer(path, None, time.perf_counter() - started)
 
 
-def run_scenario(planner: Planner, scenario: Scenario, budget: float, iteration: int, profile: np.ndarray) -> ScenarioRecord:
+def run_scenario(
+    planner: Planner, scenario: Scenario, budget: float, iteration: int, profile: np.ndarray
+) -> ScenarioRecord:
     """Plan one scenario and judge the answer."""
     answer = call_planner(planner, scenario)
     verdict, points = examine(answer.path, scenario, budget, traceback=answer.traceback)
@@ -56,7 +58,8 @@ def run_scenario(planner: Planner, scenario: Scenario, budget: float, iteration:
 
 def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Workspace) -> np.ndarray:
     """C ~ Bernoulli(X), cell by cell; cells that cannot hold an obstacle stay free."""
-    return (rng.random(profile.shape) < profile) & workspace.can_hold
+    matrix: np.ndarray = (rng.random(profile.shape) < profile) & workspace.can_hold
+    return matrix
 
 
 def run_campaign(planner: Planner, settings: Settings) -> Result:

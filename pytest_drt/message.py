@@ -40,10 +40,12 @@ def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     rows, cols = settings.grid
+    length = length_line(record, settings.budget)
+    where = f"iteration {record.iteration} of {settings.iterations} (strategy {settings.strategy})"
     lines = [
-        f"verdict: {record.kind} at iteration {record.iteration} of {settings.iterations} (strategy {settings.strategy})",
-        length_line(record, settings.budget),
-        f"why: {record.verdict.detail}",
+        f"verdict: {record.kind} at {where}",
+        length,
+        *([f"why: {record.verdict.detail}"] if record.verdict.detail != length else []),
         f"seeds: campaign {result.seed}, scenario (planner) {record.seed}",
         f"rerun: {rerun}",
         f"scenario: {rows} x {cols} cells, {record.obstacle_count} obstacles"
@@ -76,7 +78,8 @@ def failure_message(result: Result, rerun: str | None = None) -> str:
     parts = [head, describe(shown, result, rerun)]
     if len(failures) > 1:
         listed = [
-            f"  #{record.iteration}: {record.kind}, " + (f"length {record.length:.4f}" if record.length is not None else "no length")
+            f"  #{record.iteration}: {record.kind}, "
+            + (f"length {record.length:.4f}" if record.length is not None else "no length")
             + f", {record.obstacle_count} obstacles"
             for record in failures[:FAILURE_LINES]
         ]

@@ -146,7 +146,7 @@ class OmplPlanner:
 
 
 def _validator_class(base: Any) -> type:
-    class ExactMotionValidator(base.MotionValidator):  # type: ignore[misc, name-defined]
+    class ExactMotionValidator(base.MotionValidator):  # type: ignore[misc]
         """Checks a motion exactly: the segment against every circle of the cells it crosses."""
 
         def __init__(self, information: Any, scenario: Scenario) -> None:
@@ -172,18 +172,22 @@ def planner(name: str = "RRT", *, time_limit: float = 1.0, simplify: bool = Fals
     names = planner_names()
     if name not in names:
         raise ValueError(f"unknown OMPL planner {name!r}: the geometric planners are {', '.join(names)}")
-    if isinstance(time_limit, bool) or not isinstance(time_limit, (int, float)) or not (
-        math.isfinite(time_limit) and time_limit > 0
+    if (
+        isinstance(time_limit, bool)
+        or not isinstance(time_limit, (int, float))
+        or not (math.isfinite(time_limit) and time_limit > 0)
     ):
         raise ValueError(f"time_limit={time_limit!r} is not allowed: time_limit must be a number of seconds > 0")
     if not isinstance(simplify, bool):
         raise ValueError(f"simplify={simplify!r} is not allowed: simplify must be True or False")
     chosen = OmplPlanner(name, float(time_limit), simplify, params)
     planner_class = getattr(_ompl()["geometric"], name)
-    for key, value in params.items():
+    for key in params:
         setter = _setter(key)
         if not hasattr(planner_class, setter):
-            known = sorted(_param_name(attr) for attr in dir(planner_class) if attr[:3] == "set" and attr[3:4].isupper())
+            known = sorted(
+                _param_name(attr) for attr in dir(planner_class) if attr[:3] == "set" and attr[3:4].isupper()
+            )
             raise ValueError(f"{name} has no parameter {key!r} (no {setter}); its setters take: {', '.join(known)}")
     _check_params(chosen)
     return chosen

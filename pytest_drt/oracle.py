@@ -145,7 +145,9 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
         if miss > tolerance:
             where = "first" if index == 0 else "last"
             return Verdict(
-                "endpoints", length, f"the {where} point {_fmt(points[index])} is {miss:.6g} from the {name} {_fmt(end)}"
+                "endpoints",
+                length,
+                f"the {where} point {_fmt(points[index])} is {miss:.6g} from the {name} {_fmt(end)}",
             )
     xmin, ymin, xmax, ymax = scenario.bounds
     outside = (

@@ -8,8 +8,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
@@ -56,7 +57,7 @@ class DrtConfig:
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
-RESULTS_KEY = pytest.StashKey[list]()
+RESULTS_KEY = pytest.StashKey["list[Result]"]()
 
 
 def _whole_number(option: str, low: int) -> Callable[[str], int]:
@@ -157,7 +158,9 @@ def settings_for(item: pytest.Item, drt: DrtConfig) -> Settings:
     try:
         check_names(marked)
     except SettingsError as error:
-        raise _usage(item, f"@pytest.mark.drt({error.name}={error.value!r}) is not a setting: {error.explanation}") from None
+        raise _usage(
+            item, f"@pytest.mark.drt({error.name}={error.value!r}) is not a setting: {error.explanation}"
+        ) from None
     options = {**drt.ini, **marked}
     if "budget" not in options:
         raise _usage(
@@ -175,7 +178,9 @@ def settings_for(item: pytest.Item, drt: DrtConfig) -> Settings:
         if error.name in marked:
             where = f"@pytest.mark.drt({error.name}={error.value!r})"
         else:
-            where = f"ini option {INI_PREFIX}{error.name} = {drt.ini_text.get(error.name, '')!r} (with this test's marker)"
+            where = (
+                f"ini option {INI_PREFIX}{error.name} = {drt.ini_text.get(error.name, '')!r} (with this test's marker)"
+            )
         raise _usage(item, f"{where} is not allowed: {error.explanation}") from None
 
 
@@ -220,7 +225,9 @@ class DrtScenarios:
         from .message import failure_message
 
         if not callable(planner):
-            pytest.fail(f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False)
+            pytest.fail(
+                f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
+            )
         result = run_campaign(planner, self.settings)
         self.results.append(result)
         if not result.passed:
@@ -241,7 +248,7 @@ def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
 
 @pytest.fixture
 def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
-    """Runs this test's DRT campaign (settings from its ``@pytest.mark.drt`` marker): ``drt_scenarios.check(planner)``."""
+    """This test's DRT campaign, set by its ``@pytest.mark.drt`` marker: ``drt_scenarios.check(planner)``."""
     item = request.node
     settings = item.stash.get(SETTINGS_KEY, None)
     if settings is None:

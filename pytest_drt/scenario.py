@@ -136,7 +136,7 @@ class Scenario:
         self._r = workspace.radius
         centres = workspace.centres.tolist()
         self._centre_of: list[list[tuple[float, float] | None]] = [
-            [tuple(centres[i][j]) if held else None for j, held in enumerate(row)]  # type: ignore[misc]
+            [(centres[i][j][0], centres[i][j][1]) if held else None for j, held in enumerate(row)]
             for i, row in enumerate(cells.tolist())
         ]
 
@@ -170,8 +170,8 @@ class Scenario:
     @cached_property
     def obstacles(self) -> tuple[Circle, ...]:
         """The obstacles as circles, in the order of :attr:`cells`."""
-        r = self._r
-        return tuple(Circle(*self._centre_of[i][j], r) for i, j in self.cells)  # type: ignore[misc]
+        centres = self.workspace.centres
+        return tuple(Circle(float(centres[i, j, 0]), float(centres[i, j, 1]), self._r) for i, j in self.cells)
 
     @cached_property
     def geometry(self) -> BaseGeometry:

@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, fields
 from numbers import Integral, Real
-from typing import Any, Callable, Mapping
+from typing import Any
 
 Point = tuple[float, float]
 Bounds = tuple[float, float, float, float]

@@ -15,7 +15,8 @@ whenever a path got better; the text's "increase (decrease) the probability" is 
 
 from __future__ import annotations
 
-from typing import Callable, Protocol
+from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
@@ -43,7 +44,8 @@ def sign(value: float) -> int:
 def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float, delta_prime: float) -> np.ndarray:
     """Eq. (1): X + s*delta where C = 1, X - s*delta_prime where C = 0, clipped to [0, 1]."""
     step = np.where(matrix, sign_ * delta, -sign_ * delta_prime)
-    return np.clip(profile + step, 0.0, 1.0)
+    updated: np.ndarray = np.clip(profile + step, 0.0, 1.0)
+    return updated
 
 
 class DynamicRandomTesting:

@@ -4,7 +4,7 @@ import sys
 import numpy as np
 import pytest
 
-from pytest_drt import SettingsError, falsify, failure_message
+from pytest_drt import SettingsError, failure_message, falsify
 from pytest_drt.seeds import derive_seed, scenario_seed
 
 

@@ -2,7 +2,6 @@ import importlib.metadata
 import pickle
 import subprocess
 import sys
-import textwrap
 
 import numpy as np
 import pytest
@@ -85,7 +84,10 @@ def test_the_planner_pickles_and_reads_well():
     "call, message",
     [
         (lambda: drt_ompl.planner("RRTT"), "unknown OMPL planner 'RRTT': the geometric planners are BFMT, BITstar"),
-        (lambda: drt_ompl.planner("RRT", rang=3.0), "RRT has no parameter 'rang' (no setRang); its setters take: goal_bias"),
+        (
+            lambda: drt_ompl.planner("RRT", rang=3.0),
+            "RRT has no parameter 'rang' (no setRang); its setters take: goal_bias",
+        ),
         (lambda: drt_ompl.planner("RRT", range="far"), "bad parameter for OMPL planner RRT"),
         (lambda: drt_ompl.planner("RRT", time_limit=0), "time_limit must be a number of seconds > 0"),
         (lambda: drt_ompl.planner("RRT", simplify="yes"), "simplify must be True or False"),
@@ -157,7 +159,9 @@ KEPT = solved_planner()  # alive at exit: nanobind reports it and its types as l
 """
 
 
-@pytest.mark.parametrize("extra, leaks", [("", True), ("import pytest_drt.ompl\npytest_drt.ompl.planner('RRT')", False)])
+@pytest.mark.parametrize(
+    "extra, leaks", [("", True), ("import pytest_drt.ompl\npytest_drt.ompl.planner('RRT')", False)]
+)
 def test_the_adapter_hides_the_leak_report(tmp_path, extra, leaks):
     script = tmp_path / "leaky.py"
     script.write_text(LEAKY + extra)

@@ -102,3 +102,11 @@ def test_every_strategy_name_has_a_factory():
 )
 def test_parse_ini(name, text, value):
     assert parse_ini(name, text) == value
+
+
+def test_exports_match_all():
+    import pytest_drt
+
+    assert sorted(pytest_drt.__all__) == sorted(pytest_drt._EXPORTS)
+    for name in pytest_drt.__all__:
+        assert getattr(pytest_drt, name) is not None
