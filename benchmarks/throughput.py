@@ -1,0 +1,52 @@
+"""Scenarios per second, and where the time goes (planner vs engine), for a few planners.
+
+    python benchmarks/throughput.py [iterations]
+
+Prints one row per planner. Engine time is everything but the planner: sampling, building the
+scenario, the oracle, the profile update.
+"""
+
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
+
+from test_shapely_planner import corner_graph_planner  # noqa: E402
+
+from pytest_drt import falsify  # noqa: E402
+
+
+def straight(scenario):
+    return [scenario.start, scenario.goal]
+
+
+def planners():
+    yield "straight line (engine only)", straight
+    yield "corner graph (shapely)", corner_graph_planner
+    try:
+        from pytest_drt import ompl
+    except ImportError:
+        return
+    yield "OMPL RRT", ompl.planner("RRT")
+    yield "OMPL RRTConnect", ompl.planner("RRTConnect")
+    yield "OMPL RRTConnect simplified", ompl.planner("RRTConnect", simplify=True, range=5.0)
+    yield "OMPL PRM", ompl.planner("PRM")
+
+
+def main() -> None:
+    iterations = int(sys.argv[1]) if len(sys.argv) > 1 else 300
+    print(f"{'planner':<30} {'scenarios/s':>12} {'planner ms':>11} {'engine ms':>10}")
+    for name, planner in planners():
+        started = time.perf_counter()
+        result = falsify(planner, budget=math.inf, iterations=iterations, explore=True)
+        wall = time.perf_counter() - started
+        count = len(result.history)
+        planner_ms = 1000 * result.planner_seconds / count
+        engine_ms = 1000 * (wall - result.planner_seconds) / count
+        print(f"{name:<30} {count / wall:12.0f} {planner_ms:11.3f} {engine_ms:10.3f}")
+
+
+if __name__ == "__main__":
+    main()
