@@ -30,6 +30,14 @@ class PlannerAnswer:
     seconds: float
 
 
+class CampaignInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a campaign: still a KeyboardInterrupt, carrying the result found so far."""
+
+    def __init__(self, result: Result) -> None:
+        super().__init__(f"campaign interrupted after {len(result.history)} scenarios")
+        self.result = result
+
+
 def call_planner(planner: Planner, scenario: Scenario) -> PlannerAnswer:
     """Call the planner once. Every planner call of the engine goes through here.
 
@@ -71,22 +79,31 @@ def run_campaign(planner: Planner, settings: Settings) -> Result:
     strategy = make_strategy(settings)
     rng = np.random.default_rng(settings.seed)
     history: list[ScenarioRecord] = []
-    for iteration in range(1, settings.iterations + 1):
-        profile = strategy.profile.copy()
-        profile.flags.writeable = False
-        scenario = workspace.scenario(sample_matrix(rng, profile, workspace), scenario_seed(settings.seed, iteration))
-        record = run_scenario(planner, scenario, settings.budget, iteration, profile)
-        history.append(record)
-        strategy.observe(scenario.matrix, record.quality)
-        if record.failed and not settings.explore:
-            break
-    return Result(
-        settings=settings,
-        history=tuple(history),
-        profile=strategy.profile.copy(),
-        seconds=time.perf_counter() - started,
-        planner_seconds=sum(record.planner_seconds for record in history),
-    )
+
+    def result(interrupted: bool = False) -> Result:
+        return Result(
+            settings=settings,
+            history=tuple(history),
+            profile=strategy.profile.copy(),
+            seconds=time.perf_counter() - started,
+            planner_seconds=sum(record.planner_seconds for record in history),
+            interrupted=interrupted,
+        )
+
+    try:
+        for iteration in range(1, settings.iterations + 1):
+            profile = strategy.profile.copy()
+            profile.flags.writeable = False
+            matrix = sample_matrix(rng, profile, workspace)
+            scenario = workspace.scenario(matrix, scenario_seed(settings.seed, iteration))
+            record = run_scenario(planner, scenario, settings.budget, iteration, profile)
+            history.append(record)
+            strategy.observe(scenario.matrix, record.quality)
+            if record.failed and not settings.explore:
+                break
+    except KeyboardInterrupt as interrupt:
+        raise CampaignInterrupted(result(interrupted=True)) from interrupt
+    return result()
 
 
 def falsify(planner: Planner, budget: float, **settings: Any) -> Result:

@@ -221,14 +221,18 @@ class DrtScenarios:
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
-        from .campaign import run_campaign
+        from .campaign import CampaignInterrupted, run_campaign
         from .message import failure_message
 
         if not callable(planner):
             pytest.fail(
                 f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
             )
-        result = run_campaign(planner, self.settings)
+        try:
+            result = run_campaign(planner, self.settings)
+        except CampaignInterrupted as interrupted:
+            self.results.append(interrupted.result)  # kept for the reports: nothing found is lost
+            raise
         self.results.append(result)
         if not result.passed:
             pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)

@@ -73,6 +73,8 @@ class Result:
     """Wall time of the campaign."""
     planner_seconds: float = field(default=0.0)
     """Time spent inside the planner."""
+    interrupted: bool = False
+    """True when Ctrl-C stopped the campaign early (see ``CampaignInterrupted``)."""
 
     @property
     def seed(self) -> int:
@@ -118,5 +120,6 @@ class Result:
             "profile": self.profile.tolist(),
             "seconds": self.seconds,
             "planner_seconds": self.planner_seconds,
+            "interrupted": self.interrupted,
             "history": [record.to_dict() for record in self.history],
         }

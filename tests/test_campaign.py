@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from pytest_drt import SettingsError, failure_message, falsify
+from pytest_drt.campaign import CampaignInterrupted
 from pytest_drt.seeds import derive_seed, scenario_seed
 
 
@@ -135,12 +136,21 @@ def test_a_planner_cannot_change_the_scenario():
     assert falsify(vandal, budget=250, iterations=1).history[0].kind == "error"
 
 
-def test_keyboard_interrupt_is_not_swallowed():
-    def interrupted(scenario):
-        raise KeyboardInterrupt
+def test_keyboard_interrupt_stops_the_campaign_and_keeps_what_it_found():
+    calls = []
 
-    with pytest.raises(KeyboardInterrupt):
-        falsify(interrupted, budget=130, iterations=2)
+    def interrupted(scenario):
+        calls.append(scenario)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return straight(scenario)
+
+    with pytest.raises(KeyboardInterrupt) as caught:
+        falsify(interrupted, budget=130, iterations=10, explore=True)
+    assert isinstance(caught.value, CampaignInterrupted)
+    partial = caught.value.result
+    assert partial.interrupted and [record.iteration for record in partial.history] == [1, 2]
+    assert [record.matrix.tolist() for record in partial.history] == [s.matrix.tolist() for s in calls[:2]]
 
 
 def test_settings_are_validated():

@@ -317,3 +317,25 @@ def test_plugin_load_imports_no_numpy():
     code = "import sys, pytest_drt.plugin; print(sorted(m for m in ('numpy', 'shapely', 'ompl') if m in sys.modules))"
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert output.strip() == "[]"
+
+
+def test_ctrl_c_in_a_campaign_interrupts_pytest_and_says_how_far_it_got(pytester):
+    write(
+        pytester,
+        """
+        calls = []
+
+        def interrupted(scenario):
+            calls.append(1)
+            if len(calls) == 3:
+                raise KeyboardInterrupt
+            return below(scenario)
+
+        @pytest.mark.drt(budget=250)
+        def test_interrupted(drt_scenarios):
+            drt_scenarios.check(interrupted)
+        """,
+    )
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.INTERRUPTED
+    result.stdout.fnmatch_lines(["*campaign interrupted after 2 scenarios*"])
