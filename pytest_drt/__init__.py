@@ -23,6 +23,8 @@ _EXPORTS = {
     "Scenario": "scenario",
     "Workspace": "scenario",
     "Circle": "scenario",
+    "Example": "scenario",
+    "Minimal": "shrink",
     "Verdict": "oracle",
     "judge": "oracle",
     "Result": "result",
@@ -34,6 +36,8 @@ _SUBMODULES = ("ompl",)
 
 __all__ = [
     "Circle",
+    "Example",
+    "Minimal",
     "Result",
     "Scenario",
     "ScenarioRecord",
@@ -54,8 +58,9 @@ if TYPE_CHECKING:
     from .message import failure_message
     from .oracle import Verdict, judge
     from .result import Result, ScenarioRecord
-    from .scenario import Circle, Scenario, Workspace
+    from .scenario import Circle, Example, Scenario, Workspace
     from .settings import Settings, SettingsError, make_settings
+    from .shrink import Minimal
 
 
 def __getattr__(name: str) -> Any:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import time
 import traceback
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -12,9 +12,10 @@ import numpy as np
 
 from .oracle import examine
 from .result import Result, ScenarioRecord
-from .scenario import Scenario, Workspace
+from .scenario import Example, Scenario, Workspace
 from .seeds import scenario_seed
 from .settings import Settings, make_settings
+from .shrink import Minimal, Shrinker
 from .strategies import make_strategy
 
 Planner = Callable[[Scenario], Any]
@@ -56,12 +57,17 @@ def call_planner(planner: Planner, scenario: Scenario) -> PlannerAnswer:
 
 
 def run_scenario(
-    planner: Planner, scenario: Scenario, budget: float, iteration: int, profile: np.ndarray
+    planner: Planner,
+    scenario: Scenario,
+    budget: float,
+    iteration: int,
+    profile: np.ndarray | None,
+    origin: str = "search",
 ) -> ScenarioRecord:
     """Plan one scenario and judge the answer."""
     answer = call_planner(planner, scenario)
     verdict, points = examine(answer.path, scenario, budget, traceback=answer.traceback)
-    return ScenarioRecord(iteration, scenario.seed, scenario.matrix, profile, verdict, points, answer.seconds)
+    return ScenarioRecord(iteration, scenario.seed, scenario.matrix, profile, verdict, points, answer.seconds, origin)
 
 
 def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Workspace) -> np.ndarray:
@@ -70,48 +76,108 @@ def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Work
     return matrix
 
 
-def run_campaign(planner: Planner, settings: Settings) -> Result:
-    """Run the campaign ``settings`` describe against ``planner``."""
-    if not callable(planner):
-        raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
-    started = time.perf_counter()
-    workspace = Workspace.from_settings(settings)
-    strategy = make_strategy(settings)
-    rng = np.random.default_rng(settings.seed)
-    history: list[ScenarioRecord] = []
+class Campaign:
+    """One campaign's state: replays first, then the search, then shrinking the failure found."""
 
-    def result(interrupted: bool = False) -> Result:
-        return Result(
-            settings=settings,
-            history=tuple(history),
-            profile=strategy.profile.copy(),
-            seconds=time.perf_counter() - started,
-            planner_seconds=sum(record.planner_seconds for record in history),
-            interrupted=interrupted,
-        )
+    def __init__(self, planner: Planner, settings: Settings, examples: Sequence[Example] = ()) -> None:
+        if not callable(planner):
+            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        self.planner = planner
+        self.settings = settings
+        self.workspace = Workspace.from_settings(settings)
+        self.examples = tuple(examples)
+        self.matrices = [self.workspace.matrix(example.obstacles) for example in self.examples]
+        self.strategy = make_strategy(settings)
+        self.replays: list[ScenarioRecord] = []
+        self.history: list[ScenarioRecord] = []
+        self.shrinker: Shrinker | None = None
+        self.minimal: Minimal | None = None
+        self.started = time.perf_counter()
 
-    try:
+    def run(self) -> Result:
+        try:
+            if not self.replay():
+                self.search()
+            self.shrink()
+        except KeyboardInterrupt as interrupt:
+            raise CampaignInterrupted(self.result(interrupted=True)) from interrupt
+        return self.result()
+
+    def replay(self) -> bool:
+        """Run the examples in order; True (and stop) at the first that fails."""
+        for index, (example, matrix) in enumerate(zip(self.examples, self.matrices), start=1):
+            scenario = self.workspace.scenario(matrix, example.seed)
+            record = run_scenario(self.planner, scenario, self.settings.budget, index, None, example.origin)
+            self.replays.append(record)
+            if record.failed:
+                return True
+        return False
+
+    def search(self) -> None:
+        """The paper's loop: sample C from X, plan, judge, update X."""
+        settings, workspace = self.settings, self.workspace
+        rng = np.random.default_rng(settings.seed)
         for iteration in range(1, settings.iterations + 1):
-            profile = strategy.profile.copy()
+            profile = self.strategy.profile.copy()
             profile.flags.writeable = False
             matrix = sample_matrix(rng, profile, workspace)
             scenario = workspace.scenario(matrix, scenario_seed(settings.seed, iteration))
-            record = run_scenario(planner, scenario, settings.budget, iteration, profile)
-            history.append(record)
-            strategy.observe(scenario.matrix, record.quality)
+            record = run_scenario(self.planner, scenario, settings.budget, iteration, profile)
+            self.history.append(record)
+            self.strategy.observe(scenario.matrix, record.quality)
             if record.failed and not settings.explore:
                 break
-    except KeyboardInterrupt as interrupt:
-        raise CampaignInterrupted(result(interrupted=True)) from interrupt
-    return result()
+
+    def shrink(self) -> None:
+        failure = self.result().failure
+        if failure is None or not self.settings.shrink:
+            return
+
+        def run(matrix: np.ndarray, seed: int) -> ScenarioRecord:
+            scenario = self.workspace.scenario(matrix, seed)
+            return run_scenario(self.planner, scenario, self.settings.budget, failure.iteration, None, "shrink")
+
+        self.shrinker = Shrinker(
+            self.workspace,
+            failure,
+            run,
+            max_calls=self.settings.shrink_calls,
+            max_seconds=self.settings.shrink_time,
+        )
+        self.minimal = self.shrinker.shrink()
+
+    def result(self, interrupted: bool = False) -> Result:
+        records = self.replays + self.history
+        minimal = self.minimal
+        if minimal is None and self.shrinker is not None:  # interrupted while shrinking: the best so far
+            minimal = self.shrinker.result("interrupted")
+        return Result(
+            settings=self.settings,
+            history=tuple(self.history),
+            profile=self.strategy.profile.copy(),
+            seconds=time.perf_counter() - self.started,
+            planner_seconds=sum(record.planner_seconds for record in records),
+            interrupted=interrupted,
+            replays=tuple(self.replays),
+            minimal=minimal,
+        )
 
 
-def falsify(planner: Planner, budget: float, **settings: Any) -> Result:
+def run_campaign(planner: Planner, settings: Settings, examples: Sequence[Example] = ()) -> Result:
+    """Run the campaign ``settings`` describe against ``planner``, replaying ``examples`` first.
+
+    Raises ValueError for an example cell outside the grid or one that cannot hold an obstacle.
+    """
+    return Campaign(planner, settings, examples).run()
+
+
+def falsify(planner: Planner, budget: float, *, examples: Sequence[Example] = (), **settings: Any) -> Result:
     """Run a DRT campaign against ``planner`` and return what it found.
 
     ``budget`` is the longest acceptable path; ``settings`` takes the names of
     :class:`pytest_drt.Settings` (``iterations``, ``grid``, ``region``, ``start``, ``goal``,
-    ``seed`` (default 0), ``strategy``, ``delta``, ``delta_prime``, ``initial``, ``explore``).
-    Raises :class:`pytest_drt.SettingsError` for a bad setting.
+    ``seed`` (default 0), ``strategy``, ``delta``, ``delta_prime``, ``initial``, ``explore``,
+    ``shrink``, ``shrink_calls``, ``shrink_time``). ``examples`` are layouts replayed before the
+    search, as :class:`pytest_drt.Example`. Raises :class:`pytest_drt.SettingsError` for a bad setting.
     """
-    return run_campaign(planner, make_settings(budget=budget, **settings))
+    return run_campaign(planner, make_settings(budget=budget, **settings), examples)

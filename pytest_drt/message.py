@@ -35,21 +35,39 @@ def length_line(record: ScenarioRecord, budget: float) -> str:
     return f"path length {record.length:.4f} {relation} budget {budget:g}"
 
 
+LEGEND = "(top row = highest y; # obstacle, . free, S start, G goal)"
+
+ORIGINS = {"drt_example": "drt_example", "database": "saved failure"}
+
+
+def where(record: ScenarioRecord, result: Result) -> str:
+    """Where the scenario came from, for the verdict line."""
+    if record.origin == "search":
+        settings = result.settings
+        return f"iteration {record.iteration} of {settings.iterations} (strategy {settings.strategy})"
+    name = ORIGINS.get(record.origin, record.origin)
+    return f"{name} #{record.iteration} (replayed before the search)"
+
+
+def regression_line(cells: tuple[tuple[int, int], ...], seed: int) -> str:
+    """The marker that replays a layout with its planner seed before every search."""
+    obstacles = ", ".join(f"({i}, {j})" for i, j in cells)
+    return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
+
+
 def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
     """One failing scenario in full: verdict, length vs budget, seeds, rerun hint, map."""
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     rows, cols = settings.grid
     length = length_line(record, settings.budget)
-    where = f"iteration {record.iteration} of {settings.iterations} (strategy {settings.strategy})"
     lines = [
-        f"verdict: {record.kind} at {where}",
+        f"verdict: {record.kind} at {where(record, result)}",
         length,
         *([f"why: {record.verdict.detail}"] if record.verdict.detail != length else []),
         f"seeds: campaign {result.seed}, scenario (planner) {record.seed}",
         f"rerun: {rerun}",
-        f"scenario: {rows} x {cols} cells, {record.obstacle_count} obstacles"
-        " (top row = highest y; # obstacle, . free, S start, G goal):",
+        f"found: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
         ascii_map(record.matrix, workspace),
     ]
     if record.verdict.traceback:
@@ -58,24 +76,68 @@ def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
     return "\n".join(lines)
 
 
+BOUNDS = {
+    "shrink_calls": "shrinking stopped at shrink_calls={calls}",
+    "shrink_time": "shrinking stopped at shrink_time={time:g}s",
+    "interrupted": "shrinking was interrupted",
+}
+
+
+def describe_minimal(result: Result) -> str:
+    """The minimal reproduction: counts, how it was reached, its verdict, its map, its regression line."""
+    minimal = result.minimal
+    failure = result.failure
+    assert failure is not None
+    if minimal is None:
+        cells = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(failure.matrix)))
+        return "regression (paste above the test; shrinking is off): " + regression_line(cells, failure.seed)
+    settings = result.settings
+    record = minimal.record
+    counts = f"{minimal.original_obstacles} -> {record.obstacle_count} obstacles"
+    calls = _count(minimal.calls, "planner call")
+    if minimal.one_minimal:
+        how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking"
+    else:
+        stop = BOUNDS[minimal.bound or "interrupted"].format(calls=settings.shrink_calls, time=settings.shrink_time)
+        how = f"{stop} after {calls}: the smallest failing layout so far, maybe not 1-minimal"
+    workspace = Workspace.from_settings(settings)
+    rows, cols = settings.grid
+    return "\n".join(
+        [
+            f"minimal: {counts} ({how})",
+            f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
+            f"minimal: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
+            ascii_map(record.matrix, workspace),
+            "regression (paste above the test): " + regression_line(minimal.cells, record.seed),
+        ]
+    )
+
+
+def headline(result: Result) -> str:
+    failure = result.failure
+    assert failure is not None
+    if failure.origin != "search":
+        name = ORIGINS.get(failure.origin, failure.origin)
+        return f"A {name} layout still breaks the planner; the search did not run."
+    failures = result.failures
+    if len(failures) == 1:
+        return f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}."
+    counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.failure_counts.items()))
+    return (
+        f"DRT campaign found {len(failures)} failing scenarios in {len(result.history)} ({counts});"
+        f" the worst, iteration {failure.iteration}, is shown."
+    )
+
+
 def failure_message(result: Result, rerun: str | None = None) -> str:
     """Why the campaign failed. ``rerun`` says how to repeat it (the caller knows how it was run)."""
-    failures = result.failures
-    if not failures:
+    failure = result.failure
+    if failure is None:
         return summary(result)
     if rerun is None:
         rerun = f"falsify(planner, budget={result.settings.budget:g}, seed={result.seed}, ...) with the same settings"
-    if len(failures) == 1:
-        head = f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}."
-        shown = failures[0]
-    else:
-        counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.failure_counts.items()))
-        shown = min(failures, key=lambda record: (record.quality, record.iteration))
-        head = (
-            f"DRT campaign found {len(failures)} failing scenarios in {len(result.history)} ({counts});"
-            f" the worst, iteration {shown.iteration}, is shown."
-        )
-    parts = [head, describe(shown, result, rerun)]
+    parts = [headline(result), describe(failure, result, rerun), describe_minimal(result)]
+    failures = result.failures
     if len(failures) > 1:
         listed = [
             f"  #{record.iteration}: {record.kind}, "

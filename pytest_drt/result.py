@@ -4,12 +4,15 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .oracle import Verdict
 from .settings import Settings
+
+if TYPE_CHECKING:
+    from .shrink import Minimal
 
 
 @dataclass(frozen=True)
@@ -17,17 +20,19 @@ class ScenarioRecord:
     """One scenario of a campaign and what the oracle said of the planner's answer."""
 
     iteration: int
-    """1-based position in the campaign."""
+    """1-based position in the campaign (for replays: in the list of replayed layouts)."""
     seed: int
     """The planner seed the scenario carried."""
     matrix: np.ndarray
     """Obstacle matrix C (bool, rows x cols), True = obstacle, row 0 at the lowest y."""
-    profile: np.ndarray
-    """The profile X the matrix was drawn from."""
+    profile: np.ndarray | None
+    """The profile X the matrix was drawn from (None for replayed and shrunk layouts)."""
     verdict: Verdict
     path: np.ndarray | None
     """The planner's path as a float array (k, 2), when it was a well-formed one."""
     planner_seconds: float
+    origin: str = "search"
+    """``"search"``, ``"drt_example"``, ``"database"`` or ``"shrink"``."""
 
     @property
     def kind(self) -> str:
@@ -54,10 +59,11 @@ class ScenarioRecord:
             "iteration": self.iteration,
             "seed": self.seed,
             "matrix": self.matrix.astype(int).tolist(),
-            "profile": self.profile.tolist(),
+            "profile": None if self.profile is None else self.profile.tolist(),
             "verdict": self.verdict.to_dict(),
             "path": None if self.path is None else self.path.tolist(),
             "planner_seconds": self.planner_seconds,
+            "origin": self.origin,
         }
 
 
@@ -75,6 +81,10 @@ class Result:
     """Time spent inside the planner."""
     interrupted: bool = False
     """True when Ctrl-C stopped the campaign early (see ``CampaignInterrupted``)."""
+    replays: tuple[ScenarioRecord, ...] = ()
+    """Layouts replayed before the search (``drt_example`` markers, saved failures), in order."""
+    minimal: Minimal | None = None
+    """The shrunk reproduction of :attr:`failure`, unless shrinking was off."""
 
     @property
     def seed(self) -> int:
@@ -83,7 +93,8 @@ class Result:
 
     @property
     def failures(self) -> tuple[ScenarioRecord, ...]:
-        return tuple(record for record in self.history if record.failed)
+        """Failing replays and failing search scenarios, in the order they ran."""
+        return tuple(record for record in self.replays + self.history if record.failed)
 
     @property
     def passed(self) -> bool:
@@ -91,7 +102,18 @@ class Result:
 
     @property
     def first_failure(self) -> ScenarioRecord | None:
-        return next((record for record in self.history if record.failed), None)
+        return next(iter(self.failures), None)
+
+    @property
+    def failure(self) -> ScenarioRecord | None:
+        """The failure this result reports and shrinks: a failing replay, else the first failing
+        scenario, or with ``explore`` the worst one."""
+        failures = self.failures
+        if not failures:
+            return None
+        if failures[0].origin != "search" or not self.settings.explore:
+            return failures[0]
+        return min(failures, key=lambda record: (record.quality, record.iteration))
 
     @property
     def worst(self) -> ScenarioRecord | None:
@@ -116,10 +138,12 @@ class Result:
             "scenarios": len(self.history),
             "failure_counts": self.failure_counts,
             "worst_iteration": None if worst is None else worst.iteration,
-            "failure_iterations": [record.iteration for record in self.failures],
+            "failure_iterations": [record.iteration for record in self.failures if record.origin == "search"],
             "profile": self.profile.tolist(),
             "seconds": self.seconds,
             "planner_seconds": self.planner_seconds,
             "interrupted": self.interrupted,
+            "replays": [record.to_dict() for record in self.replays],
             "history": [record.to_dict() for record in self.history],
+            "minimal": None if self.minimal is None else self.minimal.to_dict(),
         }

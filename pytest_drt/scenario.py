@@ -9,6 +9,7 @@ and a point can only lie in the circle of its own cell: point tests are O(1).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -24,6 +25,15 @@ Cell = tuple[int, int]
 
 CIRCLE_QUAD_SEGMENTS = 16
 """Segments per quarter circle of the polygons in :attr:`Scenario.geometry`."""
+
+
+class Example(NamedTuple):
+    """A layout to replay before the search: obstacle cells and the planner seed."""
+
+    obstacles: tuple[Cell, ...]
+    seed: int
+    origin: str = "example"
+    """Where it comes from: ``"drt_example"`` (a marker), ``"database"`` (a saved failure), ..."""
 
 
 class Circle(NamedTuple):
@@ -108,6 +118,23 @@ class Workspace:
             allowed &= distance > self.radius
         allowed.flags.writeable = False
         return allowed
+
+    def matrix(self, cells: Iterable[Cell]) -> np.ndarray:
+        """The obstacle matrix holding obstacles in ``cells`` ((row, col) pairs).
+
+        Raises ValueError for a cell outside the grid or one that cannot hold an obstacle.
+        """
+        rows, cols = self.grid
+        matrix = np.zeros(self.grid, dtype=bool)
+        for cell in cells:
+            i, j = cell
+            if not (0 <= i < rows and 0 <= j < cols):
+                limits = f"rows 0-{rows - 1}, cols 0-{cols - 1}"
+                raise ValueError(f"cell {cell} lies outside the {rows} x {cols} grid ({limits})")
+            if not self.can_hold[i, j]:
+                raise ValueError(f"cell {cell} never holds an obstacle: its circle would cover the start or the goal")
+            matrix[i, j] = True
+        return matrix
 
     def scenario(self, matrix: Any, seed: int) -> Scenario:
         """The scenario with obstacles where ``matrix`` is true (cells that cannot hold one stay free)."""

@@ -48,6 +48,9 @@ class Settings:
     delta_prime: float = 0.05
     initial: float = 0.5
     explore: bool = False
+    shrink: bool = True
+    shrink_calls: int = 500
+    shrink_time: float = 60.0
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as JSON-ready plain data (tuples become lists)."""
@@ -132,10 +135,25 @@ def _unit(name: str) -> Callable[[Any], float]:
     return check
 
 
-def _explore(value: Any) -> bool:
-    if not isinstance(value, bool):
-        raise SettingsError("explore", value, "True or False")
-    return value
+def _flag(name: str) -> Callable[[Any], bool]:
+    def check(value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise SettingsError(name, value, "True or False")
+        return value
+
+    return check
+
+
+def _shrink_calls(value: Any) -> int:
+    if not _is_whole(value) or value < 0:
+        raise SettingsError("shrink_calls", value, "a whole number >= 0 (planner calls spent shrinking)")
+    return int(value)
+
+
+def _shrink_time(value: Any) -> float:
+    if not _is_number(value) or math.isnan(value) or value <= 0:
+        raise SettingsError("shrink_time", value, "a number of seconds > 0 (math.inf for no limit)")
+    return float(value)
 
 
 _CHECKS: dict[str, Callable[[Any], Any]] = {
@@ -147,7 +165,10 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "delta": _unit("delta"),
     "delta_prime": _unit("delta_prime"),
     "initial": _unit("initial"),
-    "explore": _explore,
+    "explore": _flag("explore"),
+    "shrink": _flag("shrink"),
+    "shrink_calls": _shrink_calls,
+    "shrink_time": _shrink_time,
 }
 
 
@@ -188,7 +209,7 @@ def parse_ini(name: str, text: str) -> Any:
     if name in ("grid", "region", "start", "goal"):
         parts = text.replace("x", " ").replace(",", " ").split()
         return tuple(_parse_number(part) for part in parts)
-    if name == "explore":
+    if name in ("explore", "shrink"):
         lowered = text.lower()
         if lowered in ("true", "yes", "1", "on"):
             return True

@@ -3,21 +3,11 @@ import sys
 
 import numpy as np
 import pytest
+from helpers import below, straight
 
 from pytest_drt import SettingsError, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
 from pytest_drt.seeds import derive_seed, scenario_seed
-
-
-def below(scenario):
-    """Along the region's lowest edge: never collides, length 100 + 2 * 50 on the default region."""
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    ymin = scenario.bounds[1]
-    return [(x0, y0), (x0, ymin), (x1, ymin), (x1, y1)]
-
-
-def straight(scenario):
-    return [scenario.start, scenario.goal]
 
 
 def test_a_passing_campaign_runs_every_iteration():

@@ -3,6 +3,7 @@ import sys
 import textwrap
 
 import pytest
+from helpers import failure_text
 
 PLANNERS = """
 import pytest
@@ -50,7 +51,7 @@ def test_a_falsified_planner_fails_with_a_readable_message(pytester):
     assert "rerun: pytest 'test_planner.py::test_straight' --drt-seed=0" in text
     assert "seeds: campaign " in text
     lines = result.stdout.lines
-    top = next(i for i, line in enumerate(lines) if line.startswith("scenario: 9 x 9 cells"))
+    top = next(i for i, line in enumerate(lines) if line.startswith("found: 9 x 9 cells"))
     rows = lines[top + 1 : top + 10]
     assert all(len(row.split(" ")) == 9 and set(row.split(" ")) <= set("#.SG") for row in rows)
     assert "Traceback" not in text and "plugin.py" not in text
@@ -106,11 +107,7 @@ def test_the_failure_message_is_the_same_in_two_processes(pytester):
     )
 
     def message():
-        result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
-        lines = result.stdout.lines
-        begin = next(i for i, line in enumerate(lines) if line.startswith("DRT campaign"))
-        end = next(i for i, line in enumerate(lines) if "short test summary" in line)
-        return "\n".join(lines[begin:end])
+        return failure_text(pytester.runpytest_subprocess("-p", "no:cacheprovider"))
 
     first = message()
     assert "failing scenarios in 30" in first

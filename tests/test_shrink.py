@@ -1,0 +1,201 @@
+import json
+
+import numpy as np
+import pytest
+from helpers import below
+from hypothesis import given
+from hypothesis import strategies as st
+
+from pytest_drt import failure_message, falsify
+from pytest_drt.campaign import CampaignInterrupted
+from pytest_drt.shrink import ddmin, one_by_one
+
+
+class Recording:
+    """Wraps a rule ``matrix -> fails?`` as a planner and records every call."""
+
+    def __init__(self, fails):
+        self.fails = fails
+        self.calls = []
+
+    def __call__(self, scenario):
+        self.calls.append((frozenset(scenario.cells), scenario.seed))
+        return None if self.fails(scenario.matrix) else below(scenario)
+
+
+def pair(matrix):
+    return matrix[4, 4] and matrix[4, 5]
+
+
+def test_a_two_cell_failure_shrinks_to_exactly_those_two():
+    for seed in range(10):
+        result = falsify(Recording(pair), budget=1000, iterations=500, seed=seed)
+        assert result.minimal.cells == ((4, 4), (4, 5))
+        assert result.minimal.one_minimal and result.minimal.record.kind == "no_path"
+
+
+def test_a_failure_from_any_obstacle_in_row_4_shrinks_to_one_of_them():
+    for seed in range(10):
+        result = falsify(Recording(lambda m: m[4].any()), budget=1000, seed=seed)
+        assert len(result.minimal.cells) == 1 and result.minimal.cells[0][0] == 4
+
+
+def test_an_always_failing_planner_shrinks_to_no_obstacle():
+    result = falsify(below, budget=150)
+    assert result.failure.obstacle_count > 0
+    assert result.minimal.cells == () and result.minimal.calls == 1
+    assert result.minimal.record.kind == "budget" and result.minimal.record.length == 200.0
+
+
+def test_shrinking_a_two_cell_failure_on_a_crowded_9x9_map_is_cheap():
+    spent = []
+    for seed in range(30):
+        result = falsify(Recording(pair), budget=1000, iterations=500, seed=seed, initial=0.5)
+        assert 30 <= result.minimal.original_obstacles <= 55
+        spent.append(result.minimal.calls)
+    assert max(spent) <= 120
+
+
+def test_still_failing_means_same_kind_and_same_planner_seed():
+    seeds = []
+
+    def planner(scenario):
+        seeds.append(scenario.seed)
+        if scenario.matrix[4, 4]:
+            return None  # no_path
+        if scenario.matrix[2, 2]:
+            return [scenario.start, (50.0, 200.0), scenario.goal]  # bounds
+        return below(scenario)
+
+    result = falsify(planner, budget=1000, iterations=1, initial=1.0)  # every cell holds an obstacle
+    failure = result.failure
+    assert failure.kind == "no_path" and failure.matrix[2, 2]
+    # without (4, 4) the layout still fails, but as "bounds": that does not count
+    assert result.minimal.cells == ((4, 4),) and result.minimal.record.kind == "no_path"
+    assert set(seeds[1:]) == {failure.seed} and result.minimal.record.seed == failure.seed
+
+
+def test_verdicts_are_cached_and_counted():
+    planner = Recording(pair)
+    result = falsify(planner, budget=1000, iterations=500, seed=4)
+    shrink_calls = planner.calls[len(result.history) :]
+    assert len(shrink_calls) == result.minimal.calls
+    assert len({layout for layout, _ in shrink_calls}) == len(shrink_calls)  # no layout planned twice
+
+
+def test_shrink_calls_bounds_shrinking_and_keeps_the_smallest_so_far():
+    result = falsify(Recording(pair), budget=1000, iterations=500, seed=4, shrink_calls=3)
+    minimal = result.minimal
+    assert minimal.bound == "shrink_calls" and minimal.calls == 3 and not minimal.one_minimal
+    assert {(4, 4), (4, 5)} <= set(minimal.cells)
+    assert minimal.record.obstacle_count <= minimal.original_obstacles
+    message = failure_message(result)
+    assert "shrinking stopped at shrink_calls=3 after 3 planner calls" in message
+    assert "maybe not 1-minimal" in message
+
+
+def test_shrink_time_bounds_shrinking():
+    result = falsify(Recording(pair), budget=1000, iterations=500, seed=4, shrink_time=1e-9)
+    assert result.minimal.bound == "shrink_time" and result.minimal.calls == 0
+    assert result.minimal.record is result.failure
+    assert "shrinking stopped at shrink_time=1e-09s after 0 planner calls" in failure_message(result)
+
+
+def test_shrink_off():
+    result = falsify(Recording(pair), budget=1000, iterations=500, seed=4, shrink=False)
+    assert result.minimal is None
+    cells = ", ".join(f"({i}, {j})" for i, j in zip(*np.nonzero(result.failure.matrix)))
+    line = f"@pytest.mark.drt_example(obstacles=[{cells}], seed={result.failure.seed})"
+    assert f"regression (paste above the test; shrinking is off): {line}" in failure_message(result)
+
+
+def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
+    result = falsify(Recording(pair), budget=1000, iterations=500, seed=4)
+    message = failure_message(result)
+    minimal = result.minimal
+    assert f"minimal: {minimal.original_obstacles} -> 2 obstacles (1-minimal" in message
+    assert f"{minimal.calls} planner calls spent shrinking" in message
+    assert "minimal verdict: no_path, no path length (budget 1000)" in message
+    assert f"found: 9 x 9 cells, {minimal.original_obstacles} obstacles" in message
+    assert "minimal: 9 x 9 cells, 2 obstacles" in message
+    assert "S . . . # # . . G" in message  # the minimal map's row 4
+    assert f"@pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={result.failure.seed})" in message
+
+
+def test_explore_shrinks_the_worst_failure():
+    def planner(scenario):
+        if scenario.matrix[4, 4]:
+            return None
+        return below(scenario)
+
+    result = falsify(planner, budget=150, iterations=20, explore=True)
+    assert result.failure.kind == "no_path"  # quality 0 is worse than any budget failure
+    assert result.minimal.cells == ((4, 4),)
+
+
+def test_ctrl_c_while_shrinking_keeps_the_smallest_failure_so_far():
+    calls = []
+
+    def planner(scenario):
+        calls.append(1)
+        if len(calls) == 8:
+            raise KeyboardInterrupt
+        return None if pair(scenario.matrix) else below(scenario)
+
+    with pytest.raises(CampaignInterrupted) as caught:
+        falsify(planner, budget=1000, iterations=500, seed=4)
+    partial = caught.value.result
+    assert partial.minimal is not None and partial.minimal.bound == "interrupted"
+    assert {(4, 4), (4, 5)} <= set(partial.minimal.cells)
+
+
+def test_minimal_is_plain_data():
+    data = json.loads(json.dumps(falsify(Recording(pair), budget=1000, iterations=500, seed=4).to_dict()))
+    assert data["minimal"]["obstacles"] == [[4, 4], [4, 5]] and data["minimal"]["one_minimal"]
+    assert data["minimal"]["record"]["origin"] == "shrink"
+
+
+CELLS = st.lists(st.tuples(st.integers(0, 8), st.integers(0, 8)), min_size=1, max_size=40, unique=True)
+
+
+CULPRITS = st.lists(st.frozensets(st.tuples(st.integers(0, 8), st.integers(0, 8)), min_size=1, max_size=3), min_size=1)
+
+
+@given(layout=CELLS, culprits=CULPRITS)
+def test_ddmin_then_one_by_one_is_1_minimal_for_monotone_failures(layout, culprits):
+    def fails(cells):
+        return any(culprit <= set(cells) for culprit in culprits)
+
+    layout = tuple(layout)
+    if not fails(layout):
+        return
+    minimal = one_by_one(ddmin(layout, fails), fails)
+    assert set(minimal) <= set(layout) and fails(minimal)
+    assert all(not fails(tuple(c for c in minimal if c != cell)) for cell in minimal)
+
+
+@given(layout=CELLS, modulus=st.integers(2, 5))
+def test_one_by_one_is_1_minimal_even_for_odd_failures(layout, modulus):
+    def fails(cells):  # not monotone: fails when the count hits a multiple of ``modulus``
+        return len(cells) % modulus == 0 or (0, 0) in cells
+
+    layout = tuple(layout)
+    if not fails(layout):
+        return
+    minimal = one_by_one(ddmin(layout, fails), fails)
+    assert fails(minimal)
+    assert all(not fails(tuple(c for c in minimal if c != cell)) for cell in minimal)
+
+
+def test_ddmin_on_a_20x20_grid():
+    rng = np.random.default_rng(0)
+    layout = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(rng.random((20, 20)) < 0.5)))
+    target = {layout[3], layout[150]}
+    tried = []
+
+    def fails(cells):
+        tried.append(cells)
+        return target <= set(cells)
+
+    assert set(one_by_one(ddmin(layout, fails), fails)) == target
+    assert len(tried) < 150
