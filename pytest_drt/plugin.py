@@ -18,12 +18,18 @@ from .seeds import derive_seed
 from .settings import Settings, SettingsError, check_names, make_settings, parse_ini
 
 if TYPE_CHECKING:
+    from .database import FailureDatabase, SavedFailure
     from .result import Result
+    from .scenario import Example
 
 MARKER = "drt"
+EXAMPLE_MARKER = "drt_example"
 FIXTURE = "drt_scenarios"
 OPTION_SEED = "--drt-seed"
 OPTION_ITERATIONS = "--drt-iterations"
+OPTION_NO_DB = "--drt-no-db"
+DATABASE_DIRECTORY = "pytest-drt"
+"""Name of the failure database's directory under pytest's cache (.pytest_cache/d/pytest-drt)."""
 INI_PREFIX = "drt_"
 INI_SETTINGS = {
     "budget": "default path-length budget of drt tests (a marker's budget= wins)",
@@ -37,11 +43,18 @@ INI_SETTINGS = {
     "delta_prime": "default profile step away from a free cell (0.05)",
     "initial": "default initial obstacle probability per cell (0.5)",
     "explore": "run every iteration instead of stopping at the first failure: true/false (false)",
+    "shrink": "shrink a failure to a 1-minimal obstacle layout: true/false (true)",
+    "shrink_calls": "at most this many planner calls spent shrinking one failure (500)",
+    "shrink_time": "at most this many seconds spent shrinking one failure (60)",
 }
 MARKER_HELP = (
     "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
-    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False): "
-    "run a Dynamic Random Testing campaign through the drt_scenarios fixture (pytest-drt)"
+    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False, shrink=True, shrink_calls=500, "
+    "shrink_time=60): run a Dynamic Random Testing campaign through the drt_scenarios fixture (pytest-drt)"
+)
+EXAMPLE_MARKER_HELP = (
+    "drt_example(obstacles=[(row, col), ...], seed=N): replay this obstacle layout with planner seed N "
+    "before the drt search; stackable, replayed as written (pytest-drt)"
 )
 
 
@@ -53,10 +66,13 @@ class DrtConfig:
     iterations_override: int | None
     ini: dict[str, Any]
     ini_text: dict[str, str] = field(default_factory=dict)
+    cache: Any = None
+    """pytest's cache when the failure database is in use (no --drt-no-db, cacheprovider on)."""
 
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
+EXAMPLES_KEY = pytest.StashKey["list[Example]"]()
 RESULTS_KEY = pytest.StashKey["list[Result]"]()
 
 
@@ -90,6 +106,12 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         metavar="N",
         help="run every drt campaign for N scenarios, overriding markers and ini (e.g. a quick CI job)",
     )
+    group.addoption(
+        OPTION_NO_DB,
+        action="store_true",
+        default=False,
+        help="neither replay nor save failures in the failure database (pytest's cache)",
+    )
     for name, text in INI_SETTINGS.items():
         parser.addini(INI_PREFIX + name, help="drt: " + text, default=None)
 
@@ -114,12 +136,15 @@ def _read_ini(config: pytest.Config) -> tuple[dict[str, Any], dict[str, str]]:
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", MARKER_HELP)
+    config.addinivalue_line("markers", EXAMPLE_MARKER_HELP)
     ini, ini_text = _read_ini(config)
+    use_database = not config.getoption(OPTION_NO_DB) and getattr(config, "cache", None) is not None
     config.stash[CONFIG_KEY] = DrtConfig(
         base_seed=config.getoption(OPTION_SEED),
         iterations_override=config.getoption(OPTION_ITERATIONS),
         ini=ini,
         ini_text=ini_text,
+        cache=config.cache if use_database else None,
     )
 
 
@@ -184,6 +209,41 @@ def settings_for(item: pytest.Item, drt: DrtConfig) -> Settings:
         raise _usage(item, f"{where} is not allowed: {error.explanation}") from None
 
 
+EXAMPLE_SHAPE = "obstacles=[(row, col), ...], a list of pairs of whole numbers, and optionally seed=N (N >= 0)"
+
+
+def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
+    """The item's drt_example layouts in the order they are written (module, class, then the
+    function's decorators from the top)."""
+    from .scenario import Example, Workspace
+    from .seeds import derive_seed
+
+    workspace = Workspace.from_settings(settings)
+    examples = []
+    for index, marker in enumerate(reversed(list(item.iter_markers(EXAMPLE_MARKER))), start=1):
+        written = "@pytest.mark.drt_example(" + ", ".join(f"{k}={v!r}" for k, v in marker.kwargs.items()) + ")"
+        if marker.args or set(marker.kwargs) - {"obstacles", "seed"} or "obstacles" not in marker.kwargs:
+            raise _usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
+        obstacles, seed = marker.kwargs["obstacles"], marker.kwargs.get("seed")
+        pairs = isinstance(obstacles, (list, tuple)) and all(
+            isinstance(cell, (list, tuple)) and len(cell) == 2 and all(_whole(v) for v in cell) for cell in obstacles
+        )
+        if not pairs or (seed is not None and not (_whole(seed) and seed >= 0)):
+            raise _usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
+        cells = tuple((int(i), int(j)) for i, j in obstacles)
+        try:
+            workspace.matrix(cells)
+        except ValueError as error:
+            raise _usage(item, f"{written} is not allowed: {error}") from None
+        seed = derive_seed("example", settings.seed, index) if seed is None else seed
+        examples.append(Example(cells, seed, "drt_example"))
+    return examples
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list[pytest.Item]) -> None:
     """Validate every drt test before anything runs; report all bad ones at once as a usage error."""
     drt = config.stash[CONFIG_KEY]
@@ -193,31 +253,102 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         if not marked:
             if FIXTURE in getattr(item, "fixturenames", ()):
                 problems.append(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker")
+            elif item.get_closest_marker(EXAMPLE_MARKER) is not None:
+                problems.append(f"{item.nodeid}: @pytest.mark.drt_example needs a @pytest.mark.drt(budget=...) marker")
             continue
         try:
-            item.stash[SETTINGS_KEY] = settings_for(item, drt)
+            item.stash[SETTINGS_KEY] = settings = settings_for(item, drt)
+            item.stash[EXAMPLES_KEY] = examples_for(item, settings)
         except pytest.UsageError as error:
             problems.append(str(error))
     if problems:
         raise pytest.UsageError("\n".join(problems))
 
 
+class DrtDatabaseWarning(pytest.PytestWarning):
+    """A file of the failure database could not be used and was ignored."""
+
+
+class SavedFailures:
+    """This test's entries in the failure database: loaded when the fixture starts, updated after
+    each campaign (so an interrupted session keeps what it found)."""
+
+    def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
+        from .database import DatabaseProblem
+        from .scenario import Workspace
+
+        self.database = database
+        self.nodeid = nodeid
+        self.entries: list[SavedFailure] = []
+        try:
+            loaded = database.load(nodeid)
+        except DatabaseProblem as problem:
+            _warn(f"ignored: {problem}")
+            loaded = []
+        workspace = Workspace.from_settings(settings)
+        for entry in loaded:
+            try:
+                if entry.grid != settings.grid:
+                    raise ValueError(f"saved for a {entry.grid} grid, the test now has {settings.grid}")
+                workspace.matrix(entry.obstacles)
+            except ValueError as error:
+                _warn(f"dropped a saved failure of {nodeid} in {database.path(nodeid)}: {error}")
+                continue
+            self.entries.append(entry)
+        if len(self.entries) != len(loaded):
+            self.save(self.entries)
+
+    def examples(self) -> list[Example]:
+        return [entry.example() for entry in self.entries]
+
+    def record(self, result: Result) -> None:
+        from .database import updated
+
+        self.save(updated(self.entries, result))
+
+    def save(self, entries: list[SavedFailure]) -> None:
+        try:
+            self.database.save(self.nodeid, entries)
+        except OSError as error:
+            _warn(f"could not save failures of {self.nodeid} in {self.database.path(self.nodeid)}: {error}")
+            return
+        self.entries = entries
+
+
+def _warn(text: str) -> None:
+    import warnings
+
+    warnings.warn(DrtDatabaseWarning(f"pytest-drt failure database: {text}"), stacklevel=3)
+
+
 class DrtScenarios:
     """The ``drt_scenarios`` fixture: runs this test's campaign against a planner."""
 
-    def __init__(self, settings: Settings, rerun: str, results: list[Result]) -> None:
+    def __init__(
+        self,
+        settings: Settings,
+        rerun: str,
+        results: list[Result],
+        examples: list[Example],
+        saved: SavedFailures | None,
+    ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
         self.rerun = rerun
         """The command that repeats this test's campaign."""
         self.results = results
         """Results of the campaigns run so far in this test."""
+        self.examples = examples
+        """The ``drt_example`` layouts, replayed first."""
+        self.saved = saved
+        """This test's saved failures, replayed after the examples (None without the database)."""
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
 
         ``planner`` is any callable taking a :class:`pytest_drt.Scenario` and returning a list of
-        (x, y) points from start to goal, or None when it finds no path. Returns the
+        (x, y) points from start to goal, or None when it finds no path. The ``drt_example``
+        layouts run first, then the failures saved by earlier runs, then the search. Returns the
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
@@ -228,15 +359,21 @@ class DrtScenarios:
             pytest.fail(
                 f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
             )
+        replays = self.examples + (self.saved.examples() if self.saved is not None else [])
         try:
-            result = run_campaign(planner, self.settings)
+            result = run_campaign(planner, self.settings, replays)
         except CampaignInterrupted as interrupted:
-            self.results.append(interrupted.result)  # kept for the reports: nothing found is lost
+            self._keep(interrupted.result)  # nothing found is lost
             raise
-        self.results.append(result)
+        self._keep(result)
         if not result.passed:
             pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
         return result
+
+    def _keep(self, result: Result) -> None:
+        self.results.append(result)
+        if self.saved is not None:
+            self.saved.record(result)
 
 
 def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
@@ -257,6 +394,12 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     settings = item.stash.get(SETTINGS_KEY, None)
     if settings is None:
         pytest.fail(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker", pytrace=False)
+    drt = request.config.stash[CONFIG_KEY]
+    saved = None
+    if drt.cache is not None:
+        from .database import FailureDatabase
+
+        saved = SavedFailures(FailureDatabase(drt.cache.mkdir(DATABASE_DIRECTORY)), item.nodeid, settings)
     results: list[Result] = []
     item.stash[RESULTS_KEY] = results
-    return DrtScenarios(settings, _rerun_hint(item, request.config.stash[CONFIG_KEY]), results)
+    return DrtScenarios(settings, _rerun_hint(item, drt), results, item.stash[EXAMPLES_KEY], saved)
