@@ -36,7 +36,10 @@ def test_drt_drives_rrt_to_longer_paths_than_random_testing():
 def test_drt_breaks_a_loose_budget_sooner_than_random_testing():
     """Test efficiency: scenarios needed to find a path longer than 220 (2.2 x the straight line)."""
     needed = {
-        name: [len(run.history) if not run.passed else math.inf for run in campaigns(name, budget=220, iterations=300)]
+        name: [
+            len(run.history) if not run.passed else math.inf
+            for run in campaigns(name, budget=220, iterations=300, shrink=False)
+        ]
         for name in ("drt", "random")
     }
     print()

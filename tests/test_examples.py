@@ -20,3 +20,13 @@ def test_examples_falsify_rrt_and_pass_the_rest(pytester):
     text = result.stdout.str()
     assert "verdict: budget at iteration" in text and "> budget 200" in text
     assert "nanobind" not in text + result.stderr.str()
+
+
+def test_the_readme_shows_the_real_failure_message(pytester):
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    shown = readme.split("## The failure message", 1)[1].split("```")[1].strip().splitlines()
+    result = pytester.runpytest_subprocess(str(EXAMPLES / "test_ompl_rrt.py"), "-p", "no:cacheprovider")
+    result.assert_outcomes(failed=1)
+    lines = result.stdout.lines
+    start = lines.index(shown[0])
+    assert lines[start : start + len(shown)] == shown
