@@ -84,7 +84,7 @@ def test_pair(drt_scenarios):
     assert result.replays[0].seed == 5 and len(result.history) == 7
 """
     write(pytester, body=body)
-    pytester.runpytest("--drt-no-db").assert_outcomes(passed=1)
+    pytester.runpytest("--drt-no-db", "--strict-markers").assert_outcomes(passed=1)
 
 
 @pytest.mark.parametrize(
