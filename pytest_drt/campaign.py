@@ -156,7 +156,8 @@ class Campaign:
             history=tuple(self.history),
             profile=self.strategy.profile.copy(),
             seconds=time.perf_counter() - self.started,
-            planner_seconds=sum(record.planner_seconds for record in records),
+            planner_seconds=sum(record.planner_seconds for record in records)
+            + (minimal.planner_seconds if minimal is not None else 0.0),
             interrupted=interrupted,
             replays=tuple(self.replays),
             minimal=minimal,

@@ -10,6 +10,7 @@ import argparse
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pytest
@@ -28,6 +29,10 @@ FIXTURE = "drt_scenarios"
 OPTION_SEED = "--drt-seed"
 OPTION_ITERATIONS = "--drt-iterations"
 OPTION_NO_DB = "--drt-no-db"
+OPTION_REPORT = "--drt-report"
+OPTION_REPORT_JSON = "--drt-report-json"
+OPTION_COMPARE = "--drt-compare"
+DEFAULT_REPORT = "drt-report.html"
 DATABASE_DIRECTORY = "pytest-drt"
 """Name of the failure database's directory under pytest's cache (.pytest_cache/d/pytest-drt)."""
 INI_PREFIX = "drt_"
@@ -68,11 +73,14 @@ class DrtConfig:
     ini_text: dict[str, str] = field(default_factory=dict)
     cache: Any = None
     """pytest's cache when the failure database is in use (no --drt-no-db, cacheprovider on)."""
+    compare: str | None = None
+    """``"random"`` with --drt-compare=random: a random-testing campaign runs beside each DRT one."""
 
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
 EXAMPLES_KEY = pytest.StashKey["list[Example]"]()
+CAMPAIGNS_KEY = pytest.StashKey["list[dict[str, Any]]"]()
 RESULTS_KEY = pytest.StashKey["list[Result]"]()
 
 
@@ -112,6 +120,26 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         default=False,
         help="neither replay nor save failures in the failure database (pytest's cache)",
     )
+    group.addoption(
+        OPTION_REPORT,
+        nargs="?",
+        const=DEFAULT_REPORT,
+        default=None,
+        metavar="PATH",
+        help=f"write a self-contained HTML report of every drt campaign (default path {DEFAULT_REPORT})",
+    )
+    group.addoption(
+        OPTION_REPORT_JSON,
+        default=None,
+        metavar="PATH",
+        help="write the report's data as JSON (schema: pytest_drt/report/schema.json)",
+    )
+    group.addoption(
+        OPTION_COMPARE,
+        choices=("random",),
+        default=None,
+        help="run a pure random-testing campaign of the same size beside each DRT campaign, for the report",
+    )
     for name, text in INI_SETTINGS.items():
         parser.addini(INI_PREFIX + name, help="drt: " + text, default=None)
 
@@ -139,13 +167,46 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", EXAMPLE_MARKER_HELP)
     ini, ini_text = _read_ini(config)
     use_database = not config.getoption(OPTION_NO_DB) and getattr(config, "cache", None) is not None
-    config.stash[CONFIG_KEY] = DrtConfig(
+    config.stash[CONFIG_KEY] = drt = DrtConfig(
         base_seed=config.getoption(OPTION_SEED),
         iterations_override=config.getoption(OPTION_ITERATIONS),
         ini=ini,
         ini_text=ini_text,
         cache=config.cache if use_database else None,
+        compare=config.getoption(OPTION_COMPARE),
     )
+    if not hasattr(config, "workerinput"):  # pytest-xdist workers only send their results
+        config.pluginmanager.register(_reporter(config, drt), "drt-reporter")
+
+
+def _reporter(config: pytest.Config, drt: DrtConfig) -> Any:
+    from .reporting import DrtReporter, check_matplotlib, check_writable
+
+    html, json_path = config.getoption(OPTION_REPORT), config.getoption(OPTION_REPORT_JSON)
+    paths = {}
+    for option, value in ((OPTION_REPORT, html), (OPTION_REPORT_JSON, json_path)):
+        if value is not None:
+            path = Path(value).expanduser()
+            path = path if path.is_absolute() else Path(config.invocation_params.dir) / path
+            check_writable(option, value, path)
+            paths[option] = path
+    if html is not None:
+        check_matplotlib(OPTION_REPORT)
+    return DrtReporter(drt.base_seed, paths.get(OPTION_REPORT), paths.get(OPTION_REPORT_JSON))
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) -> Any:
+    """Carry the test's campaigns on its call report as plain JSON (pytest-xdist sends it along)."""
+    report = yield
+    campaigns = item.stash.get(CAMPAIGNS_KEY, None)
+    if call.when == "call" and campaigns:
+        import json
+
+        from .reporting import REPORT_ATTRIBUTE
+
+        setattr(report, REPORT_ATTRIBUTE, json.dumps(campaigns, allow_nan=False))
+    return report
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
@@ -331,6 +392,8 @@ class DrtScenarios:
         results: list[Result],
         examples: list[Example],
         saved: SavedFailures | None,
+        item: pytest.Item,
+        compare: str | None = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -342,6 +405,8 @@ class DrtScenarios:
         """The ``drt_example`` layouts, replayed first."""
         self.saved = saved
         """This test's saved failures, replayed after the examples (None without the database)."""
+        self._item = item
+        self._compare = compare
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -366,14 +431,48 @@ class DrtScenarios:
             self._keep(interrupted.result)  # nothing found is lost
             raise
         self._keep(result)
+        if self._compare == "random" and result.history:
+            self._run_beside(planner, result)
         if not result.passed:
             pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
         return result
 
-    def _keep(self, result: Result) -> None:
+    def _keep(self, result: Result, label: str = "drt") -> None:
+        from .report.data import campaign_data, longest
+
         self.results.append(result)
+        self._item.stash.setdefault(CAMPAIGNS_KEY, []).append(campaign_data(result, label))
+        if label != "drt":
+            return
         if self.saved is not None:
             self.saved.record(result)
+        worst = longest(result.history)
+        failure = result.failure
+        self._item.user_properties.extend(
+            [
+                ("drt_scenarios", len(result.history)),
+                ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
+                ("drt_budget", f"{result.settings.budget:g}"),
+                ("drt_verdict", "ok" if failure is None else failure.kind),
+            ]
+        )
+
+    def _run_beside(self, planner: Callable[[Any], Any], drt: Result) -> None:
+        """Pure random testing, as many scenarios as the DRT campaign ran, its own seeds; report only."""
+        from dataclasses import replace
+
+        from .campaign import run_campaign
+        from .seeds import derive_seed
+
+        settings = replace(
+            self.settings,
+            strategy="random",
+            seed=derive_seed("compare", self.settings.seed),
+            iterations=len(drt.history),
+            explore=True,
+            shrink=False,
+        )
+        self._keep(run_campaign(planner, settings), "random")
 
 
 def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
@@ -402,4 +501,4 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
         saved = SavedFailures(FailureDatabase(drt.cache.mkdir(DATABASE_DIRECTORY)), item.nodeid, settings)
     results: list[Result] = []
     item.stash[RESULTS_KEY] = results
-    return DrtScenarios(settings, _rerun_hint(item, drt), results, item.stash[EXAMPLES_KEY], saved)
+    return DrtScenarios(settings, _rerun_hint(item, drt), results, item.stash[EXAMPLES_KEY], saved, item, drt.compare)

@@ -78,7 +78,7 @@ class Result:
     seconds: float
     """Wall time of the campaign."""
     planner_seconds: float = field(default=0.0)
-    """Time spent inside the planner."""
+    """Time spent inside the planner, shrinking included."""
     interrupted: bool = False
     """True when Ctrl-C stopped the campaign early (see ``CampaignInterrupted``)."""
     replays: tuple[ScenarioRecord, ...] = ()

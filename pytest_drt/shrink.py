@@ -31,6 +31,8 @@ class Minimal:
     calls: int
     """Planner calls spent shrinking (cache hits not counted)."""
     seconds: float
+    planner_seconds: float
+    """Time spent inside the planner while shrinking."""
     bound: str | None
     """``"shrink_calls"``, ``"shrink_time"`` or ``"interrupted"`` when shrinking stopped early, else None."""
 
@@ -50,6 +52,7 @@ class Minimal:
             "original_obstacles": self.original_obstacles,
             "calls": self.calls,
             "seconds": self.seconds,
+            "planner_seconds": self.planner_seconds,
             "bound": self.bound,
             "one_minimal": self.one_minimal,
         }
@@ -81,6 +84,7 @@ class Shrinker:
         self.max_seconds = max_seconds
         self.best = failure
         self.calls = 0
+        self.planner_seconds = 0.0
         self._verdicts: dict[frozenset[Cell], bool] = {frozenset(_cells(failure.matrix)): True}
         self._started = time.perf_counter()
 
@@ -95,6 +99,7 @@ class Shrinker:
             raise ShrinkBound("shrink_time")
         self.calls += 1
         record = self.run(self.workspace.matrix(layout), self.failure.seed)
+        self.planner_seconds += record.planner_seconds
         still = record.kind == self.failure.kind
         self._verdicts[key] = still
         if still and record.obstacle_count < self.best.obstacle_count:
@@ -119,6 +124,7 @@ class Shrinker:
             original_obstacles=self.failure.obstacle_count,
             calls=self.calls,
             seconds=time.perf_counter() - self._started,
+            planner_seconds=self.planner_seconds,
             bound=bound,
         )
 

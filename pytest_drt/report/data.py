@@ -1,0 +1,158 @@
+"""The report's data: campaigns as plain JSON-ready dicts, and the session document around them.
+
+This is what travels from pytest-xdist workers to the controller (as a JSON string on each test
+report) and what ``--drt-report-json`` writes. The schema is ``schema.json`` next to this file;
+``SCHEMA_VERSION`` changes whenever a field changes meaning or goes away.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..result import Result, ScenarioRecord
+from ..scenario import Workspace
+from ..stats import vargha_delaney_a12
+
+SCHEMA_ID = "pytest-drt report"
+SCHEMA_VERSION = 1
+PROFILE_SNAPSHOTS = (0.0, 0.25, 0.5, 0.75)
+"""Fractions of the campaign at which the profile is kept, besides the final one."""
+
+
+def finite(value: float | None) -> float | None:
+    """JSON has no infinity: an infinite number (a budget of math.inf, say) becomes null."""
+    return None if value is None or not math.isfinite(value) else value
+
+
+def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
+    """One scenario in full, for drawing it: obstacle cells and the planner's path."""
+    return {
+        "iteration": record.iteration,
+        "origin": record.origin,
+        "seed": record.seed,
+        "kind": record.kind,
+        "length": record.length,
+        "detail": record.verdict.detail,
+        "obstacles": [[int(i), int(j)] for i, j in zip(*record.matrix.nonzero())],
+        "path": None if record.path is None else record.path.tolist(),
+    }
+
+
+def longest(records: tuple[ScenarioRecord, ...]) -> ScenarioRecord | None:
+    """The scenario with the longest path (the paper's worst case); the earliest among equals."""
+    measured = [record for record in records if record.length is not None]
+    return max(measured, key=lambda record: (record.length, -record.iteration)) if measured else None
+
+
+def profile_snapshots(result: Result) -> list[dict[str, Any]]:
+    history = result.history
+    picked: dict[int, Any] = {}
+    for fraction in PROFILE_SNAPSHOTS:
+        if history:
+            record = history[min(int(fraction * len(history)), len(history) - 1)]
+            if record.profile is not None:
+                picked[record.iteration] = record.profile.tolist()
+    snapshots = [{"iteration": iteration, "profile": profile} for iteration, profile in sorted(picked.items())]
+    snapshots.append({"iteration": None, "profile": result.profile.tolist()})
+    return snapshots
+
+
+def campaign_data(result: Result, label: str) -> dict[str, Any]:
+    """A campaign as the report needs it. ``label`` names it (``"drt"``, ``"random"``)."""
+    settings = result.settings
+    workspace = Workspace.from_settings(settings)
+    failure = result.failure
+    minimal = result.minimal
+    worst = longest(result.history)
+    return {
+        "label": label,
+        "strategy": settings.strategy,
+        "seed": result.seed,
+        "settings": {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()},
+        "geometry": {
+            "region": list(settings.region),
+            "grid": list(settings.grid),
+            "radius": workspace.radius,
+            "start": list(settings.start),
+            "goal": list(settings.goal),
+        },
+        "passed": result.passed,
+        "interrupted": result.interrupted,
+        "scenarios": len(result.history),
+        "failure_counts": result.failure_counts,
+        "seconds": result.seconds,
+        "planner_seconds": result.planner_seconds,
+        "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),
+        "lengths": [record.length for record in result.history],
+        "kinds": [record.kind for record in result.history],
+        "obstacle_counts": [record.obstacle_count for record in result.history],
+        "replays": [scenario_data(record) for record in result.replays],
+        "worst": None if worst is None else scenario_data(worst),
+        "failure": None if failure is None else scenario_data(failure),
+        "first_failure": None if result.first_failure is None else scenario_data(result.first_failure),
+        "minimal": None
+        if minimal is None
+        else {
+            **scenario_data(minimal.record),
+            "original_obstacles": minimal.original_obstacles,
+            "calls": minimal.calls,
+            "bound": minimal.bound,
+            "one_minimal": minimal.one_minimal,
+        },
+        "profiles": profile_snapshots(result),
+    }
+
+
+def lengths_of(campaign: dict[str, Any]) -> list[float]:
+    return [length for length in campaign["lengths"] if length is not None]
+
+
+def worst_length(campaign: dict[str, Any]) -> float | None:
+    lengths = lengths_of(campaign)
+    return max(lengths) if lengths else None
+
+
+def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """A12 of DRT's path lengths over random testing's, when both ran (``--drt-compare=random``);
+    also of the worst lengths when several campaign pairs ran."""
+    drt = [c for c in campaigns if c["label"] == "drt"]
+    random = [c for c in campaigns if c["label"] == "random"]
+    drt_lengths = [length for c in drt for length in lengths_of(c)]
+    random_lengths = [length for c in random for length in lengths_of(c)]
+    if not drt_lengths or not random_lengths:
+        return None
+    drt_worst = [w for w in map(worst_length, drt) if w is not None]
+    random_worst = [w for w in map(worst_length, random) if w is not None]
+    several = len(drt_worst) > 1 and len(random_worst) > 1
+    return {
+        "a12_lengths": vargha_delaney_a12(drt_lengths, random_lengths),
+        "a12_worst": vargha_delaney_a12(drt_worst, random_worst) if several else None,
+        "campaigns": [len(drt), len(random)],
+    }
+
+
+def report_entry(nodeid: str, outcome: str, duration: float, campaigns: list[dict[str, Any]]) -> dict[str, Any]:
+    return {
+        "nodeid": nodeid,
+        "outcome": outcome,
+        "duration": duration,
+        "campaigns": campaigns,
+        "comparison": comparison(campaigns),
+    }
+
+
+def document(tests: list[dict[str, Any]], base_seed: int, interrupted: bool) -> dict[str, Any]:
+    """The whole report: every drt test, in node id order, and the session-wide comparison."""
+    ordered = sorted(tests, key=lambda test: test["nodeid"])
+    from .. import __version__
+
+    return {
+        "schema": SCHEMA_ID,
+        "version": SCHEMA_VERSION,
+        "pytest_drt": __version__,
+        "base_seed": base_seed,
+        "interrupted": interrupted,
+        "tests": ordered,
+        "comparison": comparison([campaign for test in ordered for campaign in test["campaigns"]]),
+    }

@@ -1,0 +1,44 @@
+"""The end-of-session table, one row per drt test: for the terminal and the HTML page."""
+
+from __future__ import annotations
+
+from typing import Any
+
+HEADER = ("test", "scenarios", "worst / budget", "verdict", "obstacles", "time")
+
+
+def _row(test: dict[str, Any]) -> tuple[str, ...]:
+    drt = [c for c in test["campaigns"] if c["label"] == "drt"] or test["campaigns"]
+    scenarios = sum(c["scenarios"] for c in drt)
+    lengths = [length for c in drt for length in c["lengths"] if length is not None]
+    budget = drt[0]["settings"]["budget"]
+    worst = f"{max(lengths):.1f}" if lengths else "-"
+    failing = next((c for c in drt if c["failure"] is not None), None)
+    verdict = "ok" if failing is None else failing["failure"]["kind"]
+    if any(c["interrupted"] for c in drt):
+        verdict += " (interrupted)"
+    obstacles = "-"
+    if failing is not None:
+        found = len(failing["failure"]["obstacles"])
+        minimal = failing["minimal"]
+        obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
+    seconds = sum(c["seconds"] for c in test["campaigns"])
+    budget_text = "none" if budget is None else f"{budget:g}"
+    return (test["nodeid"], str(scenarios), f"{worst} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
+
+
+def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
+    """The header and one row of text cells per test."""
+    return [HEADER] + [_row(test) for test in document["tests"]]
+
+
+def summary_lines(document: dict[str, Any]) -> list[str]:
+    """The table as aligned lines: text left, numbers right."""
+    rows = summary_rows(document)
+    widths = [max(len(row[k]) for row in rows) for k in range(len(HEADER))]
+    right = {1, 2, 5}
+    lines = []
+    for row in rows:
+        cells = [cell.rjust(widths[k]) if k in right else cell.ljust(widths[k]) for k, cell in enumerate(row)]
+        lines.append("  ".join(cells).rstrip())
+    return lines
