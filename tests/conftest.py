@@ -1,8 +1,12 @@
-# pytester's in-process runs restore sys.modules afterwards, and numpy cannot be imported twice in
-# one process: import the engine (with numpy and shapely) and Hypothesis, whose pytest plugin
-# imports it at the end of every run, once, before any inline run.
+# pytester's in-process runs restore sys.modules afterwards, and numpy (and matplotlib's caches)
+# cannot be imported twice in one process: import the engine, the report and Hypothesis (whose
+# pytest plugin imports it at the end of every run) once, before any inline run.
 import hypothesis  # noqa: F401
+import matplotlib.backends.backend_svg  # noqa: F401
 import shapely  # noqa: F401
 
 import pytest_drt.campaign  # noqa: F401
+import pytest_drt.database  # noqa: F401
 import pytest_drt.message  # noqa: F401
+import pytest_drt.report.data  # noqa: F401
+import pytest_drt.report.html  # noqa: F401

@@ -1,30 +1,41 @@
 """The examples are what the README's first command runs: they must do what the README says."""
 
+import shlex
 from pathlib import Path
 
 import pytest
 
 pytest.importorskip("ompl")
 
-EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+README = (ROOT / "README.md").read_text()
 
 
-def test_examples_falsify_rrt_and_pass_the_rest(pytester):
-    result = pytester.runpytest_subprocess(str(EXAMPLES), "-p", "no:cacheprovider", "-rf")
+def main_job_arguments():
+    """The pytest arguments of the README's first command, with the examples' path made absolute."""
+    command = README.split("```bash", 1)[1].split("```", 1)[0].strip()
+    arguments = shlex.split(command.split(".venv/bin/pytest", 1)[1])
+    return [str(EXAMPLES) if argument == "examples" else argument for argument in arguments]
+
+
+def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytester):
+    arguments = main_job_arguments()
+    assert arguments[0] == str(EXAMPLES) and "--drt-report" in arguments
+    result = pytester.runpytest_subprocess(*arguments, "-rf")
     result.assert_outcomes(failed=1, passed=4)
     result.stdout.fnmatch_lines(["FAILED *examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget*"])
-    assert (
-        "rerun: pytest 'examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0"
-        in result.stdout.str()
-    )
     text = result.stdout.str()
+    assert "rerun: pytest 'examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0" in text
     assert "verdict: budget at iteration" in text and "> budget 200" in text
     assert "nanobind" not in text + result.stderr.str()
+    page = (pytester.path / "drt-report.html").read_text()
+    assert page.count('<section class="test"') == 3  # the comparison uses falsify() directly
+    assert "Vargha-Delaney A12" in page
 
 
 def test_the_readme_shows_the_real_failure_message(pytester):
-    readme = (EXAMPLES.parent / "README.md").read_text()
-    shown = readme.split("## The failure message", 1)[1].split("```")[1].strip().splitlines()
+    shown = README.split("## The failure message", 1)[1].split("```")[1].strip().splitlines()
     result = pytester.runpytest_subprocess(str(EXAMPLES / "test_ompl_rrt.py"), "-p", "no:cacheprovider")
     result.assert_outcomes(failed=1)
     lines = result.stdout.lines

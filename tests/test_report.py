@@ -1,0 +1,293 @@
+"""--drt-report, --drt-report-json, --drt-compare, the terminal summary and JUnit properties."""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from pytest_drt.report.data import SCHEMA_VERSION, comparison, finite
+from pytest_drt.report.summary import summary_lines
+
+SCHEMA = json.loads((Path(__file__).resolve().parent.parent / "pytest_drt" / "report" / "schema.json").read_text())
+
+TESTS = """
+import pytest
+
+def straight(scenario):
+    return [scenario.start, scenario.goal]
+
+def below(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
+
+@pytest.mark.drt(budget=250, iterations=20)
+def test_passes(drt_scenarios):
+    drt_scenarios.check(below)
+
+@pytest.mark.drt(budget=130, iterations=20)
+def test_collides(drt_scenarios):
+    drt_scenarios.check(straight)
+
+@pytest.mark.drt(budget=float("inf"), iterations=15, explore=True)
+def test_unbounded(drt_scenarios):
+    drt_scenarios.check(below)
+
+def test_plain():
+    pass
+"""
+
+NODES = ("test_drt.py::test_collides", "test_drt.py::test_passes", "test_drt.py::test_unbounded")
+
+
+@pytest.fixture
+def project(pytester):
+    pytester.makepyfile(test_drt=TESTS)
+    return pytester
+
+
+def validate(document):
+    jsonschema.validate(document, SCHEMA, cls=jsonschema.Draft202012Validator)
+
+
+def test_the_schema_is_a_valid_json_schema():
+    jsonschema.Draft202012Validator.check_schema(SCHEMA)
+    assert SCHEMA["properties"]["version"]["const"] == SCHEMA_VERSION
+
+
+def test_json_report_validates_and_holds_every_drt_test(project):
+    project.mkdir("out")
+    result = project.runpytest("--drt-report-json=out/report.json", "--drt-no-db")
+    result.assert_outcomes(passed=3, failed=1)
+    document = json.loads((project.path / "out" / "report.json").read_text())
+    validate(document)
+    assert [test["nodeid"] for test in document["tests"]] == list(NODES)
+    collides, passes, unbounded = document["tests"]
+    assert collides["outcome"] == "failed" and passes["outcome"] == "passed"
+    campaign = collides["campaigns"][0]
+    assert campaign["label"] == "drt" and campaign["failure_counts"] == {"collision": 1}
+    assert campaign["scenarios"] == 1 and campaign["failure"]["kind"] == "collision"
+    assert campaign["minimal"]["one_minimal"] and len(campaign["minimal"]["obstacles"]) == 1
+    assert passes["campaigns"][0]["scenarios"] == 20 and passes["campaigns"][0]["lengths"] == [200.0] * 20
+    assert unbounded["campaigns"][0]["settings"]["budget"] is None
+    assert len(passes["campaigns"][0]["profiles"]) == 5  # 4 points of the campaign and the end
+    assert document["comparison"] is None and not document["interrupted"]
+    assert "drt report: " in result.stdout.str() and "report.json" in result.stdout.str()
+
+
+def test_html_report_is_self_contained_with_a_section_per_test(project):
+    project.runpytest("--drt-report", "--drt-no-db").assert_outcomes(passed=3, failed=1)
+    page = (project.path / "drt-report.html").read_text()
+    for nodeid in NODES:
+        assert f'data-nodeid="{nodeid}"' in page
+    assert "test_plain" not in page
+    assert page.count('<img src="data:image/svg+xml;base64,') >= 3 * 2
+    assert not re.search(r"""(src|href)=["']?(https?:|//)""", page)
+    assert "<script" not in page and "<link" not in page
+    assert "Path length per scenario" in page and "minimal reproduction" in page
+
+
+def test_compare_runs_random_testing_beside_drt(project):
+    result = project.runpytest(
+        "--drt-compare=random", "--drt-report-json=report.json", "--drt-report=r.html", "--drt-no-db"
+    )
+    result.assert_outcomes(passed=3, failed=1)  # the random campaigns do not change outcomes
+    document = json.loads((project.path / "report.json").read_text())
+    validate(document)
+    for test in document["tests"]:
+        drt, random = test["campaigns"]
+        assert (drt["label"], random["label"], random["strategy"]) == ("drt", "random", "random")
+        assert random["scenarios"] == drt["scenarios"] and random["seed"] != drt["seed"]
+        assert random["minimal"] is None
+    passes = document["tests"][1]
+    assert passes["comparison"]["a12_lengths"] == 0.5  # both always 200
+    assert document["comparison"]["a12_worst"] is not None
+    page = (project.path / "r.html").read_text()
+    assert "Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>0.50</b>" in page
+
+
+def test_terminal_summary_has_one_aligned_row_per_drt_test(project):
+    result = project.runpytest("--drt-no-db")
+    lines = result.stdout.lines
+    top = next(i for i, line in enumerate(lines) if "drt summary" in line)
+    header, *rows = lines[top + 1 : top + 5]
+    assert header.split() == ["test", "scenarios", "worst", "/", "budget", "verdict", "obstacles", "time"]
+    assert [row.split()[0] for row in rows] == list(NODES)
+    assert rows[0].split()[1:6] == ["1", "100.0", "/", "130", "collision"]
+    assert rows[1].split()[1:6] == ["20", "200.0", "/", "250", "ok"]
+    assert "none" in rows[2]
+    end = header.index("scenarios") + len("scenarios")  # numbers are right-aligned under their header
+    assert all(row[:end].endswith(count) for row, count in zip(rows, ["1", "20", "15"]))
+    assert len({row.index(row.split()[1]) + len(row.split()[1]) for row in rows}) == 1
+
+
+def test_summary_lines_align_numbers_right():
+    document = {
+        "tests": [
+            {"nodeid": "a.py::t", "campaigns": [campaign(lengths=[150.0], budget=130.0)]},
+            {"nodeid": "b.py::longer_name", "campaigns": [campaign(lengths=[99.5, 101.25], budget=None)]},
+        ]
+    }
+    header, first, second = summary_lines(document)
+    assert first.index("150.0 / 130") + len("150.0 / 130") == second.index("101.2 / none") + len("101.2 / none")
+    assert header.startswith("test ")
+
+
+def campaign(lengths, budget, label="drt"):
+    return {
+        "label": label,
+        "scenarios": len(lengths),
+        "lengths": lengths,
+        "settings": {"budget": budget},
+        "failure": None,
+        "minimal": None,
+        "interrupted": False,
+        "seconds": 0.5,
+    }
+
+
+def test_comparison_statistics():
+    drt = [campaign([3.0, 4.0], 10.0), campaign([5.0], 10.0)]
+    random = [campaign([1.0, 2.0], 10.0, "random"), campaign([None, 4.0], 10.0, "random")]
+    found = comparison(drt + random)
+    # lengths 3, 4, 5 against 1, 2, 4 (no length dropped): 2 + 2.5 + 3 of 9 pairs
+    assert found["a12_lengths"] == pytest.approx(7.5 / 9)
+    # worst 4, 5 against 2, 4: 1.5 + 2 of 4 pairs
+    assert found["a12_worst"] == pytest.approx(3.5 / 4) and found["campaigns"] == [2, 2]
+    assert comparison(drt) is None
+    assert finite(float("inf")) is None and finite(2.5) == 2.5
+
+
+def test_junit_xml_carries_drt_properties(project):
+    project.runpytest("--junitxml=junit.xml", "--drt-no-db")
+    tree = ElementTree.parse(project.path / "junit.xml")
+    cases = {case.get("name"): case for case in tree.iter("testcase")}
+    properties = {prop.get("name"): prop.get("value") for prop in cases["test_collides"].iter("property")}
+    assert properties == {
+        "drt_scenarios": "1",
+        "drt_worst_length": "100",
+        "drt_budget": "130",
+        "drt_verdict": "collision",
+    }
+    passed = {prop.get("name"): prop.get("value") for prop in cases["test_passes"].iter("property")}
+    assert passed["drt_verdict"] == "ok" and passed["drt_scenarios"] == "20"
+    assert not list(cases["test_plain"].iter("property"))
+
+
+def test_xdist_gives_one_merged_report_and_one_summary(project):
+    pytest.importorskip("xdist")
+    result = project.runpytest_subprocess("-n", "2", "--drt-report-json=report.json", "--drt-report", "--drt-no-db")
+    result.assert_outcomes(passed=3, failed=1)
+    document = json.loads((project.path / "report.json").read_text())
+    validate(document)
+    assert [test["nodeid"] for test in document["tests"]] == list(NODES)
+    assert result.stdout.str().count("drt summary") == 1
+    assert sorted(p.name for p in project.path.iterdir() if p.name.startswith(("report", "drt-report"))) == [
+        "drt-report.html",
+        "report.json",
+    ]
+    plain = project.runpytest_subprocess("-p", "no:xdist", "--drt-report-json=plain.json", "--drt-no-db")
+    plain.assert_outcomes(passed=3, failed=1)
+    assert [t["nodeid"] for t in json.loads((project.path / "plain.json").read_text())["tests"]] == list(NODES)
+
+
+def test_an_interrupted_run_still_writes_the_report_of_finished_tests(pytester):
+    pytester.makepyfile(
+        test_drt=TESTS
+        + """
+@pytest.mark.drt(budget=250, iterations=20)
+def test_zz_interrupted(drt_scenarios):
+    def planner(scenario):
+        raise KeyboardInterrupt
+    drt_scenarios.check(planner)
+"""
+    )
+    result = pytester.runpytest("--drt-report-json=report.json", "--drt-report", "--drt-no-db")
+    assert result.ret == pytest.ExitCode.INTERRUPTED
+    document = json.loads((pytester.path / "report.json").read_text())
+    validate(document)
+    assert document["interrupted"] is True
+    assert [test["nodeid"] for test in document["tests"]] == list(NODES)
+    page = (pytester.path / "drt-report.html").read_text()
+    assert "the run was interrupted; finished tests only" in page
+
+
+@pytest.mark.parametrize(
+    "option, expected",
+    [
+        ("--drt-report=missing/dir/report.html", "the directory missing/dir does not exist"),
+        ("--drt-report-json=missing/report.json", "the directory missing does not exist"),
+        ("--drt-report=.", "that is a directory"),
+    ],
+)
+def test_an_unwritable_report_path_is_an_error_at_session_start(project, option, expected):
+    result = project.runpytest(option)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert expected in result.stderr.str()
+    assert "passed" not in result.stdout.str() and "failed" not in result.stdout.str()
+
+
+@pytest.mark.skipif(getattr(os, "geteuid", lambda: 1)() == 0, reason="root may write into a read-only directory")
+def test_a_read_only_directory_is_refused(project):
+    locked = project.mkdir("locked")
+    locked.chmod(0o500)
+    result = project.runpytest(f"--drt-report={locked}/report.html")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "cannot write there (permission denied)" in result.stderr.str()
+
+
+def test_the_html_report_without_matplotlib_says_how_to_install_it(project, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    result = project.runpytest("--drt-report")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert 'draws its plots with matplotlib, which is not installed: pip install "pytest-drt[report]"' in (
+        result.stderr.str()
+    )
+    project.runpytest("--drt-report-json=report.json", "--drt-no-db").assert_outcomes(passed=3, failed=1)
+
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--hide-scrollbars",
+]
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="needs Debian's chromium package (apt-get install chromium)")
+def test_the_report_renders_in_headless_chromium(project, tmp_path):
+    from PIL import Image
+
+    project.runpytest("--drt-report=page.html", "--drt-compare=random", "--drt-no-db")
+    page = (project.path / "page.html").as_uri()
+    common = [CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}"]
+    shot = tmp_path / "shot.png"
+    screenshot = subprocess.run(
+        [*common, "--window-size=1200,1600", f"--screenshot={shot}", "--enable-logging=stderr", "--v=0", page],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert shot.exists(), screenshot.stderr
+    image = Image.open(shot).convert("L")
+    low, high = image.getextrema()
+    assert high - low > 100  # not blank
+    assert len(image.resize((60, 80)).getcolors(maxcolors=4800)) > 10  # text and plots, not one flat colour
+    console = [line for line in screenshot.stderr.splitlines() if "CONSOLE" in line]
+    assert console == []
+    dom = subprocess.run([*common, "--dump-dom", page], capture_output=True, text=True, timeout=120).stdout
+    for nodeid in NODES:
+        assert f'data-nodeid="{nodeid}"' in dom
+    assert dom.count("<section") == len(NODES)
