@@ -15,16 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from .seeds import derive_seed
-from .settings import Settings, SettingsError, check_names, make_settings, parse_ini
+from .fixture import DrtScenarios, SavedFailures
+from .markers import EXAMPLE_MARKER, INI_PREFIX, MARKER, examples_for, marker_options, settings_for
+from .settings import Settings, SettingsError, make_settings, parse_ini
 
 if TYPE_CHECKING:
-    from .database import FailureDatabase, SavedFailure
-    from .result import Result
     from .scenario import Example
 
-MARKER = "drt"
-EXAMPLE_MARKER = "drt_example"
 FIXTURE = "drt_scenarios"
 OPTION_SEED = "--drt-seed"
 OPTION_ITERATIONS = "--drt-iterations"
@@ -35,7 +32,6 @@ OPTION_COMPARE = "--drt-compare"
 DEFAULT_REPORT = "drt-report.html"
 DATABASE_DIRECTORY = "pytest-drt"
 """Name of the failure database's directory under pytest's cache (.pytest_cache/d/pytest-drt)."""
-INI_PREFIX = "drt_"
 INI_SETTINGS = {
     "budget": "default path-length budget of drt tests (a marker's budget= wins)",
     "iterations": "default scenarios per campaign (200)",
@@ -79,9 +75,8 @@ class DrtConfig:
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
-EXAMPLES_KEY = pytest.StashKey["list[Example]"]()
-CAMPAIGNS_KEY = pytest.StashKey["list[dict[str, Any]]"]()
-RESULTS_KEY = pytest.StashKey["list[Result]"]()
+EXAMPLES_KEY: pytest.StashKey[list[Example]] = pytest.StashKey()
+CAMPAIGNS_KEY: pytest.StashKey[list[dict[str, Any]]] = pytest.StashKey()
 
 
 def _whole_number(option: str, low: int) -> Callable[[str], int]:
@@ -224,87 +219,6 @@ def pytest_report_header(config: pytest.Config) -> str:
     return header
 
 
-def _marker_options(item: pytest.Item) -> dict[str, Any]:
-    """Keywords of every drt marker on the item, the closest (the function's) winning."""
-    options: dict[str, Any] = {}
-    for marker in reversed(list(item.iter_markers(MARKER))):
-        if marker.args:
-            raise _usage(item, f"@pytest.mark.drt takes keywords only (e.g. budget=130), got {marker.args!r}")
-        options.update(marker.kwargs)
-    return options
-
-
-def _usage(item: pytest.Item, text: str) -> pytest.UsageError:
-    return pytest.UsageError(f"{item.nodeid}: {text}")
-
-
-def settings_for(item: pytest.Item, drt: DrtConfig) -> Settings:
-    """The engine settings of one drt test: marker beats ini beats defaults; --drt-iterations beats all."""
-    marked = _marker_options(item)
-    try:
-        check_names(marked)
-    except SettingsError as error:
-        raise _usage(
-            item, f"@pytest.mark.drt({error.name}={error.value!r}) is not a setting: {error.explanation}"
-        ) from None
-    options = {**drt.ini, **marked}
-    if "budget" not in options:
-        raise _usage(
-            item,
-            "@pytest.mark.drt needs budget=<the longest acceptable path length>, a number > 0 "
-            f"(or set the ini option {INI_PREFIX}budget)",
-        )
-    if "seed" not in options:
-        options["seed"] = derive_seed(drt.base_seed, item.nodeid)
-    if drt.iterations_override is not None:
-        options["iterations"] = drt.iterations_override
-    try:
-        return make_settings(**options)
-    except SettingsError as error:
-        if error.name in marked:
-            where = f"@pytest.mark.drt({error.name}={error.value!r})"
-        else:
-            where = (
-                f"ini option {INI_PREFIX}{error.name} = {drt.ini_text.get(error.name, '')!r} (with this test's marker)"
-            )
-        raise _usage(item, f"{where} is not allowed: {error.explanation}") from None
-
-
-EXAMPLE_SHAPE = "obstacles=[(row, col), ...], a list of pairs of whole numbers, and optionally seed=N (N >= 0)"
-
-
-def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
-    """The item's drt_example layouts in the order they are written (module, class, then the
-    function's decorators from the top)."""
-    from .scenario import Example, Workspace
-    from .seeds import derive_seed
-
-    workspace = Workspace.from_settings(settings)
-    examples = []
-    for index, marker in enumerate(reversed(list(item.iter_markers(EXAMPLE_MARKER))), start=1):
-        written = "@pytest.mark.drt_example(" + ", ".join(f"{k}={v!r}" for k, v in marker.kwargs.items()) + ")"
-        if marker.args or set(marker.kwargs) - {"obstacles", "seed"} or "obstacles" not in marker.kwargs:
-            raise _usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
-        obstacles, seed = marker.kwargs["obstacles"], marker.kwargs.get("seed")
-        pairs = isinstance(obstacles, (list, tuple)) and all(
-            isinstance(cell, (list, tuple)) and len(cell) == 2 and all(_whole(v) for v in cell) for cell in obstacles
-        )
-        if not pairs or (seed is not None and not (_whole(seed) and seed >= 0)):
-            raise _usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
-        cells = tuple((int(i), int(j)) for i, j in obstacles)
-        try:
-            workspace.matrix(cells)
-        except ValueError as error:
-            raise _usage(item, f"{written} is not allowed: {error}") from None
-        seed = derive_seed("example", settings.seed, index) if seed is None else seed
-        examples.append(Example(cells, seed, "drt_example"))
-    return examples
-
-
-def _whole(value: Any) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list[pytest.Item]) -> None:
     """Validate every drt test before anything runs; report all bad ones at once as a usage error."""
     drt = config.stash[CONFIG_KEY]
@@ -318,7 +232,8 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
                 problems.append(f"{item.nodeid}: @pytest.mark.drt_example needs a @pytest.mark.drt(budget=...) marker")
             continue
         try:
-            item.stash[SETTINGS_KEY] = settings = settings_for(item, drt)
+            settings = settings_for(item, drt.ini, drt.ini_text, drt.base_seed, drt.iterations_override)
+            item.stash[SETTINGS_KEY] = settings
             item.stash[EXAMPLES_KEY] = examples_for(item, settings)
         except pytest.UsageError as error:
             problems.append(str(error))
@@ -326,158 +241,9 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         raise pytest.UsageError("\n".join(problems))
 
 
-class DrtDatabaseWarning(pytest.PytestWarning):
-    """A file of the failure database could not be used and was ignored."""
-
-
-class SavedFailures:
-    """This test's entries in the failure database: loaded when the fixture starts, updated after
-    each campaign (so an interrupted session keeps what it found)."""
-
-    def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
-        from .database import DatabaseProblem
-        from .scenario import Workspace
-
-        self.database = database
-        self.nodeid = nodeid
-        self.entries: list[SavedFailure] = []
-        try:
-            loaded = database.load(nodeid)
-        except DatabaseProblem as problem:
-            _warn(f"ignored: {problem}")
-            loaded = []
-        workspace = Workspace.from_settings(settings)
-        for entry in loaded:
-            try:
-                if entry.grid != settings.grid:
-                    raise ValueError(f"saved for a {entry.grid} grid, the test now has {settings.grid}")
-                workspace.matrix(entry.obstacles)
-            except ValueError as error:
-                _warn(f"dropped a saved failure of {nodeid} in {database.path(nodeid)}: {error}")
-                continue
-            self.entries.append(entry)
-        if len(self.entries) != len(loaded):
-            self.save(self.entries)
-
-    def examples(self) -> list[Example]:
-        return [entry.example() for entry in self.entries]
-
-    def record(self, result: Result) -> None:
-        from .database import updated
-
-        self.save(updated(self.entries, result))
-
-    def save(self, entries: list[SavedFailure]) -> None:
-        try:
-            self.database.save(self.nodeid, entries)
-        except OSError as error:
-            _warn(f"could not save failures of {self.nodeid} in {self.database.path(self.nodeid)}: {error}")
-            return
-        self.entries = entries
-
-
-def _warn(text: str) -> None:
-    import warnings
-
-    warnings.warn(DrtDatabaseWarning(f"pytest-drt failure database: {text}"), stacklevel=3)
-
-
-class DrtScenarios:
-    """The ``drt_scenarios`` fixture: runs this test's campaign against a planner."""
-
-    def __init__(
-        self,
-        settings: Settings,
-        rerun: str,
-        results: list[Result],
-        examples: list[Example],
-        saved: SavedFailures | None,
-        item: pytest.Item,
-        compare: str | None = None,
-    ) -> None:
-        self.settings = settings
-        """This test's validated campaign settings."""
-        self.rerun = rerun
-        """The command that repeats this test's campaign."""
-        self.results = results
-        """Results of the campaigns run so far in this test."""
-        self.examples = examples
-        """The ``drt_example`` layouts, replayed first."""
-        self.saved = saved
-        """This test's saved failures, replayed after the examples (None without the database)."""
-        self._item = item
-        self._compare = compare
-
-    def check(self, planner: Callable[[Any], Any]) -> Result:
-        """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
-
-        ``planner`` is any callable taking a :class:`pytest_drt.Scenario` and returning a list of
-        (x, y) points from start to goal, or None when it finds no path. The ``drt_example``
-        layouts run first, then the failures saved by earlier runs, then the search. Returns the
-        :class:`pytest_drt.Result` when no scenario failed.
-        """
-        __tracebackhide__ = True
-        from .campaign import CampaignInterrupted, run_campaign
-        from .message import failure_message
-
-        if not callable(planner):
-            pytest.fail(
-                f"{FIXTURE}.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
-            )
-        replays = self.examples + (self.saved.examples() if self.saved is not None else [])
-        try:
-            result = run_campaign(planner, self.settings, replays)
-        except CampaignInterrupted as interrupted:
-            self._keep(interrupted.result)  # nothing found is lost
-            raise
-        self._keep(result)
-        if self._compare == "random" and result.history:
-            self._run_beside(planner, result)
-        if not result.passed:
-            pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
-        return result
-
-    def _keep(self, result: Result, label: str = "drt") -> None:
-        from .report.data import campaign_data, longest
-
-        self.results.append(result)
-        self._item.stash.setdefault(CAMPAIGNS_KEY, []).append(campaign_data(result, label))
-        if label != "drt":
-            return
-        if self.saved is not None:
-            self.saved.record(result)
-        worst = longest(result.history)
-        failure = result.failure
-        self._item.user_properties.extend(
-            [
-                ("drt_scenarios", len(result.history)),
-                ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
-                ("drt_budget", f"{result.settings.budget:g}"),
-                ("drt_verdict", "ok" if failure is None else failure.kind),
-            ]
-        )
-
-    def _run_beside(self, planner: Callable[[Any], Any], drt: Result) -> None:
-        """Pure random testing, as many scenarios as the DRT campaign ran, its own seeds; report only."""
-        from dataclasses import replace
-
-        from .campaign import run_campaign
-        from .seeds import derive_seed
-
-        settings = replace(
-            self.settings,
-            strategy="random",
-            seed=derive_seed("compare", self.settings.seed),
-            iterations=len(drt.history),
-            explore=True,
-            shrink=False,
-        )
-        self._keep(run_campaign(planner, settings), "random")
-
-
 def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
     command = f"pytest '{item.nodeid}'"
-    if "seed" in _marker_options(item):
+    if "seed" in marker_options(item):
         command += " (the marker fixes the campaign seed)"
     else:
         command += f" {OPTION_SEED}={drt.base_seed}"
@@ -499,6 +265,8 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
         from .database import FailureDatabase
 
         saved = SavedFailures(FailureDatabase(drt.cache.mkdir(DATABASE_DIRECTORY)), item.nodeid, settings)
-    results: list[Result] = []
-    item.stash[RESULTS_KEY] = results
-    return DrtScenarios(settings, _rerun_hint(item, drt), results, item.stash[EXAMPLES_KEY], saved, item, drt.compare)
+    campaigns: list[dict[str, Any]] = []
+    item.stash[CAMPAIGNS_KEY] = campaigns
+    rerun = _rerun_hint(item, drt)
+    examples = item.stash[EXAMPLES_KEY]
+    return DrtScenarios(settings, rerun, [], examples, saved, campaigns, item.user_properties, drt.compare)

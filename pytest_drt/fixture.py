@@ -1,0 +1,166 @@
+"""The ``drt_scenarios`` fixture's object, and the glue between a test and its saved failures."""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+from .settings import Settings
+
+if TYPE_CHECKING:
+    from .database import FailureDatabase, SavedFailure
+    from .result import Result
+    from .scenario import Example
+
+
+class DrtDatabaseWarning(pytest.PytestWarning):
+    """A file of the failure database could not be used and was ignored."""
+
+
+class SavedFailures:
+    """This test's entries in the failure database: loaded when the fixture starts, updated after
+    each campaign (so an interrupted session keeps what it found)."""
+
+    def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
+        from .database import DatabaseProblem
+        from .scenario import Workspace
+
+        self.database = database
+        self.nodeid = nodeid
+        self.entries: list[SavedFailure] = []
+        try:
+            loaded = database.load(nodeid)
+        except DatabaseProblem as problem:
+            _warn(f"ignored: {problem}")
+            loaded = []
+        workspace = Workspace.from_settings(settings)
+        for entry in loaded:
+            try:
+                if entry.grid != settings.grid:
+                    raise ValueError(f"saved for a {entry.grid} grid, the test now has {settings.grid}")
+                workspace.matrix(entry.obstacles)
+            except ValueError as error:
+                _warn(f"dropped a saved failure of {nodeid} in {database.path(nodeid)}: {error}")
+                continue
+            self.entries.append(entry)
+        if len(self.entries) != len(loaded):
+            self.save(self.entries)
+
+    def examples(self) -> list[Example]:
+        return [entry.example() for entry in self.entries]
+
+    def record(self, result: Result) -> None:
+        from .database import updated
+
+        self.save(updated(self.entries, result))
+
+    def save(self, entries: list[SavedFailure]) -> None:
+        try:
+            self.database.save(self.nodeid, entries)
+        except OSError as error:
+            _warn(f"could not save failures of {self.nodeid} in {self.database.path(self.nodeid)}: {error}")
+            return
+        self.entries = entries
+
+
+def _warn(text: str) -> None:
+    warnings.warn(DrtDatabaseWarning(f"pytest-drt failure database: {text}"), stacklevel=3)
+
+
+class DrtScenarios:
+    """The ``drt_scenarios`` fixture: runs this test's campaign against a planner."""
+
+    def __init__(
+        self,
+        settings: Settings,
+        rerun: str,
+        results: list[Result],
+        examples: list[Example],
+        saved: SavedFailures | None,
+        campaigns: list[dict[str, Any]],
+        properties: list[tuple[str, object]],
+        compare: str | None = None,
+    ) -> None:
+        self.settings = settings
+        """This test's validated campaign settings."""
+        self.rerun = rerun
+        """The command that repeats this test's campaign."""
+        self.results = results
+        """Results of the campaigns run so far in this test."""
+        self.examples = examples
+        """The ``drt_example`` layouts, replayed first."""
+        self.saved = saved
+        """This test's saved failures, replayed after the examples (None without the database)."""
+        self.campaigns = campaigns
+        """The campaigns as report data, for the reports."""
+        self._properties = properties
+        self._compare = compare
+
+    def check(self, planner: Callable[[Any], Any]) -> Result:
+        """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
+
+        ``planner`` is any callable taking a :class:`pytest_drt.Scenario` and returning a list of
+        (x, y) points from start to goal, or None when it finds no path. The ``drt_example``
+        layouts run first, then the failures saved by earlier runs, then the search. Returns the
+        :class:`pytest_drt.Result` when no scenario failed.
+        """
+        __tracebackhide__ = True
+        from .campaign import CampaignInterrupted, run_campaign
+        from .message import failure_message
+
+        if not callable(planner):
+            pytest.fail(
+                f"drt_scenarios.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
+            )
+        replays = self.examples + (self.saved.examples() if self.saved is not None else [])
+        try:
+            result = run_campaign(planner, self.settings, replays)
+        except CampaignInterrupted as interrupted:
+            self._keep(interrupted.result)  # nothing found is lost
+            raise
+        self._keep(result)
+        if self._compare == "random" and result.history:
+            self._run_beside(planner, result)
+        if not result.passed:
+            pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
+        return result
+
+    def _keep(self, result: Result, label: str = "drt") -> None:
+        from .report.data import campaign_data, longest
+
+        self.results.append(result)
+        self.campaigns.append(campaign_data(result, label))
+        if label != "drt":
+            return
+        if self.saved is not None:
+            self.saved.record(result)
+        worst = longest(result.history)
+        failure = result.failure
+        self._properties.extend(
+            [
+                ("drt_scenarios", len(result.history)),
+                ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
+                ("drt_budget", f"{result.settings.budget:g}"),
+                ("drt_verdict", "ok" if failure is None else failure.kind),
+            ]
+        )
+
+    def _run_beside(self, planner: Callable[[Any], Any], drt: Result) -> None:
+        """Pure random testing, as many scenarios as the DRT campaign ran, its own seeds; report only."""
+        from dataclasses import replace
+
+        from .campaign import run_campaign
+        from .seeds import derive_seed
+
+        settings = replace(
+            self.settings,
+            strategy="random",
+            seed=derive_seed("compare", self.settings.seed),
+            iterations=len(drt.history),
+            explore=True,
+            shrink=False,
+        )
+        self._keep(run_campaign(planner, settings), "random")

@@ -1,0 +1,97 @@
+"""From markers and ini defaults to engine settings and replayed layouts, with usage errors that
+name the test, the keyword, the value and what is allowed."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+from .seeds import derive_seed
+from .settings import Settings, SettingsError, check_names, make_settings
+
+if TYPE_CHECKING:
+    from .scenario import Example
+
+MARKER = "drt"
+EXAMPLE_MARKER = "drt_example"
+INI_PREFIX = "drt_"
+EXAMPLE_SHAPE = "obstacles=[(row, col), ...], a list of pairs of whole numbers, and optionally seed=N (N >= 0)"
+
+
+def usage(item: pytest.Item, text: str) -> pytest.UsageError:
+    return pytest.UsageError(f"{item.nodeid}: {text}")
+
+
+def marker_options(item: pytest.Item) -> dict[str, Any]:
+    """Keywords of every drt marker on the item (module, class, function), the closest winning."""
+    options: dict[str, Any] = {}
+    for marker in reversed(list(item.iter_markers(MARKER))):
+        if marker.args:
+            raise usage(item, f"@pytest.mark.drt takes keywords only (e.g. budget=130), got {marker.args!r}")
+        options.update(marker.kwargs)
+    return options
+
+
+def settings_for(
+    item: pytest.Item, ini: dict[str, Any], ini_text: dict[str, str], base_seed: int, iterations: int | None
+) -> Settings:
+    """The engine settings of one drt test: marker beats ini beats defaults; ``iterations`` (the
+    command line's override) beats all. Without a ``seed`` keyword the campaign seed derives from
+    ``base_seed`` and the node id."""
+    marked = marker_options(item)
+    try:
+        check_names(marked)
+    except SettingsError as error:
+        written = f"@pytest.mark.drt({error.name}={error.value!r})"
+        raise usage(item, f"{written} is not a setting: {error.explanation}") from None
+    options = {**ini, **marked}
+    if "budget" not in options:
+        raise usage(
+            item,
+            "@pytest.mark.drt needs budget=<the longest acceptable path length>, a number > 0 "
+            f"(or set the ini option {INI_PREFIX}budget)",
+        )
+    if "seed" not in options:
+        options["seed"] = derive_seed(base_seed, item.nodeid)
+    if iterations is not None:
+        options["iterations"] = iterations
+    try:
+        return make_settings(**options)
+    except SettingsError as error:
+        if error.name in marked:
+            where = f"@pytest.mark.drt({error.name}={error.value!r})"
+        else:
+            where = f"ini option {INI_PREFIX}{error.name} = {ini_text.get(error.name, '')!r} (with this test's marker)"
+        raise usage(item, f"{where} is not allowed: {error.explanation}") from None
+
+
+def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
+    """The item's drt_example layouts in the order they are written (module, class, then the
+    function's decorators from the top)."""
+    from .scenario import Example, Workspace
+
+    workspace = Workspace.from_settings(settings)
+    examples = []
+    for index, marker in enumerate(reversed(list(item.iter_markers(EXAMPLE_MARKER))), start=1):
+        written = "@pytest.mark.drt_example(" + ", ".join(f"{k}={v!r}" for k, v in marker.kwargs.items()) + ")"
+        if marker.args or set(marker.kwargs) - {"obstacles", "seed"} or "obstacles" not in marker.kwargs:
+            raise usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
+        obstacles, seed = marker.kwargs["obstacles"], marker.kwargs.get("seed")
+        pairs = isinstance(obstacles, (list, tuple)) and all(
+            isinstance(cell, (list, tuple)) and len(cell) == 2 and all(_whole(v) for v in cell) for cell in obstacles
+        )
+        if not pairs or (seed is not None and not (_whole(seed) and seed >= 0)):
+            raise usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
+        cells = tuple((int(i), int(j)) for i, j in obstacles)
+        try:
+            workspace.matrix(cells)
+        except ValueError as error:
+            raise usage(item, f"{written} is not allowed: {error}") from None
+        seed = derive_seed("example", settings.seed, index) if seed is None else seed
+        examples.append(Example(cells, seed, "drt_example"))
+    return examples
+
+
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
