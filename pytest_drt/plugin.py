@@ -204,6 +204,18 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) ->
     return report
 
 
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
+    """After Ctrl-C, hand the interrupted test's campaigns (kept by the fixture) to the reports."""
+    reporter = session.config.pluginmanager.get_plugin("drt-reporter")
+    if reporter is None or exitstatus != pytest.ExitCode.INTERRUPTED:
+        return
+    for item in session.items:
+        campaigns = item.stash.get(CAMPAIGNS_KEY, None)
+        if campaigns:
+            reporter.add_unfinished(item.nodeid, campaigns)
+
+
 def pytest_unconfigure(config: pytest.Config) -> None:
     if "ompl" in sys.modules:  # a user's own OMPL planner may leave objects alive at exit
         from .ompl import hide_exit_report

@@ -63,6 +63,13 @@ class DrtReporter:
 
         return document(self.tests, self.base_seed, self.interrupted)
 
+    def add_unfinished(self, nodeid: str, campaigns: list[dict[str, Any]]) -> None:
+        """A test Ctrl-C stopped: no report was made for it, but what its campaigns found is kept."""
+        from .report.data import report_entry
+
+        if campaigns and all(test["nodeid"] != nodeid for test in self.tests):
+            self.tests.append(report_entry(nodeid, "interrupted", 0.0, campaigns))
+
     @pytest.hookimpl(trylast=True)
     def pytest_sessionfinish(self, session: pytest.Session, exitstatus: int) -> None:
         self.interrupted = exitstatus == pytest.ExitCode.INTERRUPTED

@@ -203,8 +203,12 @@ def test_an_interrupted_run_still_writes_the_report_of_finished_tests(pytester):
         + """
 @pytest.mark.drt(budget=250, iterations=20)
 def test_zz_interrupted(drt_scenarios):
+    calls = []
     def planner(scenario):
-        raise KeyboardInterrupt
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return below(scenario)
     drt_scenarios.check(planner)
 """
     )
@@ -213,9 +217,12 @@ def test_zz_interrupted(drt_scenarios):
     document = json.loads((pytester.path / "report.json").read_text())
     validate(document)
     assert document["interrupted"] is True
-    assert [test["nodeid"] for test in document["tests"]] == list(NODES)
+    assert [test["nodeid"] for test in document["tests"]] == [*NODES, "test_drt.py::test_zz_interrupted"]
+    stopped = document["tests"][-1]
+    assert stopped["outcome"] == "interrupted" and stopped["campaigns"][0]["interrupted"]
+    assert stopped["campaigns"][0]["scenarios"] == 2  # what it found before Ctrl-C is kept
     page = (pytester.path / "drt-report.html").read_text()
-    assert "the run was interrupted; finished tests only" in page
+    assert "the run was interrupted: finished tests, and what the stopped one found" in page
 
 
 @pytest.mark.parametrize(

@@ -161,7 +161,11 @@ def render(document: dict[str, Any]) -> str:
     head = (
         f"pytest-drt {escape(document['pytest_drt'])}, base seed {document['base_seed']}, "
         f"{len(tests)} drt test{'s' if len(tests) != 1 else ''}"
-        + (" &mdash; the run was interrupted; finished tests only" if document["interrupted"] else "")
+        + (
+            " &mdash; the run was interrupted: finished tests, and what the stopped one found"
+            if document["interrupted"]
+            else ""
+        )
     )
     comparison = document["comparison"]
     compared = ""
