@@ -16,5 +16,5 @@ def failure_text(result):
     """The drt failure message out of a pytester run's output."""
     lines = result.stdout.lines
     begin = next(i for i, line in enumerate(lines) if line.startswith(("DRT campaign", "A drt_example", "A saved")))
-    end = next(i for i, line in enumerate(lines) if "short test summary" in line)
+    end = next(i for i, line in enumerate(lines) if "drt summary" in line or "short test summary" in line)
     return "\n".join(lines[begin:end])
