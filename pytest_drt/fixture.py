@@ -77,7 +77,6 @@ class DrtScenarios:
         self,
         settings: Settings,
         rerun: str,
-        results: list[Result],
         examples: list[Example],
         saved: SavedFailures | None,
         campaigns: list[dict[str, Any]],
@@ -88,7 +87,7 @@ class DrtScenarios:
         """This test's validated campaign settings."""
         self.rerun = rerun
         """The command that repeats this test's campaign."""
-        self.results = results
+        self.results: list[Result] = []
         """Results of the campaigns run so far in this test."""
         self.examples = examples
         """The ``drt_example`` layouts, replayed first."""

@@ -281,4 +281,4 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     item.stash[CAMPAIGNS_KEY] = campaigns
     rerun = _rerun_hint(item, drt)
     examples = item.stash[EXAMPLES_KEY]
-    return DrtScenarios(settings, rerun, [], examples, saved, campaigns, item.user_properties, drt.compare)
+    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare)
