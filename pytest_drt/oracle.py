@@ -94,11 +94,11 @@ def path_length(points: np.ndarray) -> float:
     return float(np.hypot(*np.diff(points, axis=0).T).sum())
 
 
-def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, int] | None:
-    """(segment index, obstacle index) of the first segment passing strictly closer than r to a centre."""
-    if not scenario.obstacles:
+def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
+    """(segment index, obstacle cell) of the first segment passing strictly closer than r to a centre."""
+    centres = scenario.workspace.centres[scenario.matrix]  # (n, 2), cells in row-major order
+    if not len(centres):
         return None
-    centres = np.array([(c.x, c.y) for c in scenario.obstacles])
     starts = points[:-1, None, :]
     steps = (points[1:] - points[:-1])[:, None, :]
     length2 = (steps**2).sum(axis=-1)
@@ -111,7 +111,8 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, int] |
     if not hits.any():
         return None
     segment, obstacle = np.argwhere(hits)[0]
-    return int(segment), int(obstacle)
+    i, j = np.argwhere(scenario.matrix)[obstacle]
+    return int(segment), (int(i), int(j))
 
 
 def judge(path: Any, scenario: Scenario, budget: float, *, traceback: str | None = None) -> Verdict:
@@ -161,13 +162,13 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
         return Verdict("bounds", length, f"point {row} {_fmt(points[row])} lies outside the region {scenario.bounds}")
     hit = first_collision(points, scenario)
     if hit is not None:
-        segment, obstacle = hit
-        circle = scenario.obstacles[obstacle]
+        segment, cell = hit
+        centre = scenario.workspace.centre(*cell)
         return Verdict(
             "collision",
             length,
             f"segment {segment} {_fmt(points[segment])} -> {_fmt(points[segment + 1])} enters the obstacle"
-            f" of cell {scenario.cells[obstacle]} (centre {_fmt((circle.x, circle.y))}, radius {circle.r:.4g})",
+            f" of cell {cell} (centre {_fmt(centre)}, radius {scenario.radius:.4g})",
         )
     if length > budget:
         return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}")
