@@ -118,8 +118,7 @@ def _parse(entry: Any, path: Path) -> SavedFailure:
 
 
 def saved_from(record: ScenarioRecord, grid: tuple[int, int]) -> SavedFailure:
-    cells = tuple((int(i), int(j)) for i, j in zip(*record.matrix.nonzero()))
-    return SavedFailure(cells, record.seed, record.kind, grid)
+    return SavedFailure(record.cells, record.seed, record.kind, grid)
 
 
 def updated(saved: list[SavedFailure], result: Result) -> list[SavedFailure]:

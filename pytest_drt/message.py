@@ -89,8 +89,7 @@ def describe_minimal(result: Result) -> str:
     failure = result.failure
     assert failure is not None
     if minimal is None:
-        cells = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(failure.matrix)))
-        return "regression (paste above the test; shrinking is off): " + regression_line(cells, failure.seed)
+        return "regression (paste above the test; shrinking is off): " + regression_line(failure.cells, failure.seed)
     settings = result.settings
     record = minimal.record
     counts = f"{minimal.original_obstacles} -> {record.obstacle_count} obstacles"
@@ -108,7 +107,7 @@ def describe_minimal(result: Result) -> str:
             f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
             f"minimal: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
             ascii_map(record.matrix, workspace),
-            "regression (paste above the test): " + regression_line(minimal.cells, record.seed),
+            "regression (paste above the test): " + regression_line(record.cells, record.seed),
         ]
     )
 

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .oracle import Verdict
+from .scenario import cells_of
 from .settings import Settings
 
 if TYPE_CHECKING:
@@ -49,6 +50,11 @@ class ScenarioRecord:
     @property
     def failed(self) -> bool:
         return self.verdict.failed
+
+    @property
+    def cells(self) -> tuple[tuple[int, int], ...]:
+        """(row, col) of every obstacle, row-major."""
+        return cells_of(self.matrix)
 
     @property
     def obstacle_count(self) -> int:

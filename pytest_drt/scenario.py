@@ -27,6 +27,11 @@ CIRCLE_QUAD_SEGMENTS = 16
 """Segments per quarter circle of the polygons in :attr:`Scenario.geometry`."""
 
 
+def cells_of(matrix: np.ndarray) -> tuple[Cell, ...]:
+    """(row, col) of every True cell of an obstacle matrix, row-major."""
+    return tuple((int(i), int(j)) for i, j in zip(*np.nonzero(matrix)))
+
+
 class Example(NamedTuple):
     """A layout to replay before the search: obstacle cells and the planner seed."""
 
@@ -192,7 +197,7 @@ class Scenario:
     @cached_property
     def cells(self) -> tuple[Cell, ...]:
         """(row, col) of every obstacle, row-major."""
-        return tuple((int(i), int(j)) for i, j in zip(*np.nonzero(self.matrix)))
+        return cells_of(self.matrix)
 
     @cached_property
     def obstacles(self) -> tuple[Circle, ...]:

@@ -43,7 +43,7 @@ class Minimal:
 
     @property
     def cells(self) -> Layout:
-        return tuple((int(i), int(j)) for i, j in zip(*np.nonzero(self.record.matrix)))
+        return self.record.cells
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -85,7 +85,7 @@ class Shrinker:
         self.best = failure
         self.calls = 0
         self.planner_seconds = 0.0
-        self._verdicts: dict[frozenset[Cell], bool] = {frozenset(_cells(failure.matrix)): True}
+        self._verdicts: dict[frozenset[Cell], bool] = {frozenset(failure.cells): True}
         self._started = time.perf_counter()
 
     def fails(self, layout: Layout) -> bool:
@@ -109,7 +109,7 @@ class Shrinker:
     def shrink(self) -> Minimal:
         bound = None
         try:
-            layout = _cells(self.failure.matrix)
+            layout = self.failure.cells
             if layout and self.fails(()):
                 layout = ()
             layout = ddmin(layout, self.fails)
@@ -127,10 +127,6 @@ class Shrinker:
             planner_seconds=self.planner_seconds,
             bound=bound,
         )
-
-
-def _cells(matrix: np.ndarray) -> Layout:
-    return tuple((int(i), int(j)) for i, j in zip(*np.nonzero(matrix)))
 
 
 def ddmin(layout: Layout, fails: Callable[[Layout], bool]) -> Layout:

@@ -34,7 +34,7 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         "kind": record.kind,
         "length": record.length,
         "detail": record.verdict.detail,
-        "obstacles": [[int(i), int(j)] for i, j in zip(*record.matrix.nonzero())],
+        "obstacles": [list(cell) for cell in record.cells],
         "path": None if record.path is None else record.path.tolist(),
     }
 
