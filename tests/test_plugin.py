@@ -286,6 +286,26 @@ def test_drt_iterations_overrides_marker_and_ini(pytester):
     pytester.runpytest("--drt-iterations=4").assert_outcomes(passed=1)
 
 
+def test_bad_shrink_marker_and_ini_values_are_usage_errors(pytester):
+    write(pytester, "@pytest.mark.drt(budget=250, shrink_calls=-3)\ndef test_bad(drt_scenarios):\n    pass\n")
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "test_bad: @pytest.mark.drt(shrink_calls=-3) is not allowed: shrink_calls must be a whole number >= 0" in (
+        result.stderr.str()
+    )
+    pytester.makeini("[pytest]\ndrt_shrink = maybe\n")
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "ini option drt_shrink = 'maybe' is not allowed: shrink must be True or False" in result.stderr.str()
+
+
+def test_an_unknown_comparison_is_a_usage_error(pytester):
+    write(pytester, "def test_nothing(): pass")
+    result = pytester.runpytest("--drt-compare=cem")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "argument --drt-compare: invalid choice: 'cem' (choose from 'random')" in result.stderr.str()
+
+
 @pytest.mark.parametrize("option", ["--drt-seed=-1", "--drt-seed=x", "--drt-iterations=0"])
 def test_bad_command_line_values(pytester, option):
     write(pytester, "def test_nothing(): pass")

@@ -49,6 +49,11 @@ def test_start_and_goal_follow_the_region():
         ("delta_prime", -0.1, "a number in [0, 1]"),
         ("initial", 2, "a number in [0, 1]"),
         ("explore", "yes", "True or False"),
+        ("shrink", 1, "True or False"),
+        ("shrink_calls", -1, "a whole number >= 0"),
+        ("shrink_calls", 2.5, "a whole number >= 0"),
+        ("shrink_time", 0, "a number of seconds > 0"),
+        ("shrink_time", float("nan"), "a number of seconds > 0"),
     ],
 )
 def test_a_bad_value_names_the_setting_the_value_and_what_is_allowed(name, value, allowed):
