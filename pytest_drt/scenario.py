@@ -115,6 +115,12 @@ class Workspace:
         return np.stack([grid_x, grid_y], axis=-1)
 
     @cached_property
+    def centre_rows(self) -> list[list[list[float]]]:
+        """:attr:`centres` as nested Python lists, for the O(1) point tests."""
+        rows: list[list[list[float]]] = self.centres.tolist()
+        return rows
+
+    @cached_property
     def can_hold(self) -> np.ndarray:
         """Bool (rows, cols): False for cells whose circle would cover the start or the goal."""
         allowed = np.ones(self.grid, dtype=bool)
@@ -166,7 +172,7 @@ class Scenario:
         self._cell_size = workspace.cell_size
         self._rows, self._cols = workspace.grid
         self._r = workspace.radius
-        centres = workspace.centres.tolist()
+        centres = workspace.centre_rows
         self._centre_of: list[list[tuple[float, float] | None]] = [
             [(centres[i][j][0], centres[i][j][1]) if held else None for j, held in enumerate(row)]
             for i, row in enumerate(cells.tolist())
