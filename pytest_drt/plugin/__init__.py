@@ -15,12 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
+from ..settings import Settings, SettingsError, make_settings, parse_ini
 from .fixture import DrtScenarios, SavedFailures
 from .markers import EXAMPLE_MARKER, INI_PREFIX, MARKER, examples_for, marker_options, settings_for
-from .settings import Settings, SettingsError, make_settings, parse_ini
 
 if TYPE_CHECKING:
-    from .scenario import Example
+    from ..scenario import Example
 
 FIXTURE = "drt_scenarios"
 OPTION_SEED = "--drt-seed"
@@ -218,7 +218,7 @@ def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
 
 def pytest_unconfigure(config: pytest.Config) -> None:
     if "ompl" in sys.modules:  # a user's own OMPL planner may leave objects alive at exit
-        from .ompl import hide_exit_report
+        from ..ompl import hide_exit_report
 
         hide_exit_report()
 
@@ -274,7 +274,7 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     drt = request.config.stash[CONFIG_KEY]
     saved = None
     if drt.cache is not None:
-        from .database import FailureDatabase
+        from ..database import FailureDatabase
 
         saved = SavedFailures(FailureDatabase(drt.cache.mkdir(DATABASE_DIRECTORY)), item.nodeid, settings)
     campaigns: list[dict[str, Any]] = []

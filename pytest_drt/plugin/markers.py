@@ -7,11 +7,11 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from .seeds import derive_seed
-from .settings import Settings, SettingsError, check_names, make_settings
+from ..seeds import derive_seed
+from ..settings import Settings, SettingsError, check_names, make_settings
 
 if TYPE_CHECKING:
-    from .scenario import Example
+    from ..scenario import Example
 
 MARKER = "drt"
 EXAMPLE_MARKER = "drt_example"
@@ -69,7 +69,7 @@ def settings_for(
 def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
     """The item's drt_example layouts in the order they are written (module, class, then the
     function's decorators from the top)."""
-    from .scenario import Example, Workspace
+    from ..scenario import Example, Workspace
 
     workspace = Workspace.from_settings(settings)
     examples = []

@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from .settings import Settings
+from ..settings import Settings
 
 if TYPE_CHECKING:
-    from .database import FailureDatabase, SavedFailure
-    from .result import Result
-    from .scenario import Example
+    from ..database import FailureDatabase, SavedFailure
+    from ..result import Result
+    from ..scenario import Example
 
 
 class DrtDatabaseWarning(pytest.PytestWarning):
@@ -25,8 +25,8 @@ class SavedFailures:
     each campaign (so an interrupted session keeps what it found)."""
 
     def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
-        from .database import DatabaseProblem
-        from .scenario import Workspace
+        from ..database import DatabaseProblem
+        from ..scenario import Workspace
 
         self.database = database
         self.nodeid = nodeid
@@ -53,7 +53,7 @@ class SavedFailures:
         return [entry.example() for entry in self.entries]
 
     def record(self, result: Result) -> None:
-        from .database import updated
+        from ..database import updated
 
         self.save(updated(self.entries, result))
 
@@ -107,8 +107,8 @@ class DrtScenarios:
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
-        from .campaign import CampaignInterrupted, run_campaign
-        from .message import failure_message
+        from ..campaign import CampaignInterrupted, run_campaign
+        from ..message import failure_message
 
         if not callable(planner):
             pytest.fail(
@@ -128,7 +128,7 @@ class DrtScenarios:
         return result
 
     def _keep(self, result: Result, label: str = "drt") -> None:
-        from .report.data import campaign_data, longest
+        from ..report.data import campaign_data, longest
 
         self.results.append(result)
         self.campaigns.append(campaign_data(result, label))
@@ -151,8 +151,8 @@ class DrtScenarios:
         """Pure random testing, as many scenarios as the DRT campaign ran, its own seeds; report only."""
         from dataclasses import replace
 
-        from .campaign import run_campaign
-        from .seeds import derive_seed
+        from ..campaign import run_campaign
+        from ..seeds import derive_seed
 
         settings = replace(
             self.settings,

@@ -53,19 +53,19 @@ class DrtReporter:
         carried = getattr(report, REPORT_ATTRIBUTE, None)
         if report.when != "call" or not carried:
             return
-        from .report.data import report_entry
+        from ..report.data import report_entry
 
         campaigns = json.loads(carried)
         self.tests.append(report_entry(report.nodeid, report.outcome, report.duration, campaigns))
 
     def document(self) -> dict[str, Any]:
-        from .report.data import document
+        from ..report.data import document
 
         return document(self.tests, self.base_seed, self.interrupted)
 
     def add_unfinished(self, nodeid: str, campaigns: list[dict[str, Any]]) -> None:
         """A test Ctrl-C stopped: no report was made for it, but what its campaigns found is kept."""
-        from .report.data import report_entry
+        from ..report.data import report_entry
 
         if campaigns and all(test["nodeid"] != nodeid for test in self.tests):
             self.tests.append(report_entry(nodeid, "interrupted", 0.0, campaigns))
@@ -80,7 +80,7 @@ class DrtReporter:
             _write(self.json_path, json.dumps(document, indent=1, allow_nan=False) + "\n")
             self.written.append(self.json_path)
         if self.html is not None:
-            from .report.html import render
+            from ..report.html import render
 
             _write(self.html, render(document))
             self.written.append(self.html)
@@ -89,7 +89,7 @@ class DrtReporter:
         if not self.tests and not self.written:
             return
         if self.tests:
-            from .report.summary import summary_lines
+            from ..report.summary import summary_lines
 
             terminalreporter.write_sep("-", "drt summary")
             for line in summary_lines(self.document()):
