@@ -16,7 +16,13 @@ __version__ = "0.1.0"
 _EXPORTS = {
     "falsify": "campaign",
     "run_campaign": "campaign",
-    "call_planner": "campaign",
+    "compare_with_random": "campaign",
+    "CampaignInterrupted": "campaign",
+    "call_planner": "runner",
+    "Call": "runner",
+    "Trial": "runner",
+    "Runner": "runner",
+    "InProcessRunner": "runner",
     "Settings": "settings",
     "SettingsError": "settings",
     "make_settings": "settings",
@@ -24,28 +30,40 @@ _EXPORTS = {
     "Workspace": "scenario",
     "Circle": "scenario",
     "Example": "scenario",
-    "Minimal": "shrink",
+    "Minimal": "records",
+    "Confirmation": "records",
+    "Reproduction": "records",
+    "TrialRecord": "records",
+    "ScenarioRecord": "records",
     "Verdict": "oracle",
     "judge": "oracle",
     "Result": "result",
-    "ScenarioRecord": "result",
     "failure_message": "message",
 }
 
 _SUBMODULES = ("ompl",)
 
 __all__ = [
+    "Call",
+    "CampaignInterrupted",
     "Circle",
+    "Confirmation",
     "Example",
+    "InProcessRunner",
     "Minimal",
+    "Reproduction",
     "Result",
+    "Runner",
     "Scenario",
     "ScenarioRecord",
     "Settings",
     "SettingsError",
+    "Trial",
+    "TrialRecord",
     "Verdict",
     "Workspace",
     "call_planner",
+    "compare_with_random",
     "failure_message",
     "falsify",
     "judge",
@@ -54,13 +72,14 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from .campaign import call_planner, falsify, run_campaign
+    from .campaign import CampaignInterrupted, compare_with_random, falsify, run_campaign
     from .message import failure_message
     from .oracle import Verdict, judge
-    from .result import Result, ScenarioRecord
+    from .records import Confirmation, Minimal, Reproduction, ScenarioRecord, TrialRecord
+    from .result import Result
+    from .runner import Call, InProcessRunner, Runner, Trial, call_planner
     from .scenario import Circle, Example, Scenario, Workspace
     from .settings import Settings, SettingsError, make_settings
-    from .shrink import Minimal
 
 
 def __getattr__(name: str) -> Any:

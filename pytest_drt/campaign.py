@@ -1,34 +1,28 @@
-"""The campaign: the paper's loop of sample, plan, judge and update. No pytest in here."""
+"""The campaign: the paper's loop of sample, plan, judge and update, then reproductions of what
+failed (shrunk and confirmed). No pytest in here; every planner call goes through the runner.
+"""
 
 from __future__ import annotations
 
 import time
-import traceback
-from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
-from .oracle import examine
-from .result import Result, ScenarioRecord
-from .scenario import Example, Scenario, Workspace
-from .seeds import scenario_seed
+from .kinds import FAILING_KINDS
+from .records import Confirmation, Minimal, Reproduction, ScenarioRecord
+from .result import Result
+from .runner import Call, InProcessRunner, Planner, Runner
+from .scenario import Example, Workspace
+from .seeds import comparison_seed, confirmation_seed, scenario_seed, trial_seed
 from .settings import Settings, make_settings
-from .shrink import Minimal, Shrinker
+from .shrink import Shrinker
 from .strategies import make_strategy
+from .verdicts import Judge
 
-Planner = Callable[[Scenario], Any]
-"""Any callable: scenario -> list of (x, y) points, or None when it finds no path."""
-
-
-@dataclass(frozen=True)
-class PlannerAnswer:
-    """What one planner call gave: a path (anything), or the traceback of what it raised."""
-
-    path: Any
-    traceback: str | None
-    seconds: float
+__all__ = ["Campaign", "CampaignInterrupted", "compare_with_random", "falsify", "make_runner", "run_campaign"]
 
 
 class CampaignInterrupted(KeyboardInterrupt):
@@ -39,35 +33,9 @@ class CampaignInterrupted(KeyboardInterrupt):
         self.result = result
 
 
-def call_planner(planner: Planner, scenario: Scenario) -> PlannerAnswer:
-    """Call the planner once. Every planner call of the engine goes through here.
-
-    An exception (or ``sys.exit``) inside the planner becomes a traceback, never a crash; a
-    generator answer is consumed here, so that its exceptions count as the planner's.
-    """
-    started = time.perf_counter()
-    try:
-        path = planner(scenario)
-        if isinstance(path, Iterator):
-            path = list(path)
-    except (Exception, SystemExit) as exc:
-        lines = traceback.format_exception(type(exc), exc, exc.__traceback__.tb_next if exc.__traceback__ else None)
-        return PlannerAnswer(None, "".join(lines), time.perf_counter() - started)
-    return PlannerAnswer(path, None, time.perf_counter() - started)
-
-
-def run_scenario(
-    planner: Planner,
-    scenario: Scenario,
-    budget: float,
-    iteration: int,
-    profile: np.ndarray | None,
-    origin: str = "search",
-) -> ScenarioRecord:
-    """Plan one scenario and judge the answer."""
-    answer = call_planner(planner, scenario)
-    verdict, points = examine(answer.path, scenario, budget, traceback=answer.traceback)
-    return ScenarioRecord(iteration, scenario.seed, scenario.matrix, profile, verdict, points, answer.seconds, origin)
+def make_runner(planner: Planner, settings: Settings) -> Runner:
+    """The runner ``settings`` ask for, around ``planner``."""
+    return InProcessRunner(planner, seed_globals=settings.seed_globals)
 
 
 def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Workspace) -> np.ndarray:
@@ -77,108 +45,202 @@ def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Work
 
 
 class Campaign:
-    """One campaign's state: replays first, then the search, then shrinking the failure found."""
+    """One campaign's state: replays first, then the search, then reproductions of its failures."""
 
-    def __init__(self, planner: Planner, settings: Settings, examples: Sequence[Example] = ()) -> None:
-        if not callable(planner):
-            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
-        self.planner = planner
+    def __init__(self, runner: Runner, settings: Settings, examples: Sequence[Example] = ()) -> None:
+        self.runner = runner
         self.settings = settings
         self.workspace = Workspace.from_settings(settings)
+        self.judge = Judge(settings)
         self.examples = tuple(examples)
         self.matrices = [self.workspace.matrix(example.obstacles) for example in self.examples]
         self.strategy = make_strategy(settings)
         self.replays: list[ScenarioRecord] = []
         self.history: list[ScenarioRecord] = []
-        self.shrinker: Shrinker | None = None
-        self.minimal: Minimal | None = None
+        self.reproductions: list[Reproduction] = []
+        self.shrink_spent = 0
+        """Planner calls spent shrinking so far: ``shrink_calls`` bounds the campaign's total."""
+        self._pending: tuple[ScenarioRecord, Shrinker | None, Minimal | None] | None = None
         self.started = time.perf_counter()
 
     def run(self) -> Result:
         try:
-            if not self.replay():
-                self.search()
-            self.shrink()
+            with self.runner:
+                if not self.replay():
+                    self.search()
         except KeyboardInterrupt as interrupt:
             raise CampaignInterrupted(self.result(interrupted=True)) from interrupt
         return self.result()
 
+    def plan(
+        self, matrix: np.ndarray, seed: int, iteration: int, profile: np.ndarray | None, origin: str
+    ) -> ScenarioRecord:
+        """Plan one layout with ``repeats`` trial seeds derived from ``seed`` and judge it."""
+        scenario = self.workspace.scenario(matrix, seed)
+        calls = [Call(scenario, trial_seed(seed, index)) for index in range(self.settings.repeats)]
+        return self.judge.scenario(scenario, self.runner.run(calls), iteration, profile, origin)
+
     def replay(self) -> bool:
-        """Run the examples in order; True (and stop) at the first that fails."""
+        """Run the examples in order; True (and stop) at the first that fails and is not waived."""
         for index, (example, matrix) in enumerate(zip(self.examples, self.matrices), start=1):
-            scenario = self.workspace.scenario(matrix, example.seed)
-            record = run_scenario(self.planner, scenario, self.settings.budget, index, None, example.origin)
+            record = self.plan(matrix, example.seed, index, None, example.origin)
             self.replays.append(record)
-            if record.failed:
+            if record.failed and not self.reproduce(record, example).waived:
                 return True
         return False
 
     def search(self) -> None:
-        """The paper's loop: sample C from X, plan, judge, update X."""
+        """The paper's loop: sample C from X, plan, judge, update X. Without ``explore`` it stops at
+        the first failure that is not waived; with it, the worst failure of each kind is reproduced."""
         settings, workspace = self.settings, self.workspace
         rng = np.random.default_rng(settings.seed)
         for iteration in range(1, settings.iterations + 1):
             profile = self.strategy.profile.copy()
             profile.flags.writeable = False
             matrix = sample_matrix(rng, profile, workspace)
-            scenario = workspace.scenario(matrix, scenario_seed(settings.seed, iteration))
-            record = run_scenario(self.planner, scenario, settings.budget, iteration, profile)
+            record = self.plan(matrix, scenario_seed(settings.seed, iteration), iteration, profile, "search")
             self.history.append(record)
-            self.strategy.observe(scenario.matrix, record.quality)
-            if record.failed and not settings.explore:
-                break
+            self.strategy.observe(record.matrix, record.quality)
+            if record.failed and not settings.explore and not self.reproduce(record).waived:
+                return
+        if settings.explore:
+            self.reproduce_each_kind()
 
-    def shrink(self) -> None:
-        failure = self.result().failure
-        if failure is None or not self.settings.shrink:
-            return
+    def reproduce_each_kind(self) -> None:
+        """Reproduce the worst failure of each failing kind, in the oracle's order. Each kind may
+        spend an equal share of what is left of ``shrink_calls``."""
+        worst: dict[str, ScenarioRecord] = {}
+        for record in self.history:
+            if record.failed:
+                best = worst.get(record.kind)
+                if best is None or _quality(record) < _quality(best):
+                    worst[record.kind] = record
+        kinds = [kind for kind in FAILING_KINDS if kind in worst]
+        for done, kind in enumerate(kinds):
+            share = (self.settings.shrink_calls - self.shrink_spent) // (len(kinds) - done)
+            self.reproduce(worst[kind], max_calls=share)
 
-        def run(matrix: np.ndarray, seed: int) -> ScenarioRecord:
-            scenario = self.workspace.scenario(matrix, seed)
-            return run_scenario(self.planner, scenario, self.settings.budget, failure.iteration, None, "shrink")
+    def reproduce(
+        self, failure: ScenarioRecord, example: Example | None = None, *, max_calls: int | None = None
+    ) -> Reproduction:
+        """Shrink ``failure`` (unless it was saved 1-minimal and failed the same way again), confirm
+        the layout, and keep the reproduction."""
+        settings = self.settings
+        minimal: Minimal | None = None
+        predicate = (failure.kind, settings.shrink_seeds, settings.shrink_needed)
+        inherited = example is not None and example.minimal_for == predicate
+        self._pending = (failure, None, None)
+        if inherited:
+            minimal = Minimal(failure, failure.obstacle_count, 0, 0.0, 0.0, None, inherited=True)
+        elif settings.shrink:
+            shrinker = Shrinker(
+                self.workspace,
+                failure,
+                self.runner,
+                self.judge,
+                seeds=settings.shrink_seeds,
+                needed=settings.shrink_needed,
+                max_calls=settings.shrink_calls - self.shrink_spent if max_calls is None else max_calls,
+                max_seconds=settings.shrink_time,
+            )
+            self._pending = (failure, shrinker, None)
+            minimal = shrinker.shrink()
+            self.shrink_spent += minimal.calls
+        self._pending = (failure, None, minimal)
+        layout = minimal.record if minimal is not None else failure
+        confirmation = self.confirm(layout, failure.kind, recheck=not inherited) if settings.confirm else None
+        reproduction = Reproduction(failure, minimal, confirmation, settings.min_fail_rate)
+        self.reproductions.append(reproduction)
+        self._pending = None
+        return reproduction
 
-        self.shrinker = Shrinker(
-            self.workspace,
-            failure,
-            run,
-            max_calls=self.settings.shrink_calls,
-            max_seconds=self.settings.shrink_time,
+    def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
+        """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its own seed once more."""
+        seeds = tuple(confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1))
+        scenario = self.workspace.scenario(layout.matrix, layout.seed)
+        own = [layout.seed] if recheck else []
+        trials = self.runner.run([Call(scenario, seed) for seed in own + list(seeds)])
+        kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
+        return Confirmation(
+            kind,
+            seeds,
+            kinds[len(own) :],
+            kinds[0] if recheck else None,
+            sum(trial.seconds for trial in trials),
         )
-        self.minimal = self.shrinker.shrink()
 
     def result(self, interrupted: bool = False) -> Result:
+        reproductions = list(self.reproductions)
+        if self._pending is not None:  # interrupted while shrinking or confirming: the best so far
+            failure, shrinker, minimal = self._pending
+            if minimal is None and shrinker is not None:
+                minimal = shrinker.result("interrupted")
+            reproductions.append(Reproduction(failure, minimal, None, self.settings.min_fail_rate))
         records = self.replays + self.history
-        minimal = self.minimal
-        if minimal is None and self.shrinker is not None:  # interrupted while shrinking: the best so far
-            minimal = self.shrinker.result("interrupted")
+        planner_seconds = sum(record.planner_seconds for record in records) + sum(
+            (r.minimal.planner_seconds if r.minimal is not None else 0.0)
+            + (r.confirmation.seconds if r.confirmation is not None else 0.0)
+            for r in reproductions
+        )
         return Result(
             settings=self.settings,
             history=tuple(self.history),
             profile=self.strategy.profile.copy(),
             seconds=time.perf_counter() - self.started,
-            planner_seconds=sum(record.planner_seconds for record in records)
-            + (minimal.planner_seconds if minimal is not None else 0.0),
+            planner_seconds=planner_seconds,
             interrupted=interrupted,
             replays=tuple(self.replays),
-            minimal=minimal,
+            reproductions=tuple(reproductions),
         )
 
 
-def run_campaign(planner: Planner, settings: Settings, examples: Sequence[Example] = ()) -> Result:
-    """Run the campaign ``settings`` describe against ``planner``, replaying ``examples`` first.
+def _quality(record: ScenarioRecord) -> tuple[float, int]:
+    quality = record.quality
+    return (0.0 if quality is None else quality, record.iteration)
+
+
+def run_campaign(runner: Runner, settings: Settings, examples: Sequence[Example] = ()) -> Result:
+    """Run the campaign ``settings`` describe through ``runner``, replaying ``examples`` first.
 
     Raises ValueError for an example cell outside the grid or one that cannot hold an obstacle.
     """
-    return Campaign(planner, settings, examples).run()
+    return Campaign(runner, settings, examples).run()
 
 
-def falsify(planner: Planner, budget: float, *, examples: Sequence[Example] = (), **settings: Any) -> Result:
+def compare_with_random(runner: Runner, result: Result) -> Result:
+    """Pure random testing beside ``result``'s campaign: as many scenarios, its own seed
+    (:func:`pytest_drt.seeds.comparison_seed`), every iteration run, nothing shrunk or confirmed."""
+    settings = replace(
+        result.settings,
+        strategy="random",
+        seed=comparison_seed(result.settings.seed),
+        iterations=max(len(result.history), 1),
+        explore=True,
+        shrink=False,
+        confirm=0,
+        min_fail_rate=0.0,
+    )
+    return run_campaign(runner, settings)
+
+
+def falsify(
+    planner: Planner,
+    budget: float,
+    *,
+    examples: Sequence[Example] = (),
+    runner: Runner | None = None,
+    **settings: Any,
+) -> Result:
     """Run a DRT campaign against ``planner`` and return what it found.
 
     ``budget`` is the longest acceptable path; ``settings`` takes the names of
     :class:`pytest_drt.Settings` (``iterations``, ``grid``, ``region``, ``start``, ``goal``,
     ``seed`` (default 0), ``strategy``, ``delta``, ``delta_prime``, ``initial``, ``explore``,
-    ``shrink``, ``shrink_calls``, ``shrink_time``). ``examples`` are layouts replayed before the
-    search, as :class:`pytest_drt.Example`. Raises :class:`pytest_drt.SettingsError` for a bad setting.
+    ``fail_on``, ``repeats``, ``aggregate``, ``seed_globals``, ``shrink``, ``shrink_calls``,
+    ``shrink_time``, ``shrink_seeds``, ``confirm``, ``min_fail_rate``). ``examples`` are layouts
+    replayed before the search, as :class:`pytest_drt.Example`. ``runner`` makes the planner calls
+    (default: :class:`pytest_drt.InProcessRunner` around ``planner``). Raises
+    :class:`pytest_drt.SettingsError` for a bad setting.
     """
-    return run_campaign(planner, make_settings(budget=budget, **settings), examples)
+    chosen = make_settings(budget=budget, **settings)
+    return run_campaign(make_runner(planner, chosen) if runner is None else runner, chosen, examples)

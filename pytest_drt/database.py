@@ -15,29 +15,46 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .oracle import VERDICT_KINDS
-from .result import Result, ScenarioRecord
+from .kinds import FAILING_KINDS
+from .records import Reproduction
+from .result import Result
 from .scenario import Cell, Example
+from .settings import Settings
 
 FORMAT = "pytest-drt failures"
-VERSION = 1
+VERSION = 2
+"""Version 2 adds ``one_minimal``, ``shrink_seeds`` and ``needed``; version 1 files are still read."""
+READABLE_VERSIONS = (1, 2)
 
 
 @dataclass(frozen=True)
 class SavedFailure:
-    """One saved minimal failure: the layout, its planner seed, and what it did."""
+    """One saved minimal failure: the layout, its planner seed, what it did, and whether it was
+    1-minimal for the shrink predicate (kind, ``shrink_seeds``, ``needed``) it was shrunk with."""
 
     obstacles: tuple[Cell, ...]
     seed: int
     kind: str
     grid: tuple[int, int]
+    one_minimal: bool = False
+    shrink_seeds: int = 1
+    needed: int = 1
 
     def to_dict(self) -> dict[str, Any]:
         obstacles = [list(cell) for cell in self.obstacles]
-        return {"obstacles": obstacles, "seed": self.seed, "kind": self.kind, "grid": list(self.grid)}
+        return {
+            "obstacles": obstacles,
+            "seed": self.seed,
+            "kind": self.kind,
+            "grid": list(self.grid),
+            "one_minimal": self.one_minimal,
+            "shrink_seeds": self.shrink_seeds,
+            "needed": self.needed,
+        }
 
     def example(self) -> Example:
-        return Example(self.obstacles, self.seed, "database")
+        minimal_for = (self.kind, self.shrink_seeds, self.needed) if self.one_minimal else None
+        return Example(self.obstacles, self.seed, "database", minimal_for)
 
 
 class DatabaseProblem(Exception):
@@ -70,8 +87,9 @@ class FailureDatabase:
             data = json.loads(text)
         except ValueError as exc:
             raise DatabaseProblem(f"{path}: not JSON ({exc})") from None
-        if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("version") != VERSION:
-            raise DatabaseProblem(f"{path}: not a {FORMAT!r} file of version {VERSION}")
+        if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("version") not in READABLE_VERSIONS:
+            versions = " or ".join(map(str, READABLE_VERSIONS))
+            raise DatabaseProblem(f"{path}: not a {FORMAT!r} file of version {versions}")
         if data.get("nodeid") != nodeid:
             raise DatabaseProblem(f"{path}: holds failures of {data.get('nodeid')!r}, not of {nodeid!r}")
         failures = data.get("failures")
@@ -111,35 +129,56 @@ def _parse(entry: Any, path: Path) -> SavedFailure:
     )
     sized = isinstance(grid, list) and len(grid) == 2 and all(_whole(v) and v >= 1 for v in grid)
     seeded = isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0
-    if not (pairs and sized and seeded and kind in VERDICT_KINDS and kind != "ok"):
+    one_minimal, shrink_seeds, needed = (entry.get(key, default) for key, default in NEW_IN_2.items())
+    counts = _whole(shrink_seeds) and _whole(needed) and 1 <= int(needed) <= int(shrink_seeds)
+    if not (pairs and sized and seeded and kind in FAILING_KINDS and isinstance(one_minimal, bool) and counts):
         raise problem
     assert isinstance(obstacles, list) and isinstance(grid, list) and isinstance(seed, int)
-    return SavedFailure(tuple((cell[0], cell[1]) for cell in obstacles), seed, str(kind), (grid[0], grid[1]))
+    cells = tuple((cell[0], cell[1]) for cell in obstacles)
+    return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed)
 
 
-def saved_from(record: ScenarioRecord, grid: tuple[int, int]) -> SavedFailure:
-    return SavedFailure(record.cells, record.seed, record.kind, grid)
+NEW_IN_2 = {"one_minimal": False, "shrink_seeds": 1, "needed": 1}
+"""Fields version 2 added, with the value a version 1 entry stands for."""
+
+
+def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
+    layout, minimal = reproduction.layout, reproduction.minimal
+    one_minimal = minimal is not None and minimal.one_minimal
+    return SavedFailure(
+        layout.cells,
+        layout.seed,
+        reproduction.kind,
+        settings.grid,
+        one_minimal,
+        settings.shrink_seeds,
+        settings.shrink_needed,
+    )
 
 
 def updated(saved: list[SavedFailure], result: Result) -> list[SavedFailure]:
     """The saved failures after ``result``, whose replays began with ``saved`` (after any drt_example).
 
-    A saved failure that replayed and passed is dropped; one that failed is replaced by its new
-    minimal reproduction; one not reached stays. A new failure of the search is added (minimal
-    when shrinking ran).
+    A saved failure that replayed and passed, or whose confirmed rate ``min_fail_rate`` waived, is
+    dropped; one that failed is replaced by its reproduction (minimal when shrinking ran); one not
+    reached stays. The failures of the search that fail the test are added.
     """
     replayed = [record for record in result.replays if record.origin == "database"]
-    failure = result.failure
-    newest = result.minimal.record if result.minimal is not None else failure
-    grid = result.settings.grid
+    reproduction_of = {id(reproduction.failure): reproduction for reproduction in result.reproductions}
+    settings = result.settings
     kept: list[SavedFailure] = []
     for index, entry in enumerate(saved):
         if index >= len(replayed):
             kept.append(entry)
-        elif replayed[index].failed:
-            kept.append(saved_from(newest, grid) if replayed[index] is failure and newest is not None else entry)
-    if failure is not None and failure.origin == "search" and newest is not None:
-        kept.append(saved_from(newest, grid))
+            continue
+        record = replayed[index]
+        reproduction = reproduction_of.get(id(record))
+        if not record.failed or (reproduction is not None and reproduction.waived):
+            continue
+        kept.append(entry if reproduction is None else saved_from(reproduction, settings))
+    for reproduction in result.reproductions:
+        if reproduction.failure.origin == "search" and not reproduction.waived:
+            kept.append(saved_from(reproduction, settings))
     unique: dict[tuple[tuple[Cell, ...], int], SavedFailure] = {}
     for entry in kept:
         unique.setdefault((entry.obstacles, entry.seed), entry)

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .result import Result, ScenarioRecord
+from .records import Confirmation, Reproduction, ScenarioRecord
+from .result import Result
 from .scenario import Workspace
+from .stats import clopper_pearson
 
 FAILURE_LINES = 20
-"""At most this many failures are listed one per line in explore mode."""
+"""At most this many failures (and waived layouts) are listed one per line."""
 
 TRACEBACK_LINES = 30
 
@@ -35,6 +37,16 @@ def length_line(record: ScenarioRecord, budget: float) -> str:
     return f"path length {record.length:.4f} {relation} budget {budget:g}"
 
 
+def rate_text(failures: int, runs: int, noun: str) -> str:
+    """``7 of 20 fresh seeds (35 %, 95 % CI 15-59 %)``: a count, its rate and the Clopper-Pearson interval."""
+    low, high = clopper_pearson(failures, runs)
+    return f"{failures} of {runs} {noun} ({percent(failures / runs)}, 95 % CI {low * 100:.0f}-{percent(high)})"
+
+
+def percent(fraction: float) -> str:
+    return f"{fraction * 100:.0f} %"
+
+
 LEGEND = "(top row = highest y; # obstacle, . free, S start, G goal)"
 
 ORIGINS = {"drt_example": "drt_example", "database": "saved failure"}
@@ -55,8 +67,14 @@ def regression_line(cells: tuple[tuple[int, int], ...], seed: int) -> str:
     return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
 
 
+def seeds_line(record: ScenarioRecord, result: Result) -> str:
+    if len(record.trials) == 1:
+        return f"seeds: campaign {result.seed}, scenario (planner) {record.seed}"
+    return f"seeds: campaign {result.seed}, scenario {record.scenario_seed}, failing trial (planner) {record.seed}"
+
+
 def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
-    """One failing scenario in full: verdict, length vs budget, seeds, rerun hint, map."""
+    """One failing scenario in full: verdict, length vs budget, trials, seeds, rerun hint, map."""
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     rows, cols = settings.grid
@@ -65,7 +83,11 @@ def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
         f"verdict: {record.kind} at {where(record, result)}",
         length,
         *([f"why: {record.verdict.detail}"] if record.verdict.detail != length else []),
-        f"seeds: campaign {result.seed}, scenario (planner) {record.seed}",
+    ]
+    if len(record.trials) > 1:
+        lines.append(f"trials: {record.kind} in {rate_text(record.failing_trials, len(record.trials), 'trial seeds')}")
+    lines += [
+        seeds_line(record, result),
         f"rerun: {rerun}",
         f"found: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
         ascii_map(record.matrix, workspace),
@@ -82,34 +104,84 @@ BOUNDS = {
     "interrupted": "shrinking was interrupted",
 }
 
+MACHINE_SPEED = (
+    "this layout depends on the machine's speed (shrink_time is a safety stop): to make it reproducible, "
+    "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls"
+)
 
-def describe_minimal(result: Result) -> str:
-    """The minimal reproduction: counts, how it was reached, its verdict, its map, its regression line."""
-    minimal = result.minimal
-    failure = result.failure
-    assert failure is not None
+
+def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
+    """How the minimal layout was reached, its verdict and its map."""
+    minimal = reproduction.minimal
     if minimal is None:
-        return "regression (paste above the test; shrinking is off): " + regression_line(failure.cells, failure.seed)
+        return []
     settings = result.settings
     record = minimal.record
+    if minimal.inherited:
+        counts = f"{record.obstacle_count} obstacles"
+        how = "saved 1-minimal and failing the same way again with its seed: not shrunk again"
+        return [f"minimal: {counts} ({how})"]
     counts = f"{minimal.original_obstacles} -> {record.obstacle_count} obstacles"
     calls = _count(minimal.calls, "planner call")
+    seeds = f", each candidate tried with {settings.shrink_seeds} seeds" if settings.shrink_seeds > 1 else ""
     if minimal.one_minimal:
-        how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking"
+        how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking{seeds}"
     else:
         stop = BOUNDS[minimal.bound or "interrupted"].format(calls=settings.shrink_calls, time=settings.shrink_time)
         how = f"{stop} after {calls}: the smallest failing layout so far, maybe not 1-minimal"
     workspace = Workspace.from_settings(settings)
     rows, cols = settings.grid
-    return "\n".join(
-        [
-            f"minimal: {counts} ({how})",
-            f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
-            f"minimal: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
-            ascii_map(record.matrix, workspace),
-            "regression (paste above the test): " + regression_line(record.cells, record.seed),
-        ]
+    lines = [f"minimal: {counts} ({how})"]
+    if minimal.bound == "shrink_time":
+        lines.append(f"note: {MACHINE_SPEED}")
+    lines += [
+        f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
+        f"minimal: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
+        ascii_map(record.matrix, workspace),
+    ]
+    return lines
+
+
+def confirmation_lines(confirmation: Confirmation, seed: int) -> list[str]:
+    """The confirmed failure rate, the flaky label and the own-seed check."""
+    line = f"confirmation: fails in {rate_text(confirmation.failures, confirmation.runs, 'fresh seeds')}"
+    if confirmation.flaky:
+        line += ": flaky, it failed with its own seed only"
+    lines = [line]
+    if not confirmation.reproduced:
+        lines.append(
+            f"warning: planned again with its own seed {seed}, the layout gave {confirmation.own}, not "
+            f"{confirmation.kind}: the planner draws from randomness its trial seed does not fix (an unseeded "
+            "generator such as np.random.default_rng(), the clock, threads), so the regression line may not "
+            "reproduce the failure"
+        )
+    return lines
+
+
+def waived_line(reproduction: Reproduction, result: Result) -> str:
+    confirmation = reproduction.confirmation
+    assert confirmation is not None
+    layout = reproduction.layout
+    return (
+        f"waived: {reproduction.kind}, {layout.obstacle_count} obstacles, fails in "
+        f"{rate_text(confirmation.failures, confirmation.runs, 'fresh seeds')}, below min_fail_rate "
+        f"{percent(result.settings.min_fail_rate)}: {regression_line(layout.cells, layout.seed)}"
     )
+
+
+def describe_reproduction(reproduction: Reproduction, result: Result, rerun: str) -> str:
+    """A reported failure: the scenario as found, its minimal layout, its confirmation and its regression line."""
+    layout = reproduction.layout
+    lines = [describe(reproduction.failure, result, rerun), *describe_minimal(reproduction, result)]
+    if reproduction.confirmation is not None:
+        lines += confirmation_lines(reproduction.confirmation, layout.seed)
+    if reproduction.minimal is None:
+        lines.append(
+            "regression (paste above the test; shrinking is off): " + regression_line(layout.cells, layout.seed)
+        )
+    else:
+        lines.append("regression (paste above the test): " + regression_line(layout.cells, layout.seed))
+    return "\n".join(lines)
 
 
 def headline(result: Result) -> str:
@@ -122,10 +194,12 @@ def headline(result: Result) -> str:
     if len(failures) == 1:
         return f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}."
     counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.failure_counts.items()))
-    return (
-        f"DRT campaign found {len(failures)} failing scenarios in {len(result.history)} ({counts});"
-        f" the worst, iteration {failure.iteration}, is shown."
+    shown = (
+        "the worst of each kind is shown"
+        if len(result.reported) > 1
+        else f"the worst, iteration {failure.iteration}, is shown"
     )
+    return f"DRT campaign found {len(failures)} failing scenarios in {len(result.history)} ({counts}); {shown}."
 
 
 def failure_message(result: Result, rerun: str | None = None) -> str:
@@ -135,7 +209,13 @@ def failure_message(result: Result, rerun: str | None = None) -> str:
         return summary(result)
     if rerun is None:
         rerun = f"falsify(planner, budget={result.settings.budget:g}, seed={result.seed}, ...) with the same settings"
-    parts = [headline(result), describe(failure, result, rerun), describe_minimal(result)]
+    parts = [headline(result)]
+    reported = result.reported or (Reproduction(failure, None, None),)
+    for index, reproduction in enumerate(reported):
+        if len(reported) > 1:
+            parts.append(f"--- {index + 1} of {len(reported)}: {reproduction.kind} ---")
+        parts.append(describe_reproduction(reproduction, result, rerun))
+    parts += [waived_line(reproduction, result) for reproduction in result.waived[:FAILURE_LINES]]
     failures = result.failures
     if len(failures) > 1:
         listed = [
@@ -147,7 +227,14 @@ def failure_message(result: Result, rerun: str | None = None) -> str:
         if len(failures) > FAILURE_LINES:
             listed.append(f"  ... and {len(failures) - FAILURE_LINES} more")
         parts.append("failures:\n" + "\n".join(listed))
+    if result.accepted:
+        parts.append(accepted_line(result))
     return "\n".join(parts)
+
+
+def accepted_line(result: Result) -> str:
+    counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.accepted_counts.items()))
+    return f"accepted (not in fail_on): {counts}"
 
 
 def _count(number: int, noun: str) -> str:
@@ -162,4 +249,6 @@ def summary(result: Result) -> str:
         return "DRT campaign ran no scenario."
     worst_text = f"worst length {worst.length:.4f}" if worst.length is not None else f"worst verdict {worst.kind}"
     outcome = "no failure" if result.passed else f"{len(result.failures)} failing"
+    if result.waived:
+        outcome += f", {_count(len(result.waived), 'waived layout')}"
     return f"DRT campaign: {_count(len(result.history), 'scenario')}, {worst_text} (budget {budget:g}), {outcome}."

@@ -16,13 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from .kinds import SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario
 
-VERDICT_KINDS = ("error", "no_path", "invalid", "endpoints", "bounds", "collision", "budget", "ok")
-"""Every verdict kind, in the order the oracle checks them."""
-
-SCORED_KINDS = frozenset({"ok", "budget"})
-"""Verdicts whose quality is 1/length; every other verdict has quality 0."""
+__all__ = ["SCORED_KINDS", "VERDICT_KINDS", "Verdict", "examine", "judge", "path_length"]
 
 
 @dataclass(frozen=True)

@@ -1,76 +1,16 @@
-"""What a campaign found, as plain data: per-scenario records and the campaign result."""
+"""A whole campaign's result, as plain data: its records, its reproductions and its verdict."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from .oracle import Verdict
-from .scenario import cells_of
+from .records import Minimal, Reproduction, ScenarioRecord
 from .settings import Settings
-
-if TYPE_CHECKING:
-    from .shrink import Minimal
-
-
-@dataclass(frozen=True)
-class ScenarioRecord:
-    """One scenario of a campaign and what the oracle said of the planner's answer."""
-
-    iteration: int
-    """1-based position in the campaign (for replays: in the list of replayed layouts)."""
-    seed: int
-    """The planner seed the scenario carried."""
-    matrix: np.ndarray
-    """Obstacle matrix C (bool, rows x cols), True = obstacle, row 0 at the lowest y."""
-    profile: np.ndarray | None
-    """The profile X the matrix was drawn from (None for replayed and shrunk layouts)."""
-    verdict: Verdict
-    path: np.ndarray | None
-    """The planner's path as a float array (k, 2), when it was a well-formed one."""
-    planner_seconds: float
-    origin: str = "search"
-    """``"search"``, ``"drt_example"``, ``"database"`` or ``"shrink"``."""
-
-    @property
-    def kind(self) -> str:
-        return self.verdict.kind
-
-    @property
-    def length(self) -> float | None:
-        return self.verdict.length
-
-    @property
-    def quality(self) -> float:
-        return self.verdict.quality
-
-    @property
-    def failed(self) -> bool:
-        return self.verdict.failed
-
-    @property
-    def cells(self) -> tuple[tuple[int, int], ...]:
-        """(row, col) of every obstacle, row-major."""
-        return cells_of(self.matrix)
-
-    @property
-    def obstacle_count(self) -> int:
-        return int(self.matrix.sum())
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "iteration": self.iteration,
-            "seed": self.seed,
-            "matrix": self.matrix.astype(int).tolist(),
-            "profile": None if self.profile is None else self.profile.tolist(),
-            "verdict": self.verdict.to_dict(),
-            "path": None if self.path is None else self.path.tolist(),
-            "planner_seconds": self.planner_seconds,
-            "origin": self.origin,
-        }
 
 
 @dataclass(frozen=True)
@@ -84,13 +24,15 @@ class Result:
     seconds: float
     """Wall time of the campaign."""
     planner_seconds: float = field(default=0.0)
-    """Time spent inside the planner, shrinking included."""
+    """Time spent inside the planner: search, replays, shrinking and confirmation."""
     interrupted: bool = False
     """True when Ctrl-C stopped the campaign early (see ``CampaignInterrupted``)."""
     replays: tuple[ScenarioRecord, ...] = ()
     """Layouts replayed before the search (``drt_example`` markers, saved failures), in order."""
-    minimal: Minimal | None = None
-    """The shrunk reproduction of :attr:`failure`, unless shrinking was off."""
+    reproductions: tuple[Reproduction, ...] = ()
+    """Every failure shrunk and confirmed, in the order they were made: one per failing kind with
+    ``explore``; otherwise the failure that stopped the campaign, after any that ``min_fail_rate``
+    waived (the search goes on after a waived one)."""
 
     @property
     def seed(self) -> int:
@@ -99,40 +41,82 @@ class Result:
 
     @property
     def failures(self) -> tuple[ScenarioRecord, ...]:
-        """Failing replays and failing search scenarios, in the order they ran."""
+        """Failing replays and failing search scenarios (kinds in ``fail_on``), in the order they ran."""
         return tuple(record for record in self.replays + self.history if record.failed)
 
     @property
+    def accepted(self) -> tuple[ScenarioRecord, ...]:
+        """Scenarios with a failing verdict that ``fail_on`` leaves out, in the order they ran."""
+        return tuple(record for record in self.replays + self.history if record.accepted)
+
+    @property
+    def waived(self) -> tuple[Reproduction, ...]:
+        """Reproductions whose confirmed failure rate is below ``min_fail_rate``."""
+        return tuple(reproduction for reproduction in self.reproductions if reproduction.waived)
+
+    @property
+    def reported(self) -> tuple[Reproduction, ...]:
+        """Reproductions that fail the test."""
+        return tuple(reproduction for reproduction in self.reproductions if not reproduction.waived)
+
+    def _waived_failures(self) -> list[ScenarioRecord]:
+        waived = self.waived
+        if self.settings.explore:  # the worst failure of each kind stands for its kind
+            kinds = {reproduction.kind for reproduction in waived}
+            return [record for record in self.failures if record.kind in kinds]
+        return [reproduction.failure for reproduction in waived]
+
+    @property
     def passed(self) -> bool:
-        return not self.failures
+        """No failure, or only failures that ``min_fail_rate`` waived."""
+        waived = {id(record) for record in self._waived_failures()}
+        return all(id(record) in waived for record in self.failures)
 
     @property
     def first_failure(self) -> ScenarioRecord | None:
         return next(iter(self.failures), None)
 
     @property
+    def reproduction(self) -> Reproduction | None:
+        """The reproduction this result reports: the first that is not waived."""
+        return next(iter(self.reported), None)
+
+    @property
     def failure(self) -> ScenarioRecord | None:
-        """The failure this result reports and shrinks: a failing replay, else the first failing
-        scenario, or with ``explore`` the worst one."""
-        failures = self.failures
-        if not failures:
-            return None
-        if failures[0].origin != "search" or not self.settings.explore:
-            return failures[0]
-        return min(failures, key=lambda record: (record.quality, record.iteration))
+        """The failure this result reports: the reported reproduction's; while a failure is still
+        being shrunk or confirmed (an interrupted campaign), the first failure not waived."""
+        if self.reproduction is not None:
+            return self.reproduction.failure
+        waived = {id(record) for record in self._waived_failures()}
+        return next((record for record in self.failures if id(record) not in waived), None)
+
+    @property
+    def minimal(self) -> Minimal | None:
+        """The reported failure shrunk, unless shrinking was off."""
+        return None if self.reproduction is None else self.reproduction.minimal
 
     @property
     def worst(self) -> ScenarioRecord | None:
         """The scenario of lowest quality (longest path; a failure other than ``budget`` counts as
-        quality 0); the earliest among equals."""
+        quality 0, an accepted one without a length as no quality); the earliest among equals."""
         if not self.history:
             return None
-        return min(self.history, key=lambda record: (record.quality, record.iteration))
+
+        def key(record: ScenarioRecord) -> tuple[float, int]:
+            quality = record.quality
+            return (math.inf if quality is None else quality, record.iteration)
+
+        return min(self.history, key=key)
 
     @property
     def failure_counts(self) -> dict[str, int]:
         """Failures by verdict kind."""
         return dict(Counter(record.kind for record in self.failures))
+
+    @property
+    def accepted_counts(self) -> dict[str, int]:
+        """Accepted verdicts by kind."""
+        return dict(Counter(record.kind for record in self.accepted))
 
     def to_dict(self) -> dict[str, Any]:
         """The result as JSON-ready plain data."""
@@ -143,6 +127,7 @@ class Result:
             "passed": self.passed,
             "scenarios": len(self.history),
             "failure_counts": self.failure_counts,
+            "accepted_counts": self.accepted_counts,
             "worst_iteration": None if worst is None else worst.iteration,
             "failure_iterations": [record.iteration for record in self.failures if record.origin == "search"],
             "profile": self.profile.tolist(),
@@ -151,5 +136,6 @@ class Result:
             "interrupted": self.interrupted,
             "replays": [record.to_dict() for record in self.replays],
             "history": [record.to_dict() for record in self.history],
+            "reproductions": [reproduction.to_dict() for reproduction in self.reproductions],
             "minimal": None if self.minimal is None else self.minimal.to_dict(),
         }

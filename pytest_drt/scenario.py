@@ -8,6 +8,7 @@ and a point can only lie in the circle of its own cell: point tests are O(1).
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -39,6 +40,9 @@ class Example(NamedTuple):
     seed: int
     origin: str = "example"
     """Where it comes from: ``"drt_example"`` (a marker), ``"database"`` (a saved failure), ..."""
+    minimal_for: tuple[str, int, int] | None = None
+    """(kind, shrink_seeds, needed) when the layout was saved 1-minimal for that shrink predicate:
+    if it fails with that kind again, it is confirmed without being shrunk again."""
 
 
 class Circle(NamedTuple):
@@ -177,6 +181,15 @@ class Scenario:
             [(centres[i][j][0], centres[i][j][1]) if held else None for j, held in enumerate(row)]
             for i, row in enumerate(cells.tolist())
         ]
+
+    def with_seed(self, seed: int) -> Scenario:
+        """The same layout with another planner seed (shares the geometry, costs no rebuild)."""
+        twin = copy.copy(self)
+        twin.seed = int(seed)
+        return twin
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return Scenario, (self.workspace, self.matrix, self.seed)
 
     @property
     def start(self) -> Point:

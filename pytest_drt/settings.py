@@ -13,10 +13,14 @@ from dataclasses import asdict, dataclass, fields
 from numbers import Integral, Real
 from typing import Any
 
+from .kinds import FAILING_KINDS
+
 Point = tuple[float, float]
 Bounds = tuple[float, float, float, float]
 
 STRATEGY_NAMES = ("drt", "random")
+AGGREGATES = ("max", "mean", "median")
+"""Named ways to aggregate the path lengths of a scenario's trials; a number in (0, 1) is a quantile."""
 
 
 class SettingsError(ValueError):
@@ -48,9 +52,21 @@ class Settings:
     delta_prime: float = 0.05
     initial: float = 0.5
     explore: bool = False
+    fail_on: tuple[str, ...] = FAILING_KINDS
+    repeats: int = 1
+    aggregate: str | float = "max"
+    seed_globals: bool = True
     shrink: bool = True
     shrink_calls: int = 500
-    shrink_time: float = 60.0
+    shrink_time: float = 300.0
+    shrink_seeds: int = 1
+    confirm: int = 20
+    min_fail_rate: float = 0.0
+
+    @property
+    def shrink_needed(self) -> int:
+        """Of the ``shrink_seeds`` seeds, how many a candidate layout must fail on to count as failing."""
+        return max(1, math.ceil(self.min_fail_rate * self.shrink_seeds))
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as JSON-ready plain data (tuples become lists)."""
@@ -135,6 +151,9 @@ def _unit(name: str) -> Callable[[Any], float]:
     return check
 
 
+FLAGS = ("explore", "shrink", "seed_globals")
+
+
 def _flag(name: str) -> Callable[[Any], bool]:
     def check(value: Any) -> bool:
         if not isinstance(value, bool):
@@ -146,7 +165,7 @@ def _flag(name: str) -> Callable[[Any], bool]:
 
 def _shrink_calls(value: Any) -> int:
     if not _is_whole(value) or value < 0:
-        raise SettingsError("shrink_calls", value, "a whole number >= 0 (planner calls spent shrinking)")
+        raise SettingsError("shrink_calls", value, "a whole number >= 0 (planner calls a campaign spends shrinking)")
     return int(value)
 
 
@@ -154,6 +173,39 @@ def _shrink_time(value: Any) -> float:
     if not _is_number(value) or math.isnan(value) or value <= 0:
         raise SettingsError("shrink_time", value, "a number of seconds > 0 (math.inf for no limit)")
     return float(value)
+
+
+def _count(name: str, low: int, meaning: str) -> Callable[[Any], int]:
+    def check(value: Any) -> int:
+        if not _is_whole(value) or value < low:
+            raise SettingsError(name, value, f"a whole number >= {low} ({meaning})")
+        return int(value)
+
+    return check
+
+
+def _aggregate(value: Any) -> str | float:
+    if value in AGGREGATES:
+        return str(value)
+    if _is_number(value) and 0 < value < 1:
+        return float(value)
+    raise SettingsError(
+        "aggregate", value, "'max', 'mean', 'median' or a quantile in (0, 1): how a scenario's trial lengths combine"
+    )
+
+
+def _fail_on(value: Any) -> tuple[str, ...]:
+    allowed = (
+        "a verdict kind or a non-empty list of them, from "
+        + ", ".join(repr(kind) for kind in FAILING_KINDS)
+        + " (e.g. fail_on=('collision', 'error'))"
+    )
+    kinds = (value,) if isinstance(value, str) else value
+    if not isinstance(kinds, (tuple, list, set, frozenset)) or not kinds:
+        raise SettingsError("fail_on", value, allowed)
+    if not all(isinstance(kind, str) and kind in FAILING_KINDS for kind in kinds):
+        raise SettingsError("fail_on", value, allowed)
+    return tuple(kind for kind in FAILING_KINDS if kind in kinds)
 
 
 _CHECKS: dict[str, Callable[[Any], Any]] = {
@@ -167,8 +219,15 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "initial": _unit("initial"),
     "explore": _flag("explore"),
     "shrink": _flag("shrink"),
+    "fail_on": _fail_on,
+    "repeats": _count("repeats", 1, "trial seeds per scenario"),
+    "aggregate": _aggregate,
+    "seed_globals": _flag("seed_globals"),
     "shrink_calls": _shrink_calls,
     "shrink_time": _shrink_time,
+    "shrink_seeds": _count("shrink_seeds", 1, "trial seeds each candidate layout is tried with while shrinking"),
+    "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
+    "min_fail_rate": _unit("min_fail_rate"),
 }
 
 
@@ -197,26 +256,35 @@ def make_settings(**options: Any) -> Settings:
     values["region"] = region
     values["start"] = _point("start", options.get("start", (xmin, middle)), region)
     values["goal"] = _point("goal", options.get("goal", (xmax, middle)), region)
+    if values.get("min_fail_rate", 0.0) > 0 and values.get("confirm", Settings.confirm) == 0:
+        raise SettingsError(
+            "min_fail_rate",
+            options["min_fail_rate"],
+            "0 when confirm=0: the failure rate it is compared with is measured by confirmation (set confirm >= 1)",
+        )
     return Settings(**values)
 
 
 def parse_ini(name: str, text: str) -> Any:
     """Turn an ini string into the Python value of setting ``name`` (validation comes after).
 
-    Pairs and quadruples are written ``9x9``, ``9,9`` or ``9 9``; ``explore`` takes true/false.
+    Pairs and quadruples are written ``9x9``, ``9,9`` or ``9 9``; flags take true/false; ``fail_on``
+    is a list of kinds separated by commas or spaces.
     """
     text = text.strip()
     if name in ("grid", "region", "start", "goal"):
         parts = text.replace("x", " ").replace(",", " ").split()
         return tuple(_parse_number(part) for part in parts)
-    if name in ("explore", "shrink"):
+    if name == "fail_on":
+        return tuple(text.replace(",", " ").split())
+    if name in FLAGS:
         lowered = text.lower()
         if lowered in ("true", "yes", "1", "on"):
             return True
         if lowered in ("false", "no", "0", "off"):
             return False
         return text
-    if name == "strategy":
+    if name in ("strategy", "aggregate") and text in (*STRATEGY_NAMES, *AGGREGATES):
         return text
     return _parse_number(text)
 

@@ -1,61 +1,30 @@
 """Minimal reproductions: shrink a failing obstacle layout to a 1-minimal one.
 
 Delta debugging (Zeller's ddmin) over the obstacle cells, then one-by-one passes until removing
-any single remaining obstacle makes the scenario stop failing. "Still failing" means the same
-verdict kind with the same planner seed as the original failure. Each candidate is one planner
-call; verdicts are cached by layout, and ``max_calls`` / ``max_seconds`` bound the work.
+any single remaining obstacle makes the layout stop failing. A candidate layout "still fails"
+when, planned with each of the ``shrink_seeds`` seeds (the first is the failing trial's own seed),
+it gives the original verdict kind on at least ``needed`` of them. Each seed is one planner call;
+verdicts are cached by layout, and ``max_calls`` / ``max_seconds`` bound the work.
+
+ddmin asks one question, "which of these candidates, first in their order, still fails?"
+(:meth:`Shrinker.first_failing`), so that a runner can later answer it for a whole round at once
+without changing the outcome.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
+from collections.abc import Callable, Sequence
 
-import numpy as np
-
-from .result import ScenarioRecord
+from .records import Minimal, ScenarioRecord
+from .runner import Call, Runner
 from .scenario import Cell, Workspace
+from .seeds import shrink_seed
+from .verdicts import Judge
 
 Layout = tuple[Cell, ...]
-
-
-@dataclass(frozen=True)
-class Minimal:
-    """The shrunk reproduction of a failure."""
-
-    record: ScenarioRecord
-    """The minimal layout's scenario and verdict."""
-    original_obstacles: int
-    calls: int
-    """Planner calls spent shrinking (cache hits not counted)."""
-    seconds: float
-    planner_seconds: float
-    """Time spent inside the planner while shrinking."""
-    bound: str | None
-    """``"shrink_calls"``, ``"shrink_time"`` or ``"interrupted"`` when shrinking stopped early, else None."""
-
-    @property
-    def one_minimal(self) -> bool:
-        """True when shrinking finished: removing any single obstacle makes the scenario pass."""
-        return self.bound is None
-
-    @property
-    def cells(self) -> Layout:
-        return self.record.cells
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "record": self.record.to_dict(),
-            "obstacles": [list(cell) for cell in self.cells],
-            "original_obstacles": self.original_obstacles,
-            "calls": self.calls,
-            "seconds": self.seconds,
-            "planner_seconds": self.planner_seconds,
-            "bound": self.bound,
-            "one_minimal": self.one_minimal,
-        }
+FirstFailing = Callable[[Sequence[Layout]], "int | None"]
+"""Given candidate layouts in order, the index of the first that still fails, or None."""
 
 
 class ShrinkBound(Exception):
@@ -66,20 +35,28 @@ class ShrinkBound(Exception):
         self.name = name
 
 
-Judge = Callable[[np.ndarray, int], ScenarioRecord]
-"""Runs the planner on (matrix, seed) and returns the judged record: the planner seam."""
-
-
 class Shrinker:
     """Shrinks one failure. ``best`` always holds the smallest failing record found so far,
     so an interrupted shrink still has something to show."""
 
     def __init__(
-        self, workspace: Workspace, failure: ScenarioRecord, run: Judge, *, max_calls: int, max_seconds: float
+        self,
+        workspace: Workspace,
+        failure: ScenarioRecord,
+        runner: Runner,
+        judge: Judge,
+        *,
+        seeds: int = 1,
+        needed: int = 1,
+        max_calls: int,
+        max_seconds: float,
     ) -> None:
         self.workspace = workspace
         self.failure = failure
-        self.run = run
+        self.runner = runner
+        self.judge = judge
+        self.seeds = tuple(shrink_seed(failure.seed, index) for index in range(seeds))
+        self.needed = needed
         self.max_calls = max_calls
         self.max_seconds = max_seconds
         self.best = failure
@@ -89,22 +66,28 @@ class Shrinker:
         self._started = time.perf_counter()
 
     def fails(self, layout: Layout) -> bool:
-        """Whether ``layout`` still fails like the original (cached; one planner call when new)."""
+        """Whether ``layout`` still fails like the original (cached; ``len(seeds)`` planner calls when new)."""
         key = frozenset(layout)
         if key in self._verdicts:
             return self._verdicts[key]
-        if self.calls >= self.max_calls:
+        if self.calls + len(self.seeds) > self.max_calls:
             raise ShrinkBound("shrink_calls")
         if time.perf_counter() - self._started >= self.max_seconds:
             raise ShrinkBound("shrink_time")
-        self.calls += 1
-        record = self.run(self.workspace.matrix(layout), self.failure.seed)
-        self.planner_seconds += record.planner_seconds
-        still = record.kind == self.failure.kind
+        scenario = self.workspace.scenario(self.workspace.matrix(layout), self.seeds[0])
+        trials = self.runner.run([Call(scenario, seed) for seed in self.seeds])
+        self.calls += len(trials)
+        self.planner_seconds += sum(trial.seconds for trial in trials)
+        record, same = self.judge.shrink_record(scenario, trials, self.failure.iteration, self.failure.kind)
+        still = same >= self.needed
         self._verdicts[key] = still
         if still and record.obstacle_count < self.best.obstacle_count:
             self.best = record
         return still
+
+    def first_failing(self, candidates: Sequence[Layout]) -> int | None:
+        """The index of the first candidate that still fails, trying them in order."""
+        return next((index for index, layout in enumerate(candidates) if self.fails(layout)), None)
 
     def shrink(self) -> Minimal:
         bound = None
@@ -112,8 +95,8 @@ class Shrinker:
             layout = self.failure.cells
             if layout and self.fails(()):
                 layout = ()
-            layout = ddmin(layout, self.fails)
-            layout = one_by_one(layout, self.fails)
+            layout = ddmin(layout, self.first_failing)
+            layout = one_by_one(layout, self.first_failing)
         except ShrinkBound as hit:
             bound = hit.name
         return self.result(bound)
@@ -129,20 +112,20 @@ class Shrinker:
         )
 
 
-def ddmin(layout: Layout, fails: Callable[[Layout], bool]) -> Layout:
+def ddmin(layout: Layout, first_failing: FirstFailing) -> Layout:
     """Zeller's ddmin: a failing subset of ``layout`` (which fails) that no chunk removal shrinks."""
     chunks = 2
     while len(layout) >= 2:
         parts = _split(layout, chunks)
-        reduced = next((part for part in parts if fails(part)), None)
-        if reduced is not None:
-            layout, chunks = reduced, 2
+        found = first_failing(parts)
+        if found is not None:
+            layout, chunks = parts[found], 2
             continue
         if chunks > 2:
-            complements = (tuple(cell for cell in layout if cell not in part) for part in parts)
-            reduced = next((rest for rest in complements if fails(rest)), None)
-            if reduced is not None:
-                layout, chunks = reduced, max(chunks - 1, 2)
+            complements = [tuple(cell for cell in layout if cell not in part) for part in parts]
+            found = first_failing(complements)
+            if found is not None:
+                layout, chunks = complements[found], max(chunks - 1, 2)
                 continue
         if chunks >= len(layout):
             break
@@ -150,16 +133,31 @@ def ddmin(layout: Layout, fails: Callable[[Layout], bool]) -> Layout:
     return layout
 
 
-def one_by_one(layout: Layout, fails: Callable[[Layout], bool]) -> Layout:
-    """Remove single obstacles while the layout keeps failing, until none can go: 1-minimal."""
-    changed = True
-    while changed:  # a last pass without removals has tried every removal on the final layout
-        changed = False
-        for cell in tuple(layout):
-            rest = tuple(other for other in layout if other != cell)
-            if fails(rest):
-                layout, changed = rest, True
-    return layout
+def one_by_one(layout: Layout, first_failing: FirstFailing) -> Layout:
+    """Remove single obstacles while the layout keeps failing, until none can go: 1-minimal.
+
+    A pass tries the removals in the layout's order, going on after each one that still fails; a
+    pass without removals has tried every removal on the final layout.
+    """
+    start, changed = 0, False
+    while True:
+        removals = [layout[:index] + layout[index + 1 :] for index in range(start, len(layout))]
+        found = first_failing(removals) if removals else None
+        if found is None:
+            if not changed:
+                return layout
+            start, changed = 0, False
+            continue
+        layout, start, changed = removals[found], start + found, True
+
+
+def predicate_of(fails: Callable[[Layout], bool]) -> FirstFailing:
+    """A ``first_failing`` question answered one candidate at a time by ``fails``."""
+
+    def first_failing(candidates: Sequence[Layout]) -> int | None:
+        return next((index for index, layout in enumerate(candidates) if fails(layout)), None)
+
+    return first_failing
 
 
 def _split(layout: Layout, chunks: int) -> list[Layout]:

@@ -1,7 +1,10 @@
 """Search strategies: each owns the test profile X and learns from every scenario's quality.
 
 The interface is two members: ``profile`` (the current X, rows x cols in [0, 1], read before each
-scenario is drawn) and ``observe(matrix, quality)`` (called after each scenario is judged).
+scenario is drawn) and ``observe(matrix, quality)`` (called after each scenario is judged). A
+quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
+(``no_path`` for a planner allowed to give up, say) leaves the strategy as it was, so the search
+does not chase accepted outcomes.
 
 The paper's eq. (1), as its text intends, with C = 1 meaning *obstacle* (the paper's printed
 definition swaps 0 and 1 in one sentence; its update rule and figures use C = 1 for obstacle):
@@ -31,8 +34,8 @@ class Strategy(Protocol):
         """The current test profile X: probability of an obstacle per cell."""
         ...
 
-    def observe(self, matrix: np.ndarray, quality: float) -> None:
-        """Learn from one scenario: its obstacle matrix C and its quality Q."""
+    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
+        """Learn from one scenario: its obstacle matrix C and its quality Q (None: no signal)."""
         ...
 
 
@@ -63,7 +66,9 @@ class DynamicRandomTesting:
     def profile(self) -> np.ndarray:
         return self._profile
 
-    def observe(self, matrix: np.ndarray, quality: float) -> None:
+    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
+        if quality is None:  # no signal: X and Q_{k-1} stay
+            return
         if self._previous is not None:
             worse = sign(self._previous - quality)
             self._profile = drt_update(self._profile, matrix, worse, self.delta, self.delta_prime)
@@ -82,7 +87,7 @@ class RandomTesting:
     def profile(self) -> np.ndarray:
         return self._profile
 
-    def observe(self, matrix: np.ndarray, quality: float) -> None:
+    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
         pass
 
 

@@ -8,7 +8,7 @@ from pytest_drt import Example, falsify
 from pytest_drt.database import DatabaseProblem, FailureDatabase, SavedFailure, updated
 
 NODE = "tests/test_nav.py::test_voyage"
-PAIR = SavedFailure(((4, 4), (4, 5)), 123, "no_path", (9, 9))
+PAIR = SavedFailure(((4, 4), (4, 5)), 123, "no_path", (9, 9), one_minimal=True)
 
 
 def pair_planner(scenario):
@@ -24,9 +24,19 @@ def test_save_and_load(tmp_path):
     data = json.loads(db.path(NODE).read_text())
     assert data == {
         "format": "pytest-drt failures",
-        "version": 1,
+        "version": 2,
         "nodeid": NODE,
-        "failures": [{"obstacles": [[4, 4], [4, 5]], "seed": 123, "kind": "no_path", "grid": [9, 9]}],
+        "failures": [
+            {
+                "obstacles": [[4, 4], [4, 5]],
+                "seed": 123,
+                "kind": "no_path",
+                "grid": [9, 9],
+                "one_minimal": True,
+                "shrink_seeds": 1,
+                "needed": 1,
+            }
+        ],
     }
     db.save(NODE, [])
     assert not db.path(NODE).exists()
@@ -53,21 +63,30 @@ def test_one_file_per_node_id(tmp_path):
     assert db.path("a.py::test_a") == FailureDatabase(tmp_path).path("a.py::test_a")
 
 
-def saved_file(failures):
-    return json.dumps({"format": "pytest-drt failures", "version": 1, "nodeid": NODE, "failures": failures})
+def saved_file(failures, version=2):
+    return json.dumps({"format": "pytest-drt failures", "version": version, "nodeid": NODE, "failures": failures})
+
+
+def test_version_1_files_are_read_as_not_known_to_be_1_minimal(tmp_path):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).write_text(saved_file([{"obstacles": [[4, 4]], "seed": 5, "kind": "budget", "grid": [9, 9]}], 1))
+    assert db.load(NODE) == [SavedFailure(((4, 4),), 5, "budget", (9, 9), one_minimal=False)]
+    assert db.load(NODE)[0].example().minimal_for is None
 
 
 @pytest.mark.parametrize(
     "content, reason",
     [
         ("nonsense", "not JSON"),
-        ('{"format": "pytest-drt failures", "version": 2}', "version 1"),
+        ('{"format": "pytest-drt failures", "version": 3}', "file of version 1 or 2"),
         ('{"format": "pytest-drt failures", "version": 1, "nodeid": "x", "failures": []}', "holds failures of 'x'"),
         (saved_file({}), "not a list"),
         (saved_file([{"obstacles": [[1, 1]], "seed": 1, "kind": "ok", "grid": [9, 9]}]), "malformed"),
         (saved_file([{"obstacles": [[1, True]], "seed": 1, "kind": "budget", "grid": [9, 9]}]), "malformed"),
         (saved_file([{"obstacles": [[1, 1]], "seed": -1, "kind": "budget", "grid": [9, 9]}]), "malformed"),
         (saved_file([{"obstacles": [[1, 1]], "seed": 1, "kind": "budget", "grid": [0, 9]}]), "malformed"),
+        (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "one_minimal": 1}]), "malformed"),
+        (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "needed": 2}]), "malformed"),
     ],
 )
 def test_bad_files_are_problems_naming_the_file(tmp_path, content, reason):
@@ -80,7 +99,9 @@ def test_bad_files_are_problems_naming_the_file(tmp_path, content, reason):
 
 def test_updated_adds_the_minimal_failure_of_a_search():
     result = falsify(pair_planner, budget=1000, iterations=500, seed=1)
-    assert updated([], result) == [SavedFailure(((4, 4), (4, 5)), result.failure.seed, "no_path", (9, 9))]
+    assert updated([], result) == [SavedFailure(((4, 4), (4, 5)), result.failure.seed, "no_path", (9, 9), True)]
+    bounded = falsify(pair_planner, budget=1000, iterations=500, seed=1, shrink_calls=2)
+    assert not updated([], bounded)[0].one_minimal  # shrinking stopped early: not known to be 1-minimal
 
 
 def test_updated_drops_a_replayed_failure_that_passes_and_keeps_one_not_reached():

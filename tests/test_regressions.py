@@ -172,7 +172,7 @@ def test_no_database_options(pytester):
     "content, reason",
     [
         ("{not json", "not JSON"),
-        ('{"format": "something else", "version": 1}', "not a 'pytest-drt failures' file of version 1"),
+        ('{"format": "something else", "version": 1}', "not a 'pytest-drt failures' file of version 1 or 2"),
         (
             json.dumps({"format": "pytest-drt failures", "version": 1, "nodeid": "other.py::test", "failures": []}),
             "holds failures of 'other.py::test'",

@@ -174,6 +174,7 @@ def test_junit_xml_carries_drt_properties(project):
         "drt_worst_length": "100",
         "drt_budget": "130",
         "drt_verdict": "collision",
+        "drt_confirmed": "20/20",
     }
     passed = {prop.get("name"): prop.get("value") for prop in cases["test_passes"].iter("property")}
     assert passed["drt_verdict"] == "ok" and passed["drt_scenarios"] == "20"

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from pytest_drt import failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
-from pytest_drt.shrink import ddmin, one_by_one
+from pytest_drt.shrink import ddmin, one_by_one, predicate_of
 
 
 class Recording:
@@ -67,7 +67,7 @@ def test_still_failing_means_same_kind_and_same_planner_seed():
             return [scenario.start, (50.0, 200.0), scenario.goal]  # bounds
         return below(scenario)
 
-    result = falsify(planner, budget=1000, iterations=1, initial=1.0)  # every cell holds an obstacle
+    result = falsify(planner, budget=1000, iterations=1, initial=1.0, confirm=0)  # every cell holds an obstacle
     failure = result.failure
     assert failure.kind == "no_path" and failure.matrix[2, 2]
     # without (4, 4) the layout still fails, but as "bounds": that does not count
@@ -77,7 +77,7 @@ def test_still_failing_means_same_kind_and_same_planner_seed():
 
 def test_verdicts_are_cached_and_counted():
     planner = Recording(pair)
-    result = falsify(planner, budget=1000, iterations=500, seed=4)
+    result = falsify(planner, budget=1000, iterations=500, seed=4, confirm=0)
     shrink_calls = planner.calls[len(result.history) :]
     assert len(shrink_calls) == result.minimal.calls
     assert len({layout for layout, _ in shrink_calls}) == len(shrink_calls)  # no layout planned twice
@@ -155,34 +155,40 @@ def test_minimal_is_plain_data():
     assert data["minimal"]["record"]["origin"] == "shrink"
 
 
-CELLS = st.lists(st.tuples(st.integers(0, 8), st.integers(0, 8)), min_size=1, max_size=40, unique=True)
+CELL = st.tuples(st.integers(0, 8), st.integers(0, 8))
+CULPRITS = st.lists(st.frozensets(CELL, min_size=1, max_size=3), min_size=1, max_size=4)
 
 
-CULPRITS = st.lists(st.frozensets(st.tuples(st.integers(0, 8), st.integers(0, 8)), min_size=1, max_size=3), min_size=1)
+@st.composite
+def failing_layouts(draw, culprits):
+    """A layout that holds at least one culprit set, plus other cells, in a shuffled order."""
+    held = draw(st.sampled_from(culprits))
+    extra = draw(st.lists(CELL, max_size=40, unique=True))
+    return tuple(draw(st.permutations(sorted(held | set(extra)))))
 
 
-@given(layout=CELLS, culprits=CULPRITS)
-def test_ddmin_then_one_by_one_is_1_minimal_for_monotone_failures(layout, culprits):
+@given(data=st.data(), culprits=CULPRITS)
+def test_ddmin_then_one_by_one_is_1_minimal_for_monotone_failures(data, culprits):
     def fails(cells):
         return any(culprit <= set(cells) for culprit in culprits)
 
-    layout = tuple(layout)
-    if not fails(layout):
-        return
-    minimal = one_by_one(ddmin(layout, fails), fails)
+    layout = data.draw(failing_layouts(culprits))
+    first_failing = predicate_of(fails)
+    minimal = one_by_one(ddmin(layout, first_failing), first_failing)
     assert set(minimal) <= set(layout) and fails(minimal)
     assert all(not fails(tuple(c for c in minimal if c != cell)) for cell in minimal)
+    assert any(culprit == set(minimal) for culprit in culprits)  # monotone: 1-minimal is a whole culprit
 
 
-@given(layout=CELLS, modulus=st.integers(2, 5))
+@given(layout=st.lists(CELL, min_size=1, max_size=40, unique=True), modulus=st.integers(2, 5))
 def test_one_by_one_is_1_minimal_even_for_odd_failures(layout, modulus):
-    def fails(cells):  # not monotone: fails when the count hits a multiple of ``modulus``
-        return len(cells) % modulus == 0 or (0, 0) in cells
-
     layout = tuple(layout)
-    if not fails(layout):
-        return
-    minimal = one_by_one(ddmin(layout, fails), fails)
+
+    def fails(cells):  # not monotone: fails when the count hits a multiple of ``modulus``, or holds the first cell
+        return len(cells) % modulus == 0 or layout[0] in cells
+
+    first_failing = predicate_of(fails)
+    minimal = one_by_one(ddmin(layout, first_failing), first_failing)
     assert fails(minimal)
     assert all(not fails(tuple(c for c in minimal if c != cell)) for cell in minimal)
 
@@ -197,5 +203,6 @@ def test_ddmin_on_a_20x20_grid():
         tried.append(cells)
         return target <= set(cells)
 
-    assert set(one_by_one(ddmin(layout, fails), fails)) == target
+    first_failing = predicate_of(fails)
+    assert set(one_by_one(ddmin(layout, first_failing), first_failing)) == target
     assert len(tried) < 150

@@ -44,14 +44,23 @@ INI_SETTINGS = {
     "delta_prime": "default profile step away from a free cell (0.05)",
     "initial": "default initial obstacle probability per cell (0.5)",
     "explore": "run every iteration instead of stopping at the first failure: true/false (false)",
+    "fail_on": "verdict kinds that fail a test, e.g. 'collision, error, invalid, endpoints, bounds' (all)",
+    "repeats": "trial seeds per scenario (1)",
+    "aggregate": "how a scenario's trial lengths combine: max, mean, median or a quantile in (0, 1) (max)",
+    "seed_globals": "seed Python's random and numpy's global generator from each trial seed: true/false (true)",
     "shrink": "shrink a failure to a 1-minimal obstacle layout: true/false (true)",
-    "shrink_calls": "at most this many planner calls spent shrinking one failure (500)",
-    "shrink_time": "at most this many seconds spent shrinking one failure (60)",
+    "shrink_calls": "at most this many planner calls spent shrinking in one campaign (500)",
+    "shrink_time": "safety stop: at most this many seconds spent shrinking one failure (300)",
+    "shrink_seeds": "trial seeds each candidate layout is tried with while shrinking (1)",
+    "confirm": "fresh seeds a minimal layout is replayed with to measure its failure rate; 0 for none (20)",
+    "min_fail_rate": "fail only on layouts whose confirmed failure rate is at least this (0)",
 }
 MARKER_HELP = (
     "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
-    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False, shrink=True, shrink_calls=500, "
-    "shrink_time=60): run a Dynamic Random Testing campaign through the drt_scenarios fixture (pytest-drt)"
+    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False, fail_on=(every failing kind), "
+    "repeats=1, aggregate='max', seed_globals=True, shrink=True, shrink_calls=500, shrink_time=300, "
+    "shrink_seeds=1, confirm=20, min_fail_rate=0): run a Dynamic Random Testing campaign through the "
+    "drt_scenarios fixture (pytest-drt)"
 )
 EXAMPLE_MARKER_HELP = (
     "drt_example(obstacles=[(row, col), ...], seed=N): replay this obstacle layout with planner seed N "

@@ -107,7 +107,7 @@ class DrtScenarios:
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
-        from ..campaign import CampaignInterrupted, run_campaign
+        from ..campaign import CampaignInterrupted, compare_with_random, make_runner, run_campaign
         from ..message import failure_message
 
         if not callable(planner):
@@ -115,14 +115,15 @@ class DrtScenarios:
                 f"drt_scenarios.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
             )
         replays = self.examples + (self.saved.examples() if self.saved is not None else [])
+        runner = make_runner(planner, self.settings)
         try:
-            result = run_campaign(planner, self.settings, replays)
+            result = run_campaign(runner, self.settings, replays)
         except CampaignInterrupted as interrupted:
             self._keep(interrupted.result)  # nothing found is lost
             raise
         self._keep(result)
         if self._compare == "random" and result.history:
-            self._run_beside(planner, result)
+            self._keep(compare_with_random(runner, result), "random")
         if not result.passed:
             pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
         return result
@@ -138,28 +139,16 @@ class DrtScenarios:
             self.saved.record(result)
         worst = longest(result.history)
         failure = result.failure
-        self._properties.extend(
-            [
-                ("drt_scenarios", len(result.history)),
-                ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
-                ("drt_budget", f"{result.settings.budget:g}"),
-                ("drt_verdict", "ok" if failure is None else failure.kind),
-            ]
-        )
-
-    def _run_beside(self, planner: Callable[[Any], Any], drt: Result) -> None:
-        """Pure random testing, as many scenarios as the DRT campaign ran, its own seeds; report only."""
-        from dataclasses import replace
-
-        from ..campaign import run_campaign
-        from ..seeds import derive_seed
-
-        settings = replace(
-            self.settings,
-            strategy="random",
-            seed=derive_seed("compare", self.settings.seed),
-            iterations=len(drt.history),
-            explore=True,
-            shrink=False,
-        )
-        self._keep(run_campaign(planner, settings), "random")
+        properties = [
+            ("drt_scenarios", len(result.history)),
+            ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
+            ("drt_budget", f"{result.settings.budget:g}"),
+            ("drt_verdict", "ok" if failure is None else failure.kind),
+        ]
+        reproduction = result.reproduction
+        if reproduction is not None and reproduction.confirmation is not None:
+            confirmation = reproduction.confirmation
+            properties.append(("drt_confirmed", f"{confirmation.failures}/{confirmation.runs}"))
+        if result.waived:
+            properties.append(("drt_waived", len(result.waived)))
+        self._properties.extend(properties)

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from ..seeds import derive_seed
+from ..seeds import campaign_seed, example_seed
 from ..settings import Settings, SettingsError, check_names, make_settings
 
 if TYPE_CHECKING:
@@ -53,7 +53,7 @@ def settings_for(
             f"(or set the ini option {INI_PREFIX}budget)",
         )
     if "seed" not in options:
-        options["seed"] = derive_seed(base_seed, item.nodeid)
+        options["seed"] = campaign_seed(base_seed, item.nodeid)
     if iterations is not None:
         options["iterations"] = iterations
     try:
@@ -88,7 +88,7 @@ def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
             workspace.matrix(cells)
         except ValueError as error:
             raise usage(item, f"{written} is not allowed: {error}") from None
-        seed = derive_seed("example", settings.seed, index) if seed is None else seed
+        seed = example_seed(settings.seed, index) if seed is None else seed
         examples.append(Example(cells, seed, "drt_example"))
     return examples
 

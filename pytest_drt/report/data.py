@@ -10,12 +10,17 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..result import Result, ScenarioRecord
+from ..message import regression_line
+from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
+from ..result import Result
 from ..scenario import Workspace
 from ..stats import vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+"""Version 2 (issue: trustworthy verdicts) adds trials and failure rates per scenario, the
+campaign's reproductions with their confirmation, flaky and waived labels, accepted verdict
+counts, and the new settings; ``minimal`` gains ``inherited``."""
 PROFILE_SNAPSHOTS = (0.0, 0.25, 0.5, 0.75)
 """Fractions of the campaign at which the profile is kept, besides the final one."""
 
@@ -36,6 +41,39 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         "detail": record.verdict.detail,
         "obstacles": [list(cell) for cell in record.cells],
         "path": None if record.path is None else record.path.tolist(),
+        "failed": record.failed,
+        "trials": [
+            {"seed": trial.seed, "status": trial.status, "kind": trial.kind, "length": trial.length}
+            for trial in record.trials
+        ],
+        "rate": rate_dict(record.failing_trials, len(record.trials)) if record.verdict.failed else None,
+    }
+
+
+def minimal_data(minimal: Minimal) -> dict[str, Any]:
+    return {
+        **scenario_data(minimal.record),
+        "original_obstacles": minimal.original_obstacles,
+        "calls": minimal.calls,
+        "bound": minimal.bound,
+        "one_minimal": minimal.one_minimal,
+        "inherited": minimal.inherited,
+    }
+
+
+def reproduction_data(reproduction: Reproduction) -> dict[str, Any]:
+    """A failure, its minimal layout, its confirmation and the line that replays it."""
+    layout = reproduction.layout
+    confirmation = reproduction.confirmation
+    return {
+        "kind": reproduction.kind,
+        "failure": scenario_data(reproduction.failure),
+        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal),
+        "confirmation": None if confirmation is None else confirmation.to_dict(),
+        "obstacles": [list(cell) for cell in layout.cells],
+        "seed": layout.seed,
+        "regression": regression_line(layout.cells, layout.seed),
+        "waived": reproduction.waived,
     }
 
 
@@ -81,6 +119,7 @@ def campaign_data(result: Result, label: str) -> dict[str, Any]:
         "interrupted": result.interrupted,
         "scenarios": len(result.history),
         "failure_counts": result.failure_counts,
+        "accepted_counts": result.accepted_counts,
         "seconds": result.seconds,
         "planner_seconds": result.planner_seconds,
         "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),
@@ -91,15 +130,8 @@ def campaign_data(result: Result, label: str) -> dict[str, Any]:
         "worst": None if worst is None else scenario_data(worst),
         "failure": None if failure is None else scenario_data(failure),
         "first_failure": None if result.first_failure is None else scenario_data(result.first_failure),
-        "minimal": None
-        if minimal is None
-        else {
-            **scenario_data(minimal.record),
-            "original_obstacles": minimal.original_obstacles,
-            "calls": minimal.calls,
-            "bound": minimal.bound,
-            "one_minimal": minimal.one_minimal,
-        },
+        "minimal": None if minimal is None else minimal_data(minimal),
+        "reproductions": [reproduction_data(reproduction) for reproduction in result.reproductions],
         "profiles": profile_snapshots(result),
     }
 

@@ -1,0 +1,281 @@
+"""What a campaign found, scenario by scenario, as plain data.
+
+A :class:`TrialRecord` is one planner call judged by the oracle; a :class:`ScenarioRecord` is one
+obstacle layout with its trials and the verdict aggregated over them; a :class:`Minimal` is a
+failure shrunk to a 1-minimal layout; a :class:`Confirmation` is a layout replayed with fresh
+seeds to measure its failure rate; a :class:`Reproduction` ties a failure to its minimal layout
+and its confirmation, and says whether ``min_fail_rate`` waives it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .kinds import SCORED_KINDS
+from .oracle import Verdict
+from .scenario import Cell, cells_of
+from .stats import clopper_pearson
+
+
+def rate_dict(failures: int, runs: int) -> dict[str, Any]:
+    """A failure rate as plain data: counts, the rate, and its Clopper-Pearson 95 % interval."""
+    low, high = clopper_pearson(failures, runs)
+    return {"failures": failures, "runs": runs, "rate": failures / runs, "interval": [low, high]}
+
+
+@dataclass(frozen=True)
+class TrialRecord:
+    """One planner call on a layout with one trial seed, and the oracle's verdict on its answer."""
+
+    seed: int
+    status: str
+    """``"returned"`` or ``"raised"``, as the runner saw it."""
+    seconds: float
+    verdict: Verdict
+    path: np.ndarray | None
+    """The answer as a float array (k, 2), when it was a well-formed path."""
+
+    @property
+    def kind(self) -> str:
+        return self.verdict.kind
+
+    @property
+    def length(self) -> float | None:
+        return self.verdict.length
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "seed": self.seed,
+            "status": self.status,
+            "seconds": self.seconds,
+            "kind": self.kind,
+            "length": self.length,
+        }
+
+
+@dataclass(frozen=True)
+class ScenarioRecord:
+    """One scenario (an obstacle layout) of a campaign, its trials and its verdict."""
+
+    iteration: int
+    """1-based position in the campaign (for replays: in the list of replayed layouts)."""
+    matrix: np.ndarray
+    """Obstacle matrix C (bool, rows x cols), True = obstacle, row 0 at the lowest y."""
+    profile: np.ndarray | None
+    """The profile X the matrix was drawn from (None for replayed and shrunk layouts)."""
+    trials: tuple[TrialRecord, ...]
+    """Every planner call on this layout, in the order of their seeds."""
+    verdict: Verdict
+    """The scenario's verdict, aggregated over its trials (see :mod:`pytest_drt.verdicts`)."""
+    failed: bool
+    """True when the verdict counts as a failure (its kind is in ``fail_on``)."""
+    lead: int = 0
+    """Index of the trial that stands for the scenario: its path is drawn, its seed reproduces the verdict."""
+    origin: str = "search"
+    """``"search"``, ``"drt_example"``, ``"database"`` or ``"shrink"``."""
+
+    @property
+    def kind(self) -> str:
+        return self.verdict.kind
+
+    @property
+    def length(self) -> float | None:
+        return self.verdict.length
+
+    @property
+    def accepted(self) -> bool:
+        """A failing verdict whose kind ``fail_on`` leaves out: recorded, not a failure."""
+        return self.verdict.failed and not self.failed
+
+    @property
+    def quality(self) -> float | None:
+        """What the strategy learns from: Q = 1/length for ``ok`` and ``budget``, 0 for a failure,
+        None (no signal: the profile stays put) for an accepted verdict without a length score."""
+        if self.accepted and self.kind not in SCORED_KINDS:
+            return None
+        return self.verdict.quality
+
+    @property
+    def seed(self) -> int:
+        """The planner seed that reproduces the verdict: the lead trial's."""
+        return self.trials[self.lead].seed
+
+    @property
+    def scenario_seed(self) -> int:
+        """The scenario's seed: its first trial's."""
+        return self.trials[0].seed
+
+    @property
+    def path(self) -> np.ndarray | None:
+        """The lead trial's path."""
+        return self.trials[self.lead].path
+
+    @property
+    def planner_seconds(self) -> float:
+        return sum(trial.seconds for trial in self.trials)
+
+    @property
+    def failing_trials(self) -> int:
+        """How many trials gave this scenario's (failing) verdict kind; 0 when it did not fail."""
+        if not self.verdict.failed:
+            return 0
+        return sum(trial.kind == self.kind for trial in self.trials)
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        """(row, col) of every obstacle, row-major."""
+        return cells_of(self.matrix)
+
+    @property
+    def obstacle_count(self) -> int:
+        return int(self.matrix.sum())
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "iteration": self.iteration,
+            "seed": self.seed,
+            "matrix": self.matrix.astype(int).tolist(),
+            "profile": None if self.profile is None else self.profile.tolist(),
+            "verdict": self.verdict.to_dict(),
+            "failed": self.failed,
+            "path": None if self.path is None else self.path.tolist(),
+            "planner_seconds": self.planner_seconds,
+            "origin": self.origin,
+            "trials": [trial.to_dict() for trial in self.trials],
+            "failing_trials": self.failing_trials,
+        }
+
+
+@dataclass(frozen=True)
+class Minimal:
+    """The shrunk reproduction of a failure."""
+
+    record: ScenarioRecord
+    """The minimal layout, its shrink trials and the verdict it kept."""
+    original_obstacles: int
+    calls: int
+    """Planner calls spent shrinking (cache hits not counted)."""
+    seconds: float
+    planner_seconds: float
+    """Time spent inside the planner while shrinking."""
+    bound: str | None
+    """``"shrink_calls"``, ``"shrink_time"`` or ``"interrupted"`` when shrinking stopped early, else None."""
+    inherited: bool = False
+    """True for a saved failure that was 1-minimal when saved and failed the same way again: not shrunk again."""
+
+    @property
+    def one_minimal(self) -> bool:
+        """True when shrinking finished: removing any single obstacle makes the scenario pass."""
+        return self.bound is None
+
+    @property
+    def cells(self) -> tuple[Cell, ...]:
+        return self.record.cells
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "record": self.record.to_dict(),
+            "obstacles": [list(cell) for cell in self.cells],
+            "original_obstacles": self.original_obstacles,
+            "calls": self.calls,
+            "seconds": self.seconds,
+            "planner_seconds": self.planner_seconds,
+            "bound": self.bound,
+            "one_minimal": self.one_minimal,
+            "inherited": self.inherited,
+        }
+
+
+@dataclass(frozen=True)
+class Confirmation:
+    """A layout replayed with fresh seeds: how often it fails the same way."""
+
+    kind: str
+    """The verdict kind being confirmed."""
+    seeds: tuple[int, ...]
+    """The fresh seeds (see :func:`pytest_drt.seeds.confirmation_seed`)."""
+    kinds: tuple[str, ...]
+    """The verdict kind with each fresh seed."""
+    own: str | None
+    """The verdict with the layout's own seed, planned once more; None when it was not replanned."""
+    seconds: float
+    """Time inside the planner."""
+
+    @property
+    def runs(self) -> int:
+        return len(self.seeds)
+
+    @property
+    def failures(self) -> int:
+        """Fresh seeds that failed the same way."""
+        return sum(kind == self.kind for kind in self.kinds)
+
+    @property
+    def rate(self) -> float:
+        return self.failures / self.runs
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        """Clopper-Pearson 95 % interval of the rate."""
+        return clopper_pearson(self.failures, self.runs)
+
+    @property
+    def flaky(self) -> bool:
+        """Failed for its own seed, in none of the fresh ones."""
+        return self.failures == 0
+
+    @property
+    def reproduced(self) -> bool:
+        """False when the own seed, planned once more, did not fail the same way: the planner draws
+        from a source of randomness that the trial seed does not fix."""
+        return self.own is None or self.own == self.kind
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            **rate_dict(self.failures, self.runs),
+            "seeds": list(self.seeds),
+            "kinds": list(self.kinds),
+            "own": self.own,
+            "reproduced": self.reproduced,
+            "flaky": self.flaky,
+            "seconds": self.seconds,
+        }
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """A failure, the layout that reproduces it (minimal when shrinking ran), and its confirmed rate."""
+
+    failure: ScenarioRecord
+    minimal: Minimal | None
+    confirmation: Confirmation | None
+    min_fail_rate: float = 0.0
+
+    @property
+    def layout(self) -> ScenarioRecord:
+        """The layout to replay: the minimal one when shrinking ran, else the failure's."""
+        return self.minimal.record if self.minimal is not None else self.failure
+
+    @property
+    def kind(self) -> str:
+        return self.failure.kind
+
+    @property
+    def waived(self) -> bool:
+        """True when the confirmed rate is below ``min_fail_rate``: listed, not a failure of the test."""
+        return self.confirmation is not None and self.confirmation.rate < self.min_fail_rate
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "failure": self.failure.to_dict(),
+            "minimal": None if self.minimal is None else self.minimal.to_dict(),
+            "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
+            "obstacles": [list(cell) for cell in self.layout.cells],
+            "seed": self.layout.seed,
+            "waived": self.waived,
+        }

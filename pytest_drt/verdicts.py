@@ -1,0 +1,108 @@
+"""From trials to verdicts, under one campaign's ``budget``, ``fail_on`` and ``aggregate``.
+
+Each trial is judged alone by the oracle. A scenario's verdict aggregates its trials:
+
+1. the first trial whose verdict is a failure other than ``budget`` and in ``fail_on`` gives the
+   scenario's verdict (a collision on one seed is a collision);
+2. otherwise the ``aggregate`` (``max``, ``mean``, ``median`` or a quantile, numpy's linear one) of
+   the lengths of the trials that gave a path judged ``ok`` or ``budget`` is judged against the
+   budget;
+3. when no trial gave such a path (every trial had an accepted verdict, say ``no_path`` left out of
+   ``fail_on``), the first trial's verdict stands, accepted.
+
+A verdict counts as a failure when its kind is in ``fail_on``; other failing kinds are accepted.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections.abc import Sequence
+
+import numpy as np
+
+from .kinds import SCORED_KINDS
+from .oracle import Verdict, examine
+from .records import ScenarioRecord, TrialRecord
+from .runner import Trial
+from .scenario import Scenario
+from .settings import Settings
+
+
+def aggregate_lengths(lengths: Sequence[float], aggregate: str | float) -> float:
+    """Combine trial lengths: ``"max"``, ``"mean"``, ``"median"`` or a quantile in (0, 1)."""
+    if aggregate == "max":
+        return max(lengths)
+    if aggregate == "mean":
+        return statistics.fmean(lengths)
+    if aggregate == "median":
+        return float(statistics.median(lengths))
+    return float(np.quantile(lengths, float(aggregate)))
+
+
+def aggregate_name(aggregate: str | float, trials: int) -> str:
+    if isinstance(aggregate, str):
+        return f"the {aggregate} of {trials} trials' path lengths"
+    return f"the {aggregate:g} quantile of {trials} trials' path lengths"
+
+
+class Judge:
+    """Judges trials and scenarios for one campaign."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.budget = settings.budget
+        self.fail_on = frozenset(settings.fail_on)
+        self.aggregate = settings.aggregate
+
+    def trial(self, trial: Trial, scenario: Scenario) -> TrialRecord:
+        """The oracle's verdict on one trial."""
+        verdict, points = examine(trial.answer, scenario, self.budget, traceback=trial.traceback)
+        return TrialRecord(trial.seed, trial.status, trial.seconds, verdict, points)
+
+    def counts(self, verdict: Verdict) -> bool:
+        """Whether a verdict counts as a failure."""
+        return verdict.kind in self.fail_on
+
+    def scenario(
+        self,
+        scenario: Scenario,
+        trials: Sequence[Trial],
+        iteration: int,
+        profile: np.ndarray | None,
+        origin: str = "search",
+    ) -> ScenarioRecord:
+        """The record of one scenario planned with ``trials``."""
+        judged = tuple(self.trial(trial, scenario) for trial in trials)
+        verdict, lead = self.aggregated(judged)
+        return ScenarioRecord(iteration, scenario.matrix, profile, judged, verdict, self.counts(verdict), lead, origin)
+
+    def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
+        """The scenario's verdict and the index of the trial that stands for it."""
+        for index, trial in enumerate(trials):
+            if trial.kind not in SCORED_KINDS and trial.kind in self.fail_on:
+                return trial.verdict, index
+        scored = [(index, trial) for index, trial in enumerate(trials) if trial.kind in SCORED_KINDS]
+        if not scored:
+            return trials[0].verdict, 0
+        if len(scored) == 1:
+            return scored[0][1].verdict, scored[0][0]
+        lengths = [float(trial.length or 0.0) for _, trial in scored]
+        length = aggregate_lengths(lengths, self.aggregate)
+        lead = min(scored, key=lambda pair: (abs(float(pair[1].length or 0.0) - length), pair[0]))[0]
+        relation, kind = (">", "budget") if length > self.budget else ("<=", "ok")
+        detail = f"{aggregate_name(self.aggregate, len(scored))}, {length:.4f} {relation} budget {self.budget:g}"
+        return Verdict(kind, length, detail), lead
+
+    def shrink_record(
+        self, scenario: Scenario, trials: Sequence[Trial], iteration: int, kind: str
+    ) -> tuple[ScenarioRecord, int]:
+        """A candidate layout tried while shrinking: its record (verdict: the first trial of ``kind``,
+        else the aggregate) and how many of its trials gave ``kind``."""
+        judged = tuple(self.trial(trial, scenario) for trial in trials)
+        same = [index for index, trial in enumerate(judged) if trial.kind == kind]
+        if same:
+            lead = same[0]
+            verdict = judged[lead].verdict
+        else:
+            verdict, lead = self.aggregated(judged)
+        record = ScenarioRecord(iteration, scenario.matrix, None, judged, verdict, self.counts(verdict), lead, "shrink")
+        return record, len(same)
