@@ -8,7 +8,6 @@ and a point can only lie in the circle of its own cell: point tests are O(1).
 
 from __future__ import annotations
 
-import copy
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -184,7 +183,8 @@ class Scenario:
 
     def with_seed(self, seed: int) -> Scenario:
         """The same layout with another planner seed (shares the geometry, costs no rebuild)."""
-        twin = copy.copy(self)
+        twin = Scenario.__new__(Scenario)
+        twin.__dict__.update(self.__dict__)
         twin.seed = int(seed)
         return twin
 

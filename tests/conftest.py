@@ -1,8 +1,10 @@
 # pytester's in-process runs restore sys.modules afterwards, and numpy (and matplotlib's caches)
-# cannot be imported twice in one process: import the engine, the report and Hypothesis (whose
-# pytest plugin imports it at the end of every run) once, before any inline run.
+# cannot be imported twice in one process: import the engine, the report, scipy's special functions
+# (the failure rates' intervals) and Hypothesis (whose pytest plugin imports it at the end of every
+# run) once, before any inline run.
 import hypothesis  # noqa: F401
 import matplotlib.backends.backend_svg  # noqa: F401
+import scipy.special  # noqa: F401
 import shapely  # noqa: F401
 
 import pytest_drt.campaign  # noqa: F401

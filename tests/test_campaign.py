@@ -49,10 +49,40 @@ def test_scenario_seeds_derive_from_campaign_seed_and_iteration():
     assert len(set(seen)) == 4 and all(1 <= seed < 2**31 for seed in seen)
 
 
-def test_derived_seeds_are_stable_across_processes():
-    # pinned: a change here changes every user's campaigns
-    assert derive_seed(0, "tests/test_x.py::test_voyage") == derive_seed(0, "tests/test_x.py::test_voyage")
-    assert scenario_seed(0, 1) == 167660860
+DERIVATIONS = (
+    "from pytest_drt import seeds; "
+    "print(seeds.campaign_seed(0, 'tests/test_x.py::test_voyage'), seeds.scenario_seed(0, 1), "
+    "seeds.trial_seed(5, 1), seeds.example_seed(5, 1), seeds.comparison_seed(5), seeds.shrink_seed(5, 1), "
+    "seeds.confirmation_seed(5, 1))"
+)
+PINNED = "1092118026 167660860 2018371130 880532799 1305702139 46498422 625372071"
+"""Pinned: a change here changes every user's campaigns, minimal reproductions and saved failures."""
+
+
+@pytest.mark.parametrize("hash_seed", ["0", "12345"])
+def test_derived_seeds_are_stable_across_processes(hash_seed):
+    import os
+    import subprocess
+
+    environment = {**os.environ, "PYTHONHASHSEED": hash_seed}
+    printed = subprocess.run([sys.executable, "-c", DERIVATIONS], capture_output=True, text=True, env=environment)
+    assert printed.stdout.split() == PINNED.split()
+
+
+def test_named_derivations_differ_from_each_other_and_keep_seeds_in_range():
+    from pytest_drt import seeds
+
+    assert seeds.trial_seed(5, 0) == 5 and seeds.shrink_seed(5, 0) == 5  # index 0 is the seed itself
+    derived = [
+        seeds.campaign_seed(5, "x"),
+        seeds.scenario_seed(5, 1),
+        seeds.trial_seed(5, 1),
+        seeds.example_seed(5, 1),
+        seeds.comparison_seed(5),
+        seeds.shrink_seed(5, 1),
+        seeds.confirmation_seed(5, 1),
+    ]
+    assert len(set(derived)) == len(derived) and all(1 <= seed <= seeds.SEED_LIMIT for seed in derived)
     assert derive_seed(0, "a") != derive_seed(1, "a") != derive_seed(0, "b")
 
 

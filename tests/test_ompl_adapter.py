@@ -209,9 +209,16 @@ print(chosen(space.scenario(np.zeros(space.grid, dtype=bool), 1)), flush=True)
 """
 
 
+MISBEHAVIOUR = {
+    "AORRTC": "killed by a signal, or a path from the goal to the goal",
+    "SORRTstar": "never returns",
+}
+
+
 @pytest.mark.parametrize("name", sorted(drt_ompl.REFUSED))
 def test_refused_planners_are_refused_and_still_misbehave(tmp_path, name):
     """If this starts failing, OMPL fixed the planner: lift the refusal."""
+    assert set(MISBEHAVIOUR) == set(drt_ompl.REFUSED)
     with pytest.raises(ValueError, match=f"OMPL planner '{name}' is not supported: in the ompl 2.0.1 bindings"):
         drt_ompl.planner(name)
     assert name not in drt_ompl.planner_names()
@@ -220,6 +227,7 @@ def test_refused_planners_are_refused_and_still_misbehave(tmp_path, name):
     try:
         done = subprocess.run([sys.executable, str(script), name], capture_output=True, text=True, timeout=5)
     except subprocess.TimeoutExpired:
-        return  # SORRTstar: never returns
-    # AORRTC: killed by a signal, or a "path" from the goal to the goal
+        assert MISBEHAVIOUR[name] == "never returns", f"{name} hung: not the misbehaviour it is refused for"
+        return
+    assert MISBEHAVIOUR[name] != "never returns", f"{name} returned ({done.returncode}, {done.stdout!r}): lift it"
     assert done.returncode < 0 or done.stdout.startswith("[(100.0, 50.0), (100.0, 50.0)]")

@@ -147,6 +147,7 @@ def campaign(lengths, budget, label="drt"):
         "settings": {"budget": budget},
         "failure": None,
         "minimal": None,
+        "reproductions": [],
         "interrupted": False,
         "seconds": 0.5,
     }

@@ -89,10 +89,11 @@ class DrtReporter:
         if not self.tests and not self.written:
             return
         if self.tests:
-            from ..report.summary import summary_lines
+            from ..report.summary import summary_lines, waived_lines
 
+            document = self.document()
             terminalreporter.write_sep("-", "drt summary")
-            for line in summary_lines(self.document()):
+            for line in summary_lines(document) + waived_lines(document):
                 terminalreporter.write_line(line)
         for path in self.written:
             terminalreporter.write_line(f"drt report: {path}")

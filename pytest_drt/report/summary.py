@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..message import rate_text
+
 HEADER = ("test", "scenarios", "worst / budget", "verdict", "obstacles", "time")
 
 
@@ -15,6 +17,9 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     worst = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
     verdict = "ok" if failing is None else failing["failure"]["kind"]
+    waived = sum(r["waived"] for c in drt for r in c["reproductions"])
+    if waived:
+        verdict += f" ({waived} waived)"
     if any(c["interrupted"] for c in drt):
         verdict += " (interrupted)"
     obstacles = "-"
@@ -41,4 +46,19 @@ def summary_lines(document: dict[str, Any]) -> list[str]:
     for row in rows:
         cells = [cell.rjust(widths[k]) if k in right else cell.ljust(widths[k]) for k, cell in enumerate(row)]
         lines.append("  ".join(cells).rstrip())
+    return lines
+
+
+def waived_lines(document: dict[str, Any]) -> list[str]:
+    """One line per layout that ``min_fail_rate`` waived: the test, the kind, the confirmed rate, the replay line."""
+    lines = []
+    for test in document["tests"]:
+        for campaign in test["campaigns"]:
+            threshold = f"min_fail_rate {campaign['settings']['min_fail_rate'] * 100:.0f} %"
+            for reproduction in campaign["reproductions"]:
+                if reproduction["waived"]:
+                    confirmation = reproduction["confirmation"]
+                    rate = rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds")
+                    found = f"{reproduction['kind']} in {rate}"
+                    lines.append(f"waived: {test['nodeid']}: {found} < {threshold}: {reproduction['regression']}")
     return lines

@@ -1,0 +1,166 @@
+"""Confirmation with fresh seeds: failure rates, flaky layouts, min_fail_rate waivers, shrink_seeds."""
+
+import random
+
+import pytest
+from helpers import below
+
+from pytest_drt import Example, SettingsError, failure_message, falsify
+from pytest_drt.seeds import confirmation_seed
+from pytest_drt.stats import clopper_pearson
+
+LONG = [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (100.0, 50.0)]
+"""Along the region's edges, length 300: never collides, breaks a budget of 250."""
+
+
+def thirty_percent(scenario):
+    """Breaks the budget on about 30 % of seeds when cell (4, 4) holds an obstacle."""
+    if scenario.matrix[4, 4] and random.random() < 0.3:
+        return LONG
+    return below(scenario)
+
+
+def test_a_30_percent_failure_gets_a_confirmed_rate_whose_interval_holds_it():
+    result = falsify(thirty_percent, budget=250, confirm=200)
+    reproduction = result.reproduction
+    assert reproduction.minimal.cells == ((4, 4),)
+    confirmation = reproduction.confirmation
+    low, high = confirmation.interval
+    assert confirmation.runs == 200 and low < 0.3 < high and 0.2 < confirmation.rate < 0.4
+    assert (low, high) == clopper_pearson(confirmation.failures, 200)
+    assert not confirmation.flaky and confirmation.reproduced and not reproduction.waived
+    line = f"confirmation: fails in {confirmation.failures} of 200 fresh seeds ({confirmation.rate * 100:.0f} %, "
+    assert line + f"95 % CI {low * 100:.0f}-{high * 100:.0f} %)" in failure_message(result)
+
+
+def test_confirmation_uses_fresh_seeds_and_replans_the_own_seed_once():
+    seen = []
+
+    def planner(scenario):
+        seen.append(scenario.seed)
+        return thirty_percent(scenario)
+
+    result = falsify(planner, budget=250, confirm=7)
+    layout = result.reproduction.layout
+    fresh = [confirmation_seed(layout.seed, k) for k in range(1, 8)]
+    assert seen[-8:] == [layout.seed, *fresh]
+    assert result.reproduction.confirmation.seeds == tuple(fresh)
+    assert not set(fresh) & {t.seed for r in result.history for t in r.trials}
+
+
+def test_the_paper_example_rate_reads_as_the_issue_says():
+    from pytest_drt.message import rate_text
+
+    assert rate_text(7, 20, "fresh seeds") == "7 of 20 fresh seeds (35 %, 95 % CI 15-59 %)"
+
+
+def one_lucky_seed():
+    """A planner that finds no path for exactly one seed: the first it is given."""
+    lucky = []
+
+    def planner(scenario):
+        lucky.append(lucky[0] if lucky else scenario.seed)
+        return None if scenario.seed == lucky[0] else below(scenario)
+
+    return planner
+
+
+def test_a_layout_that_fails_for_exactly_one_seed_is_flaky():
+    result = falsify(one_lucky_seed(), budget=250)
+    confirmation = result.reproduction.confirmation
+    assert confirmation.failures == 0 and confirmation.flaky and confirmation.reproduced
+    assert not result.passed  # min_fail_rate 0: any failure fails
+    message = failure_message(result)
+    assert (
+        "confirmation: fails in 0 of 20 fresh seeds (0 %, 95 % CI 0-17 %): flaky, it failed with its own seed only"
+        in (message)
+    )
+
+
+def test_min_fail_rate_waives_the_flaky_layout_and_the_search_goes_on():
+    result = falsify(one_lucky_seed(), budget=250, min_fail_rate=0.5)
+    assert result.passed and result.failure is None and result.minimal is None
+    assert len(result.history) == 200  # the search went on after the waived failure
+    (waived,) = result.waived
+    assert waived.confirmation.flaky and waived.failure is result.failures[0]
+    assert "1 waived layout" in failure_message(result)
+
+
+def test_min_fail_rate_keeps_failures_at_or_above_it():
+    result = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.25)
+    assert not result.passed and not result.waived and result.reproduction.confirmation.rate >= 0.25
+    waived = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.5, iterations=20)
+    assert waived.passed and waived.waived and all(r.confirmation.rate < 0.5 for r in waived.waived)
+    assert len(waived.waived) == len(waived.failures)  # each failure was shrunk, confirmed and waived
+
+
+def test_a_failing_test_lists_the_layouts_it_waived():
+    def planner(scenario):
+        if scenario.matrix[2, 2] and random.random() < 0.05:  # rare: waived
+            return None
+        if scenario.matrix[6, 6] and scenario.matrix[6, 7]:  # always: fails the test
+            return LONG
+        return below(scenario)
+
+    lucky = next(s for s in range(1, 10_000) if lucky_for_the_rare_cell(s))
+    rare = Example(((2, 2),), lucky, "drt_example")
+    result = falsify(planner, budget=250, min_fail_rate=0.5, seed=3, examples=[rare])
+    assert not result.passed and result.waived[0].failure is result.replays[0]
+    assert result.failure.kind == "budget" and result.failure.origin == "search"
+    message = failure_message(result)
+    waived = [line for line in message.splitlines() if line.startswith("waived: ")][0]
+    assert waived.startswith("waived: no_path, 1 obstacles, fails in ")
+    assert waived.endswith(
+        f"below min_fail_rate 50 %: @pytest.mark.drt_example(obstacles=[(2, 2)], seed={result.waived[0].layout.seed})"
+    )
+
+
+def test_confirm_0_turns_confirmation_off():
+    calls = []
+    result = falsify(lambda s: calls.append(1) or thirty_percent(s), budget=250, confirm=0)
+    assert result.reproduction.confirmation is None and "confirmation" not in failure_message(result)
+    assert len(calls) == len(result.history) + result.minimal.calls
+
+
+def test_min_fail_rate_needs_confirmation():
+    with pytest.raises(SettingsError, match="min_fail_rate must be 0 when confirm=0"):
+        falsify(below, budget=250, confirm=0, min_fail_rate=0.2)
+
+
+def test_a_planner_that_does_not_repeat_itself_for_a_seed_is_named():
+    calls = []
+
+    def forgetful(scenario):  # finds no path on its very first call only, whatever the seed
+        calls.append(1)
+        return None if len(calls) == 1 else below(scenario)
+
+    result = falsify(forgetful, budget=250)
+    confirmation = result.reproduction.confirmation
+    assert confirmation.own == "ok" and not confirmation.reproduced
+    assert "the planner draws from randomness its trial seed does not fix" in failure_message(result)
+
+
+def lucky_for_the_rare_cell(seed):
+    return random.Random(seed).random() < 0.05
+
+
+def rare_and_common(scenario):
+    """No path on 5 % of seeds with (2, 2) and on 80 % of seeds with (4, 8)."""
+    draw = random.random()
+    if (scenario.matrix[2, 2] and draw < 0.05) or (scenario.matrix[4, 8] and draw < 0.8):
+        return None
+    return below(scenario)
+
+
+def test_shrink_seeds_finds_the_layout_that_fails_on_most_seeds():
+    seed = next(s for s in range(1, 10_000) if lucky_for_the_rare_cell(s))
+    example = Example(((2, 2), (4, 7)), seed, "drt_example")
+    one = falsify(rare_and_common, budget=250, examples=[example], confirm=50)
+    assert one.minimal.cells == ((2, 2),)  # 1-minimal for its one seed: removing (2, 2) passes with it
+    assert one.reproduction.confirmation.rate < 0.2
+    example = Example(((2, 2), (4, 7), (4, 8)), seed, "drt_example")
+    several = falsify(rare_and_common, budget=250, examples=[example], confirm=50, shrink_seeds=5, min_fail_rate=0.5)
+    assert several.settings.shrink_needed == 3
+    assert several.minimal.cells == ((4, 8),) and several.reproduction.confirmation.rate > 0.6
+    assert len(several.minimal.record.trials) == 5 and several.minimal.record.trials[0].seed == seed
+    assert "each candidate tried with 5 seeds" in failure_message(several)

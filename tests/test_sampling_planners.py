@@ -1,0 +1,179 @@
+"""Sampling planners through pytest: seeded global generators, pasted regressions, waivers, replays."""
+
+import re
+import textwrap
+
+import pytest
+from helpers import failure_text
+
+RANDOM_PLANNER = """
+import random
+
+import pytest
+
+
+def wanders(scenario):
+    # draws only from Python's global generator: breaks the budget on some seeds when (4, 4) is blocked
+    if scenario.matrix[4, 4] and random.random() < 0.4:
+        return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (100.0, 50.0)]
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+"""
+
+
+def write(pytester, marker, extra="", body="drt_scenarios.check(wanders)"):
+    source = RANDOM_PLANNER + textwrap.dedent(
+        f"""
+        {extra}
+        @pytest.mark.drt({marker})
+        def test_wanders(drt_scenarios):
+            {body}
+        """
+    )
+    pytester.makepyfile(test_wanders=source)
+
+
+def test_a_planner_drawing_from_random_gives_the_same_message_and_its_regression_reproduces(pytester):
+    write(pytester, "budget=250")
+
+    def message():
+        result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+        result.assert_outcomes(failed=1)
+        return failure_text(result)
+
+    first = message()
+    assert first == message()
+    assert "confirmation: fails in " in first
+    regression = re.search(r"^regression \(paste above the test\): (.*)$", first, re.M).group(1)
+    write(pytester, "budget=250", extra=regression)
+    for _ in range(3):
+        replayed = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+        replayed.assert_outcomes(failed=1)
+        assert failure_text(replayed).startswith("A drt_example layout still breaks the planner")
+
+
+def test_a_flaky_layout_is_waived_by_min_fail_rate_and_listed_in_the_summary(pytester):
+    pytester.makepyfile(
+        test_lucky="""
+        import pytest
+
+        LUCKY = []
+
+        def lucky(scenario):  # no path for exactly one seed: the first it is given
+            LUCKY.append(LUCKY[0] if LUCKY else scenario.seed)
+            if scenario.seed == LUCKY[0]:
+                return None
+            (x0, y0), (x1, y1) = scenario.start, scenario.goal
+            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+        @pytest.mark.drt(budget=250, min_fail_rate=0.5, iterations=30)
+        def test_lucky(drt_scenarios):
+            result = drt_scenarios.check(lucky)
+            assert result.passed and len(result.waived) == 1
+        """
+    )
+    result = pytester.runpytest("--drt-no-db", "--junitxml=junit.xml")
+    result.assert_outcomes(passed=1)
+    text = result.stdout.str()
+    assert "ok (1 waived)" in text
+    line = (
+        "waived: test_lucky.py::test_lucky: no_path in 0 of 20 fresh seeds (0 %, 95 % CI 0-17 %) < min_fail_rate"
+        " 50 %: @pytest.mark.drt_example(obstacles=[], seed="
+    )
+    assert line in text
+    assert 'name="drt_waived" value="1"' in (pytester.path / "junit.xml").read_text()
+
+
+def test_a_replayed_1_minimal_saved_failure_costs_one_call_plus_confirmation(pytester):
+    write(pytester, "budget=250, confirm=7", body="drt_scenarios.check(counted)")
+    pytester.makeconftest("")
+    source = (pytester.path / "test_wanders.py").read_text()
+    counted = """
+CALLS = []
+
+
+def counted(scenario):
+    CALLS.append(scenario.seed)
+    return wanders(scenario)
+
+
+def teardown_module():
+    print("\\nPLANNER CALLS", len(CALLS))
+"""
+    (pytester.path / "test_wanders.py").write_text(source.replace("\n@pytest.mark.drt", counted + "\n@pytest.mark.drt"))
+
+    def calls(result):
+        return int(next(line for line in result.stdout.lines if line.startswith("PLANNER CALLS")).split()[-1])
+
+    found = pytester.runpytest("-s")
+    found.assert_outcomes(failed=1)
+    assert "minimal: " in found.stdout.str() and "1-minimal" in found.stdout.str()
+    assert calls(found) > 1 + 7
+    replayed = pytester.runpytest("-s")
+    replayed.assert_outcomes(failed=1)
+    text = replayed.stdout.str()
+    assert "saved 1-minimal and failing the same way again with its seed: not shrunk again" in text
+    assert calls(replayed) == 1 + 7
+
+
+@pytest.mark.parametrize(
+    "marker, expected",
+    [
+        ("repeats=0", "@pytest.mark.drt(repeats=0) is not allowed: repeats must be a whole number >= 1"),
+        ("aggregate='worst'", "aggregate must be 'max', 'mean', 'median' or a quantile in (0, 1)"),
+        ("aggregate=1.0", "aggregate must be 'max', 'mean', 'median' or a quantile in (0, 1)"),
+        ("fail_on=('crash',)", "fail_on must be a verdict kind or a non-empty list of them, from 'error', 'no_path'"),
+        ("fail_on=()", "fail_on must be a verdict kind or a non-empty list of them"),
+        ("fail_on=('ok',)", "fail_on must be a verdict kind or a non-empty list of them"),
+        ("seed_globals='yes'", "seed_globals must be True or False"),
+        ("shrink_seeds=0", "shrink_seeds must be a whole number >= 1"),
+        ("confirm=-1", "confirm must be a whole number >= 0"),
+        ("min_fail_rate=1.5", "min_fail_rate must be a number in [0, 1]"),
+        ("min_fail_rate=0.5, confirm=0", "min_fail_rate must be 0 when confirm=0"),
+    ],
+)
+def test_bad_new_settings_are_usage_errors_naming_the_test(pytester, marker, expected):
+    write(pytester, f"budget=250, {marker}")
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "ERROR: test_wanders.py::test_wanders: " in result.stderr.str() and expected in result.stderr.str()
+
+
+def test_the_new_settings_have_ini_twins(pytester):
+    pytester.makeini(
+        """
+        [pytest]
+        drt_fail_on = collision, error
+        drt_repeats = 3
+        drt_aggregate = 0.9
+        drt_seed_globals = false
+        drt_shrink_seeds = 2
+        drt_confirm = 5
+        drt_min_fail_rate = 0.1
+        """
+    )
+    write(
+        pytester,
+        "budget=250, iterations=2",
+        body="s = drt_scenarios.settings\n"
+        "            assert (s.fail_on, s.repeats, s.aggregate) == (('error', 'collision'), 3, 0.9)\n"
+        "            assert (s.seed_globals, s.shrink_seeds, s.confirm, s.min_fail_rate) == (False, 2, 5, 0.1)",
+    )
+    pytester.runpytest().assert_outcomes(passed=1)
+
+
+@pytest.mark.parametrize(
+    "line, expected",
+    [
+        ("drt_repeats = many", "ini option drt_repeats = 'many' is not allowed: repeats must be a whole number >= 1"),
+        ("drt_fail_on = crash", "ini option drt_fail_on = 'crash' is not allowed: fail_on must be a verdict kind"),
+        ("drt_aggregate = 2", "ini option drt_aggregate = '2' is not allowed: aggregate must be 'max'"),
+        ("drt_seed_globals = maybe", "ini option drt_seed_globals = 'maybe' is not allowed: seed_globals must be"),
+    ],
+)
+def test_bad_ini_values_of_the_new_settings_are_usage_errors(pytester, line, expected):
+    pytester.makeini(f"[pytest]\n{line}\n")
+    write(pytester, "budget=250")
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR and expected in result.stderr.str()

@@ -1,0 +1,143 @@
+"""Trials inside scenarios: repeats, aggregates, failure counts, and chosen verdicts (fail_on)."""
+
+import math
+import random
+import statistics
+
+import numpy as np
+import pytest
+from helpers import below, straight
+
+from pytest_drt import failure_message, falsify
+from pytest_drt.seeds import scenario_seed, trial_seed
+
+INCOMPLETE = ("collision", "error", "invalid", "endpoints", "bounds")
+"""fail_on for a planner whose giving up (no_path) and long paths are accepted."""
+
+
+def detour(scenario):
+    """Down by a depth the global generator picks, across, and up: on an empty map, lengths vary with the seed."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    depth = 50 * random.random()
+    return [(x0, y0), (x0, y0 - depth), (x1, y1 - depth), (x1, y1)]
+
+
+def test_repeats_1_is_the_campaign_without_trials():
+    one = falsify(below, budget=250, iterations=10, seed=4)
+    three = falsify(below, budget=250, iterations=10, seed=4, repeats=3)
+    assert [r.matrix.tolist() for r in one.history] == [r.matrix.tolist() for r in three.history]
+    assert [r.seed for r in one.history] == [scenario_seed(4, k) for k in range(1, 11)]
+    assert [len(r.trials) for r in one.history] == [1] * 10
+    for record in three.history:
+        assert [t.seed for t in record.trials] == [trial_seed(record.scenario_seed, k) for k in range(3)]
+        assert record.scenario_seed == scenario_seed(4, record.iteration)
+
+
+@pytest.mark.parametrize(
+    "aggregate, combine",
+    [
+        ("max", max),
+        ("mean", statistics.fmean),
+        ("median", statistics.median),
+        (0.25, lambda values: float(np.quantile(values, 0.25))),
+    ],
+)
+def test_the_aggregate_of_the_trial_lengths_is_judged(aggregate, combine):
+    result = falsify(
+        detour, budget=math.inf, iterations=5, repeats=4, aggregate=aggregate, initial=0.0, strategy="random"
+    )
+    for record in result.history:
+        lengths = [trial.length for trial in record.trials]
+        assert len(set(lengths)) == 4  # the seeds differ, so do the detours
+        assert record.length == pytest.approx(combine(lengths))
+        assert record.path is record.trials[record.lead].path
+        nearest = min(range(4), key=lambda k: (abs(lengths[k] - record.length), k))
+        assert record.lead == nearest
+
+
+def test_a_budget_break_of_the_aggregate_names_the_aggregate_and_counts_failing_trials():
+    result = falsify(detour, budget=160, iterations=50, repeats=5, aggregate="median", initial=0.0, strategy="random")
+    failure = result.failure
+    lengths = sorted(trial.length for trial in failure.trials)
+    assert failure.kind == "budget" and lengths[2] > 160
+    assert failure.verdict.detail == f"the median of 5 trials' path lengths, {lengths[2]:.4f} > budget 160"
+    assert failure.failing_trials == sum(length > 160 for length in lengths) >= 3
+    assert failure.trials[failure.lead].kind == "budget"  # the lead trial reproduces the verdict alone
+    message = failure_message(result)
+    assert f"trials: budget in {failure.failing_trials} of 5 trial seeds (" in message
+    assert f"failing trial (planner) {failure.seed}" in message
+
+
+def test_any_other_failure_in_any_trial_is_the_scenario_failure():
+    def sometimes_raises(scenario):
+        if random.random() < 0.3:
+            raise RuntimeError("lost")
+        return below(scenario)
+
+    result = falsify(sometimes_raises, budget=250, iterations=20, repeats=4, shrink=False, confirm=0)
+    failure = result.failure
+    first = next(k for k, trial in enumerate(failure.trials) if trial.kind == "error")
+    assert failure.kind == "error" and failure.lead == first and "RuntimeError: lost" in failure.verdict.traceback
+    assert all(r.kind == "ok" for r in result.history[:-1])
+
+
+def gives_up_or_collides(scenario):
+    """No path on crowded maps; straight through (4, 4) and (3, 3) when both hold an obstacle."""
+    if scenario.matrix[4, 4] and scenario.matrix[3, 3]:
+        return straight(scenario)
+    if scenario.matrix.sum() > 35:
+        return None
+    return below(scenario)
+
+
+def test_fail_on_without_no_path_fails_with_the_collision_and_accepts_the_rest():
+    result = falsify(gives_up_or_collides, budget=250, fail_on=INCOMPLETE, seed=1)
+    assert result.failure.kind == "collision" and result.minimal.cells == ((3, 3), (4, 4))
+    accepted = result.accepted
+    assert accepted and all(r.kind == "no_path" and not r.failed for r in accepted)
+    assert result.failures == (result.failure,) and result.accepted_counts == {"no_path": len(accepted)}
+    assert [reproduction.kind for reproduction in result.reproductions] == ["collision"]  # accepted: not shrunk
+    assert f"accepted (not in fail_on): no_path: {len(accepted)}" in failure_message(result)
+    default = falsify(gives_up_or_collides, budget=250, seed=1)
+    assert default.failure.kind == "no_path"  # without fail_on, giving up fires first and hides the collision
+
+
+def test_accepted_verdicts_give_the_strategy_no_signal():
+    def crowded_gives_up(scenario):
+        return None if scenario.matrix.sum() > 40 else below(scenario)
+
+    result = falsify(crowded_gives_up, budget=1000, iterations=60, explore=True, fail_on=INCOMPLETE, seed=5)
+    history = result.history
+    accepted = [k for k, r in enumerate(history) if r.accepted]
+    assert accepted and all(history[k].quality is None for k in accepted)
+    for k in accepted:  # the profile after an accepted scenario is the one before it
+        following = history[k + 1].profile if k + 1 < len(history) else result.profile
+        assert (following == history[k].profile).all()
+
+
+def test_fail_on_budget_alone_accepts_collisions():
+    result = falsify(straight, budget=50, iterations=30, explore=True, fail_on="budget", initial=0.1)
+    assert result.settings.fail_on == ("budget",)
+    assert {r.kind for r in result.failures} == {"budget"} and {r.kind for r in result.accepted} == {"collision"}
+    assert len(result.failures) + len(result.accepted) == 30
+
+
+def test_explore_shrinks_one_failure_per_kind_within_shrink_calls():
+    result = falsify(gives_up_or_collides, budget=250, explore=True, seed=1, shrink_calls=200)
+    kinds = [reproduction.kind for reproduction in result.reproductions]
+    assert kinds == ["no_path", "collision"]
+    assert sum(reproduction.minimal.calls for reproduction in result.reproductions) <= 200
+    collision = result.reproductions[1]
+    assert collision.minimal.cells == ((3, 3), (4, 4)) and collision.minimal.one_minimal
+    worst_no_path = min((r for r in result.failures if r.kind == "no_path"), key=lambda r: r.iteration)
+    assert result.reproductions[0].failure is worst_no_path
+    message = failure_message(result)
+    assert "--- 1 of 2: no_path ---" in message and "--- 2 of 2: collision ---" in message
+    assert message.count("regression (paste above the test): ") == 2
+    assert "@pytest.mark.drt_example(obstacles=[(3, 3), (4, 4)], seed=" in message
+
+
+def test_explore_with_fail_on_shrinks_only_the_kinds_that_fail():
+    result = falsify(gives_up_or_collides, budget=250, explore=True, seed=1, fail_on=INCOMPLETE)
+    assert [r.kind for r in result.reproductions] == ["collision"]
+    assert result.failure_counts.keys() == {"collision"} and result.accepted_counts["no_path"] > 50
