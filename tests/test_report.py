@@ -39,11 +39,26 @@ def test_collides(drt_scenarios):
 def test_unbounded(drt_scenarios):
     drt_scenarios.check(below)
 
+LUCKY = []
+
+def lucky(scenario):  # finds no path for the first seed it is given only
+    LUCKY.append(LUCKY[0] if LUCKY else scenario.seed)
+    return None if scenario.seed == LUCKY[0] else below(scenario)
+
+@pytest.mark.drt(budget=250, iterations=10, min_fail_rate=0.5, repeats=2)
+def test_waives(drt_scenarios):
+    drt_scenarios.check(lucky)
+
 def test_plain():
     pass
 """
 
-NODES = ("test_drt.py::test_collides", "test_drt.py::test_passes", "test_drt.py::test_unbounded")
+NODES = (
+    "test_drt.py::test_collides",
+    "test_drt.py::test_passes",
+    "test_drt.py::test_unbounded",
+    "test_drt.py::test_waives",
+)
 
 
 @pytest.fixture
@@ -64,11 +79,11 @@ def test_the_schema_is_a_valid_json_schema():
 def test_json_report_validates_and_holds_every_drt_test(project):
     project.mkdir("out")
     result = project.runpytest("--drt-report-json=out/report.json", "--drt-no-db")
-    result.assert_outcomes(passed=3, failed=1)
+    result.assert_outcomes(passed=4, failed=1)
     document = json.loads((project.path / "out" / "report.json").read_text())
     validate(document)
     assert [test["nodeid"] for test in document["tests"]] == list(NODES)
-    collides, passes, unbounded = document["tests"]
+    collides, passes, unbounded, waives = document["tests"]
     assert collides["outcome"] == "failed" and passes["outcome"] == "passed"
     campaign = collides["campaigns"][0]
     assert campaign["label"] == "drt" and campaign["failure_counts"] == {"collision": 1}
@@ -79,10 +94,23 @@ def test_json_report_validates_and_holds_every_drt_test(project):
     assert len(passes["campaigns"][0]["profiles"]) == 5  # 4 points of the campaign and the end
     assert document["comparison"] is None and not document["interrupted"]
     assert "drt report: " in result.stdout.str() and "report.json" in result.stdout.str()
+    (reproduction,) = campaign["reproductions"]
+    assert reproduction["confirmation"]["failures"] == reproduction["confirmation"]["runs"] == 20
+    assert reproduction["confirmation"]["interval"] == [pytest.approx(0.8316, abs=1e-4), 1.0]
+    assert reproduction["regression"].startswith("@pytest.mark.drt_example(obstacles=[(4, ")
+    assert not reproduction["waived"] and campaign["failure"]["trials"][0]["kind"] == "collision"
+    (waived,) = waives["campaigns"][0]["reproductions"]
+    assert waived["waived"] and waived["confirmation"]["flaky"] and waives["outcome"] == "passed"
+    assert waived["failure"]["rate"] == {
+        "failures": 1,
+        "runs": 2,
+        "rate": 0.5,
+        "interval": [pytest.approx(0.0126, abs=1e-4), pytest.approx(0.9874, abs=1e-4)],
+    }
 
 
 def test_html_report_is_self_contained_with_a_section_per_test(project):
-    project.runpytest("--drt-report", "--drt-no-db").assert_outcomes(passed=3, failed=1)
+    project.runpytest("--drt-report", "--drt-no-db").assert_outcomes(passed=4, failed=1)
     page = (project.path / "drt-report.html").read_text()
     for nodeid in NODES:
         assert f'data-nodeid="{nodeid}"' in page
@@ -91,13 +119,15 @@ def test_html_report_is_self_contained_with_a_section_per_test(project):
     assert not re.search(r"""(src|href)=["']?(https?:|//)""", page)
     assert "<script" not in page and "<link" not in page
     assert "Path length per scenario" in page and "minimal reproduction" in page
+    assert "fails in 20 of 20 fresh seeds (100 %, 95 % CI 83-100 %)" in page
+    assert "flaky: it failed with its own seed only" in page and "waived: below min_fail_rate" in page
 
 
 def test_compare_runs_random_testing_beside_drt(project):
     result = project.runpytest(
         "--drt-compare=random", "--drt-report-json=report.json", "--drt-report=r.html", "--drt-no-db"
     )
-    result.assert_outcomes(passed=3, failed=1)  # the random campaigns do not change outcomes
+    result.assert_outcomes(passed=4, failed=1)  # the random campaigns do not change outcomes
     document = json.loads((project.path / "report.json").read_text())
     validate(document)
     for test in document["tests"]:
@@ -116,14 +146,16 @@ def test_terminal_summary_has_one_aligned_row_per_drt_test(project):
     result = project.runpytest("--drt-no-db")
     lines = result.stdout.lines
     top = next(i for i, line in enumerate(lines) if "drt summary" in line)
-    header, *rows = lines[top + 1 : top + 5]
+    header, *rows = lines[top + 1 : top + 6]
     assert header.split() == ["test", "scenarios", "worst", "/", "budget", "verdict", "obstacles", "time"]
     assert [row.split()[0] for row in rows] == list(NODES)
     assert rows[0].split()[1:6] == ["1", "100.0", "/", "130", "collision"]
     assert rows[1].split()[1:6] == ["20", "200.0", "/", "250", "ok"]
     assert "none" in rows[2]
     end = header.index("scenarios") + len("scenarios")  # numbers are right-aligned under their header
-    assert all(row[:end].endswith(count) for row, count in zip(rows, ["1", "20", "15"]))
+    assert all(row[:end].endswith(count) for row, count in zip(rows, ["1", "20", "15", "10"]))
+    assert rows[3].split()[5:8] == ["ok", "(1", "waived)"]
+    assert lines[top + 6].startswith("waived: test_drt.py::test_waives: no_path in 0 of 20 fresh seeds")
     assert len({row.index(row.split()[1]) + len(row.split()[1]) for row in rows}) == 1
 
 
@@ -185,7 +217,7 @@ def test_junit_xml_carries_drt_properties(project):
 def test_xdist_gives_one_merged_report_and_one_summary(project):
     pytest.importorskip("xdist")
     result = project.runpytest_subprocess("-n", "2", "--drt-report-json=report.json", "--drt-report", "--drt-no-db")
-    result.assert_outcomes(passed=3, failed=1)
+    result.assert_outcomes(passed=4, failed=1)
     document = json.loads((project.path / "report.json").read_text())
     validate(document)
     assert [test["nodeid"] for test in document["tests"]] == list(NODES)
@@ -195,7 +227,7 @@ def test_xdist_gives_one_merged_report_and_one_summary(project):
         "report.json",
     ]
     plain = project.runpytest_subprocess("-p", "no:xdist", "--drt-report-json=plain.json", "--drt-no-db")
-    plain.assert_outcomes(passed=3, failed=1)
+    plain.assert_outcomes(passed=4, failed=1)
     assert [t["nodeid"] for t in json.loads((project.path / "plain.json").read_text())["tests"]] == list(NODES)
 
 
@@ -258,7 +290,7 @@ def test_the_html_report_without_matplotlib_says_how_to_install_it(project, monk
     assert 'draws its plots with matplotlib, which is not installed: pip install "pytest-drt[report]"' in (
         result.stderr.str()
     )
-    project.runpytest("--drt-report-json=report.json", "--drt-no-db").assert_outcomes(passed=3, failed=1)
+    project.runpytest("--drt-report-json=report.json", "--drt-no-db").assert_outcomes(passed=4, failed=1)
 
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -6,6 +6,7 @@ import re
 from html import escape
 from typing import Any
 
+from ..message import MACHINE_SPEED, rate_text
 from . import plots
 from .summary import summary_rows
 
@@ -70,13 +71,38 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
         ("planner time", f"{campaign['planner_seconds']:.3f} s"),
         ("plugin time", f"{campaign['plugin_seconds']:.3f} s (sampling, oracle, profile updates, bookkeeping)"),
     ]
-    minimal = campaign["minimal"]
-    if minimal is not None:
-        how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
-        shrunk = f"{minimal['original_obstacles']} -> {len(minimal['obstacles'])} obstacles"
-        facts.append(("minimal reproduction", f"{shrunk}, {how}, {minimal['calls']} planner calls"))
+    accepted = campaign["accepted_counts"]
+    if accepted:
+        facts.append(("accepted (not in fail_on)", ", ".join(f"{k}: {n}" for k, n in sorted(accepted.items()))))
+    for reproduction in campaign["reproductions"]:
+        facts.append((f"reproduction: {reproduction['kind']}", _reproduction_text(reproduction)))
     rows = [f"<tr><th>{escape(name)}</th><td>{escape(value)}</td></tr>" for name, value in facts]
     return f"<table>{''.join(rows)}</table>"
+
+
+def _reproduction_text(reproduction: dict[str, Any]) -> str:
+    """How a failure was shrunk and confirmed, its labels and the line that replays it."""
+    minimal = reproduction["minimal"]
+    found = len(reproduction["failure"]["obstacles"])
+    if minimal is None:
+        parts = [f"{found} obstacles, not shrunk"]
+    elif minimal["inherited"]:
+        parts = [f"{found} obstacles, saved 1-minimal: not shrunk again"]
+    else:
+        how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
+        parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
+        if minimal["bound"] == "shrink_time":
+            parts.append(MACHINE_SPEED)
+    confirmation = reproduction["confirmation"]
+    if confirmation is not None:
+        parts.append("fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
+        if confirmation["flaky"]:
+            parts.append("flaky: it failed with its own seed only")
+        if not confirmation["reproduced"]:
+            parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
+    if reproduction["waived"]:
+        parts.append("waived: below min_fail_rate")
+    return "; ".join(parts) + "; " + reproduction["regression"]
 
 
 def _scenario_title(name: str, scenario: dict[str, Any]) -> str:
