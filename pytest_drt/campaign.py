@@ -124,12 +124,18 @@ class Campaign:
         self, failure: ScenarioRecord, example: Example | None = None, *, max_calls: int | None = None
     ) -> Reproduction:
         """Shrink ``failure`` (unless it was saved 1-minimal and failed the same way again), confirm
-        the layout, and keep the reproduction."""
+        the layout, and keep the reproduction. With ``min_fail_rate`` > 0, the layout as found is
+        confirmed first, and waived without shrinking when its rate is below ``min_fail_rate``."""
         settings = self.settings
         minimal: Minimal | None = None
         predicate = (failure.kind, settings.shrink_seeds, settings.shrink_needed)
         inherited = example is not None and example.minimal_for == predicate
         self._pending = (failure, None, None)
+        screening = None
+        if settings.min_fail_rate > 0 and settings.shrink and not inherited:
+            screening = self.confirm(failure, failure.kind, recheck=False)
+            if screening.rate < settings.min_fail_rate:
+                return self._keep(Reproduction(failure, None, None, settings.min_fail_rate, screening))
         if inherited:
             minimal = Minimal(failure, failure.obstacle_count, 0, 0.0, 0.0, None, inherited=True)
         elif settings.shrink:
@@ -149,7 +155,9 @@ class Campaign:
         self._pending = (failure, None, minimal)
         layout = minimal.record if minimal is not None else failure
         confirmation = self.confirm(layout, failure.kind, recheck=not inherited) if settings.confirm else None
-        reproduction = Reproduction(failure, minimal, confirmation, settings.min_fail_rate)
+        return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
+
+    def _keep(self, reproduction: Reproduction) -> Reproduction:
         self.reproductions.append(reproduction)
         self._pending = None
         return reproduction
@@ -179,7 +187,7 @@ class Campaign:
         records = self.replays + self.history
         planner_seconds = sum(record.planner_seconds for record in records) + sum(
             (r.minimal.planner_seconds if r.minimal is not None else 0.0)
-            + (r.confirmation.seconds if r.confirmation is not None else 0.0)
+            + sum(c.seconds for c in (r.screening, r.confirmation) if c is not None)
             for r in reproductions
         )
         return Result(

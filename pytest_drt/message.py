@@ -159,12 +159,13 @@ def confirmation_lines(confirmation: Confirmation, seed: int) -> list[str]:
 
 
 def waived_line(reproduction: Reproduction, result: Result) -> str:
-    confirmation = reproduction.confirmation
-    assert confirmation is not None
+    decisive = reproduction.decisive
+    assert decisive is not None
     layout = reproduction.layout
+    how = " as found" if reproduction.screening is not None else ""
     return (
-        f"waived: {reproduction.kind}, {layout.obstacle_count} obstacles, fails in "
-        f"{rate_text(confirmation.failures, confirmation.runs, 'fresh seeds')}, below min_fail_rate "
+        f"waived: {reproduction.kind}, {layout.obstacle_count} obstacles{how}, fails in "
+        f"{rate_text(decisive.failures, decisive.runs, 'fresh seeds')}, below min_fail_rate "
         f"{percent(result.settings.min_fail_rate)}: {regression_line(layout.cells, layout.seed)}"
     )
 
@@ -172,9 +173,21 @@ def waived_line(reproduction: Reproduction, result: Result) -> str:
 def describe_reproduction(reproduction: Reproduction, result: Result, rerun: str) -> str:
     """A reported failure: the scenario as found, its minimal layout, its confirmation and its regression line."""
     layout = reproduction.layout
-    lines = [describe(reproduction.failure, result, rerun), *describe_minimal(reproduction, result)]
-    if reproduction.confirmation is not None:
-        lines += confirmation_lines(reproduction.confirmation, layout.seed)
+    lines = [describe(reproduction.failure, result, rerun)]
+    threshold = f"min_fail_rate {percent(result.settings.min_fail_rate)}"
+    screening = reproduction.screening
+    if screening is not None:
+        rate = rate_text(screening.failures, screening.runs, "fresh seeds")
+        lines.append(f"screening: as found, fails in {rate}: at least {threshold}, so it was shrunk")
+    lines += describe_minimal(reproduction, result)
+    confirmation = reproduction.confirmation
+    if confirmation is not None:
+        lines += confirmation_lines(confirmation, layout.seed)
+        if screening is not None and confirmation.rate < result.settings.min_fail_rate:
+            lines.append(
+                f"note: the minimal layout fails less often than {threshold}; with more shrink_seeds, shrinking "
+                "keeps only layouts that fail on enough of them"
+            )
     if reproduction.minimal is None:
         lines.append(
             "regression (paste above the test; shrinking is off): " + regression_line(layout.cells, layout.seed)
@@ -191,8 +204,10 @@ def headline(result: Result) -> str:
         name = ORIGINS.get(failure.origin, failure.origin)
         return f"A {name} layout still breaks the planner; the search did not run."
     failures = result.failures
-    if len(failures) == 1:
-        return f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}."
+    waived = result.waived
+    if len(failures) == 1 or (not result.settings.explore and len(failures) == len(waived) + 1):
+        earlier = f" ({_count(len(waived), 'earlier failure')} waived by min_fail_rate)" if waived else ""
+        return f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}{earlier}."
     counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.failure_counts.items()))
     shown = (
         "the worst of each kind is shown"

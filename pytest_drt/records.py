@@ -248,12 +248,18 @@ class Confirmation:
 
 @dataclass(frozen=True)
 class Reproduction:
-    """A failure, the layout that reproduces it (minimal when shrinking ran), and its confirmed rate."""
+    """A failure, the layout that reproduces it (minimal when shrinking ran), and its confirmed rate.
+
+    With ``min_fail_rate`` > 0 the layout as found is screened first (confirmed before shrinking):
+    one whose rate is below ``min_fail_rate`` is waived without spending anything on shrinking.
+    """
 
     failure: ScenarioRecord
     minimal: Minimal | None
     confirmation: Confirmation | None
     min_fail_rate: float = 0.0
+    screening: Confirmation | None = None
+    """The layout as found, confirmed before shrinking (only with ``min_fail_rate`` > 0 and shrinking on)."""
 
     @property
     def layout(self) -> ScenarioRecord:
@@ -265,15 +271,23 @@ class Reproduction:
         return self.failure.kind
 
     @property
+    def decisive(self) -> Confirmation | None:
+        """The confirmation ``min_fail_rate`` is compared with: the screening when there was one,
+        else the layout's."""
+        return self.screening if self.screening is not None else self.confirmation
+
+    @property
     def waived(self) -> bool:
-        """True when the confirmed rate is below ``min_fail_rate``: listed, not a failure of the test."""
-        return self.confirmation is not None and self.confirmation.rate < self.min_fail_rate
+        """True when the decisive confirmed rate is below ``min_fail_rate``: listed, not a failure of the test."""
+        decisive = self.decisive
+        return decisive is not None and decisive.rate < self.min_fail_rate
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "kind": self.kind,
             "failure": self.failure.to_dict(),
             "minimal": None if self.minimal is None else self.minimal.to_dict(),
+            "screening": None if self.screening is None else self.screening.to_dict(),
             "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
             "obstacles": [list(cell) for cell in self.layout.cells],
             "seed": self.layout.seed,

@@ -82,16 +82,36 @@ def test_min_fail_rate_waives_the_flaky_layout_and_the_search_goes_on():
     assert result.passed and result.failure is None and result.minimal is None
     assert len(result.history) == 200  # the search went on after the waived failure
     (waived,) = result.waived
-    assert waived.confirmation.flaky and waived.failure is result.failures[0]
+    assert waived.screening.flaky and waived.failure is result.failures[0]
+    assert waived.minimal is None and waived.confirmation is None  # screened as found: nothing spent shrinking
     assert "1 waived layout" in failure_message(result)
 
 
 def test_min_fail_rate_keeps_failures_at_or_above_it():
     result = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.25)
     assert not result.passed and not result.waived and result.reproduction.confirmation.rate >= 0.25
+    reproduction = result.reproduction
+    assert reproduction.screening.rate >= 0.25 and reproduction.minimal.cells == ((4, 4),)
+    assert "screening: as found, fails in " in failure_message(result)
     waived = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.5, iterations=20)
-    assert waived.passed and waived.waived and all(r.confirmation.rate < 0.5 for r in waived.waived)
-    assert len(waived.waived) == len(waived.failures)  # each failure was shrunk, confirmed and waived
+    assert waived.passed and waived.waived and all(r.screening.rate < 0.5 for r in waived.waived)
+    assert len(waived.waived) == len(waived.failures)  # each failure was screened and waived
+    assert all(r.minimal is None for r in waived.waived)
+
+
+def test_a_minimal_layout_that_lost_the_rate_is_noted():
+    def pair_or_rare(scenario):  # (4, 4) with (4, 5): 90 % of seeds; (4, 4) alone: 10 %
+        draw = random.random()
+        both = scenario.matrix[4, 4] and scenario.matrix[4, 5]
+        return LONG if (both and draw < 0.9) or (scenario.matrix[4, 4] and draw < 0.1) else below(scenario)
+
+    seed = next(s for s in range(1, 10_000) if random.Random(s).random() < 0.1)
+    example = Example(((4, 4), (4, 5)), seed, "drt_example")
+    result = falsify(pair_or_rare, budget=250, examples=[example], confirm=50, min_fail_rate=0.5)
+    reproduction = result.reproduction
+    assert reproduction.screening.rate >= 0.5 and reproduction.minimal.cells == ((4, 4),)
+    assert reproduction.confirmation.rate < 0.5 and not result.passed  # the layout as found decides
+    assert "note: the minimal layout fails less often than min_fail_rate 50 %" in failure_message(result)
 
 
 def test_a_failing_test_lists_the_layouts_it_waived():
@@ -109,7 +129,7 @@ def test_a_failing_test_lists_the_layouts_it_waived():
     assert result.failure.kind == "budget" and result.failure.origin == "search"
     message = failure_message(result)
     waived = [line for line in message.splitlines() if line.startswith("waived: ")][0]
-    assert waived.startswith("waived: no_path, 1 obstacles, fails in ")
+    assert waived.startswith("waived: no_path, 1 obstacles as found, fails in ")
     assert waived.endswith(
         f"below min_fail_rate 50 %: @pytest.mark.drt_example(obstacles=[(2, 2)], seed={result.waived[0].layout.seed})"
     )

@@ -100,7 +100,8 @@ def test_json_report_validates_and_holds_every_drt_test(project):
     assert reproduction["regression"].startswith("@pytest.mark.drt_example(obstacles=[(4, ")
     assert not reproduction["waived"] and campaign["failure"]["trials"][0]["kind"] == "collision"
     (waived,) = waives["campaigns"][0]["reproductions"]
-    assert waived["waived"] and waived["confirmation"]["flaky"] and waives["outcome"] == "passed"
+    assert waived["waived"] and waived["screening"]["flaky"] and waives["outcome"] == "passed"
+    assert waived["confirmation"] is None and waived["minimal"] is None
     assert waived["failure"]["rate"] == {
         "failures": 1,
         "runs": 2,

@@ -79,7 +79,7 @@ def test_a_flaky_layout_is_waived_by_min_fail_rate_and_listed_in_the_summary(pyt
     assert "ok (1 waived)" in text
     line = (
         "waived: test_lucky.py::test_lucky: no_path in 0 of 20 fresh seeds (0 %, 95 % CI 0-17 %) < min_fail_rate"
-        " 50 %: @pytest.mark.drt_example(obstacles=[], seed="
+        " 50 %: @pytest.mark.drt_example(obstacles=[("
     )
     assert line in text
     assert 'name="drt_waived" value="1"' in (pytester.path / "junit.xml").read_text()

@@ -69,6 +69,7 @@ def reproduction_data(reproduction: Reproduction) -> dict[str, Any]:
         "kind": reproduction.kind,
         "failure": scenario_data(reproduction.failure),
         "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal),
+        "screening": None if reproduction.screening is None else reproduction.screening.to_dict(),
         "confirmation": None if confirmation is None else confirmation.to_dict(),
         "obstacles": [list(cell) for cell in layout.cells],
         "seed": layout.seed,

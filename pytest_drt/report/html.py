@@ -85,7 +85,7 @@ def _reproduction_text(reproduction: dict[str, Any]) -> str:
     minimal = reproduction["minimal"]
     found = len(reproduction["failure"]["obstacles"])
     if minimal is None:
-        parts = [f"{found} obstacles, not shrunk"]
+        parts = [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
     elif minimal["inherited"]:
         parts = [f"{found} obstacles, saved 1-minimal: not shrunk again"]
     else:
@@ -93,16 +93,17 @@ def _reproduction_text(reproduction: dict[str, Any]) -> str:
         parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
         if minimal["bound"] == "shrink_time":
             parts.append(MACHINE_SPEED)
-    confirmation = reproduction["confirmation"]
-    if confirmation is not None:
-        parts.append("fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
+    for prefix, confirmation in (("as found, ", reproduction["screening"]), ("", reproduction["confirmation"])):
+        if confirmation is None:
+            continue
+        parts.append(f"{prefix}fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
         if confirmation["flaky"]:
             parts.append("flaky: it failed with its own seed only")
         if not confirmation["reproduced"]:
             parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
     if reproduction["waived"]:
         parts.append("waived: below min_fail_rate")
-    return "; ".join(parts) + "; " + reproduction["regression"]
+    return "; ".join([*parts, str(reproduction["regression"])])
 
 
 def _scenario_title(name: str, scenario: dict[str, Any]) -> str:

@@ -6,6 +6,9 @@ from typing import Any
 
 from ..message import rate_text
 
+WAIVED_LINES = 10
+"""At most this many waived layouts are listed under the table."""
+
 HEADER = ("test", "scenarios", "worst / budget", "verdict", "obstacles", "time")
 
 
@@ -57,8 +60,10 @@ def waived_lines(document: dict[str, Any]) -> list[str]:
             threshold = f"min_fail_rate {campaign['settings']['min_fail_rate'] * 100:.0f} %"
             for reproduction in campaign["reproductions"]:
                 if reproduction["waived"]:
-                    confirmation = reproduction["confirmation"]
-                    rate = rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds")
+                    decisive = reproduction["screening"] or reproduction["confirmation"]
+                    rate = rate_text(decisive["failures"], decisive["runs"], "fresh seeds")
                     found = f"{reproduction['kind']} in {rate}"
                     lines.append(f"waived: {test['nodeid']}: {found} < {threshold}: {reproduction['regression']}")
+    if len(lines) > WAIVED_LINES:
+        lines[WAIVED_LINES:] = [f"waived: ... and {len(lines) - WAIVED_LINES} more layouts (in the report)"]
     return lines
