@@ -18,7 +18,7 @@ from .runner import Call, InProcessRunner, Planner, Runner
 from .scenario import Example, Workspace
 from .seeds import comparison_seed, confirmation_seed, scenario_seed, trial_seed
 from .settings import Settings, make_settings
-from .shrink import Shrinker
+from .shrink import Shrinker, plan_layout
 from .strategies import make_strategy
 from .verdicts import Judge
 
@@ -81,9 +81,22 @@ class Campaign:
         return self.judge.scenario(scenario, self.runner.run(calls), iteration, profile, origin)
 
     def replay(self) -> bool:
-        """Run the examples in order; True (and stop) at the first that fails and is not waived."""
+        """Run the examples in order, planned the way shrinking plans a layout (its seed, and with
+        ``shrink_seeds`` > 1 the seeds derived from it); True (and stop) at the first that fails and
+        is not waived."""
+        settings = self.settings
         for index, (example, matrix) in enumerate(zip(self.examples, self.matrices), start=1):
-            record = self.plan(matrix, example.seed, index, None, example.origin)
+            scenario = self.workspace.scenario(matrix, example.seed)
+            record, _ = plan_layout(
+                self.runner,
+                self.judge,
+                scenario,
+                index,
+                example.origin,
+                settings.shrink_seeds,
+                None,
+                settings.shrink_needed,
+            )
             self.replays.append(record)
             if record.failed and not self.reproduce(record, example).waived:
                 return True
@@ -163,10 +176,11 @@ class Campaign:
         return reproduction
 
     def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
-        """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its own seed once more."""
+        """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
+        once more (a planner that is deterministic for a seed gives the same verdict)."""
         seeds = tuple(confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1))
         scenario = self.workspace.scenario(layout.matrix, layout.seed)
-        own = [layout.seed] if recheck else []
+        own = [layout.lead_seed] if recheck else []
         trials = self.runner.run([Call(scenario, seed) for seed in own + list(seeds)])
         kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
         return Confirmation(
@@ -175,6 +189,7 @@ class Campaign:
             kinds[len(own) :],
             kinds[0] if recheck else None,
             sum(trial.seconds for trial in trials),
+            layout.lead_seed if recheck else None,
         )
 
     def result(self, interrupted: bool = False) -> Result:

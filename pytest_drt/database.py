@@ -144,7 +144,7 @@ NEW_IN_2 = {"one_minimal": False, "shrink_seeds": 1, "needed": 1}
 
 def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
     layout, minimal = reproduction.layout, reproduction.minimal
-    one_minimal = minimal is not None and minimal.one_minimal
+    one_minimal = minimal is not None and layout is minimal.record and minimal.one_minimal
     return SavedFailure(
         layout.cells,
         layout.seed,

@@ -10,7 +10,10 @@ from .scenario import Workspace
 from .stats import clopper_pearson
 
 FAILURE_LINES = 20
-"""At most this many failures (and waived layouts) are listed one per line."""
+"""At most this many failures are listed one per line."""
+
+WAIVED_LINES = 5
+"""At most this many waived layouts are listed one per line."""
 
 TRACEBACK_LINES = 30
 
@@ -89,7 +92,7 @@ def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
     lines += [
         seeds_line(record, result),
         f"rerun: {rerun}",
-        f"found: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
+        f"found: {rows} x {cols} cells, {_count(record.obstacle_count, 'obstacle')} {LEGEND}:",
         ascii_map(record.matrix, workspace),
     ]
     if record.verdict.traceback:
@@ -118,10 +121,10 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
     settings = result.settings
     record = minimal.record
     if minimal.inherited:
-        counts = f"{record.obstacle_count} obstacles"
+        counts = _count(record.obstacle_count, "obstacle")
         how = "saved 1-minimal and failing the same way again with its seed: not shrunk again"
         return [f"minimal: {counts} ({how})"]
-    counts = f"{minimal.original_obstacles} -> {record.obstacle_count} obstacles"
+    counts = f"{minimal.original_obstacles} -> {_count(record.obstacle_count, 'obstacle')}"
     calls = _count(minimal.calls, "planner call")
     seeds = f", each candidate tried with {settings.shrink_seeds} seeds" if settings.shrink_seeds > 1 else ""
     if minimal.one_minimal:
@@ -136,13 +139,13 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
         lines.append(f"note: {MACHINE_SPEED}")
     lines += [
         f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
-        f"minimal: {rows} x {cols} cells, {record.obstacle_count} obstacles {LEGEND}:",
+        f"minimal: {rows} x {cols} cells, {_count(record.obstacle_count, 'obstacle')} {LEGEND}:",
         ascii_map(record.matrix, workspace),
     ]
     return lines
 
 
-def confirmation_lines(confirmation: Confirmation, seed: int) -> list[str]:
+def confirmation_lines(confirmation: Confirmation) -> list[str]:
     """The confirmed failure rate, the flaky label and the own-seed check."""
     line = f"confirmation: fails in {rate_text(confirmation.failures, confirmation.runs, 'fresh seeds')}"
     if confirmation.flaky:
@@ -150,10 +153,10 @@ def confirmation_lines(confirmation: Confirmation, seed: int) -> list[str]:
     lines = [line]
     if not confirmation.reproduced:
         lines.append(
-            f"warning: planned again with its own seed {seed}, the layout gave {confirmation.own}, not "
-            f"{confirmation.kind}: the planner draws from randomness its trial seed does not fix (an unseeded "
-            "generator such as np.random.default_rng(), the clock, threads), so the regression line may not "
-            "reproduce the failure"
+            f"warning: planned again with the seed it failed with, {confirmation.own_seed}, the layout gave "
+            f"{confirmation.own}, not {confirmation.kind}: the planner draws from randomness its trial seed does "
+            "not fix (an unseeded generator such as np.random.default_rng(), the clock, threads), so the "
+            "regression line may not reproduce the failure"
         )
     return lines
 
@@ -164,7 +167,7 @@ def waived_line(reproduction: Reproduction, result: Result) -> str:
     layout = reproduction.layout
     how = " as found" if reproduction.screening is not None else ""
     return (
-        f"waived: {reproduction.kind}, {layout.obstacle_count} obstacles{how}, fails in "
+        f"waived: {reproduction.kind}, {_count(layout.obstacle_count, 'obstacle')}{how}, fails in "
         f"{rate_text(decisive.failures, decisive.runs, 'fresh seeds')}, below min_fail_rate "
         f"{percent(result.settings.min_fail_rate)}: {regression_line(layout.cells, layout.seed)}"
     )
@@ -182,12 +185,12 @@ def describe_reproduction(reproduction: Reproduction, result: Result, rerun: str
     lines += describe_minimal(reproduction, result)
     confirmation = reproduction.confirmation
     if confirmation is not None:
-        lines += confirmation_lines(confirmation, layout.seed)
-        if screening is not None and confirmation.rate < result.settings.min_fail_rate:
-            lines.append(
-                f"note: the minimal layout fails less often than {threshold}; with more shrink_seeds, shrinking "
-                "keeps only layouts that fail on enough of them"
-            )
+        lines += confirmation_lines(confirmation)
+    if reproduction.lost_rate:
+        lines.append(
+            f"note: the minimal layout fails less often than {threshold}, so the regression line replays the "
+            "layout as found; with shrink_seeds > 1, shrinking keeps only layouts that fail on enough seeds"
+        )
     if reproduction.minimal is None:
         lines.append(
             "regression (paste above the test; shrinking is off): " + regression_line(layout.cells, layout.seed)
@@ -230,13 +233,18 @@ def failure_message(result: Result, rerun: str | None = None) -> str:
         if len(reported) > 1:
             parts.append(f"--- {index + 1} of {len(reported)}: {reproduction.kind} ---")
         parts.append(describe_reproduction(reproduction, result, rerun))
-    parts += [waived_line(reproduction, result) for reproduction in result.waived[:FAILURE_LINES]]
+    waived = result.waived
+    parts += [waived_line(reproduction, result) for reproduction in waived[:WAIVED_LINES]]
+    if len(waived) > WAIVED_LINES:
+        parts.append(f"waived: ... and {len(waived) - WAIVED_LINES} more layouts (in the report)")
     failures = result.failures
     if len(failures) > 1:
+        waived_ids = {id(reproduction.failure) for reproduction in waived}
         listed = [
             f"  #{record.iteration}: {record.kind}, "
             + (f"length {record.length:.4f}" if record.length is not None else "no length")
-            + f", {record.obstacle_count} obstacles"
+            + f", {_count(record.obstacle_count, 'obstacle')}"
+            + (" (waived)" if id(record) in waived_ids else "")
             for record in failures[:FAILURE_LINES]
         ]
         if len(failures) > FAILURE_LINES:

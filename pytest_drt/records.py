@@ -73,9 +73,14 @@ class ScenarioRecord:
     failed: bool
     """True when the verdict counts as a failure (its kind is in ``fail_on``)."""
     lead: int = 0
-    """Index of the trial that stands for the scenario: its path is drawn, its seed reproduces the verdict."""
+    """Index of the trial that stands for the scenario: its path is drawn, its verdict is the scenario's."""
     origin: str = "search"
     """``"search"``, ``"drt_example"``, ``"database"`` or ``"shrink"``."""
+    accepted: bool = False
+    """A failing verdict whose kind ``fail_on`` leaves out: recorded, not a failure."""
+    base_seed: int | None = None
+    """For layouts planned with the shrink seeds (shrink candidates, replays): the seed they derive
+    from, which replays the layout the same way. None for search scenarios."""
 
     @property
     def kind(self) -> str:
@@ -84,11 +89,6 @@ class ScenarioRecord:
     @property
     def length(self) -> float | None:
         return self.verdict.length
-
-    @property
-    def accepted(self) -> bool:
-        """A failing verdict whose kind ``fail_on`` leaves out: recorded, not a failure."""
-        return self.verdict.failed and not self.failed
 
     @property
     def quality(self) -> float | None:
@@ -100,7 +100,13 @@ class ScenarioRecord:
 
     @property
     def seed(self) -> int:
-        """The planner seed that reproduces the verdict: the lead trial's."""
+        """The planner seed that replays this layout's verdict (the regression line's): the base seed
+        of a layout planned with the shrink seeds, else the lead trial's."""
+        return self.trials[self.lead].seed if self.base_seed is None else self.base_seed
+
+    @property
+    def lead_seed(self) -> int:
+        """The seed of the trial that stands for the scenario."""
         return self.trials[self.lead].seed
 
     @property
@@ -200,9 +206,11 @@ class Confirmation:
     kinds: tuple[str, ...]
     """The verdict kind with each fresh seed."""
     own: str | None
-    """The verdict with the layout's own seed, planned once more; None when it was not replanned."""
+    """The verdict with the layout's lead trial seed, planned once more; None when it was not replanned."""
     seconds: float
     """Time inside the planner."""
+    own_seed: int | None = None
+    """The seed ``own`` was planned with."""
 
     @property
     def runs(self) -> int:
@@ -224,8 +232,8 @@ class Confirmation:
 
     @property
     def flaky(self) -> bool:
-        """Failed for its own seed, in none of the fresh ones."""
-        return self.failures == 0
+        """Failed for its own seed (again, when replanned), in none of the fresh ones."""
+        return self.failures == 0 and self.reproduced
 
     @property
     def reproduced(self) -> bool:
@@ -240,6 +248,7 @@ class Confirmation:
             "seeds": list(self.seeds),
             "kinds": list(self.kinds),
             "own": self.own,
+            "own_seed": self.own_seed,
             "reproduced": self.reproduced,
             "flaky": self.flaky,
             "seconds": self.seconds,
@@ -262,9 +271,20 @@ class Reproduction:
     """The layout as found, confirmed before shrinking (only with ``min_fail_rate`` > 0 and shrinking on)."""
 
     @property
+    def lost_rate(self) -> bool:
+        """True when the layout as found passed the screening but its minimal layout fails less often
+        than ``min_fail_rate``: the layout as found is then the one to replay."""
+        return (
+            self.screening is not None and self.confirmation is not None and self.confirmation.rate < self.min_fail_rate
+        )
+
+    @property
     def layout(self) -> ScenarioRecord:
-        """The layout to replay: the minimal one when shrinking ran, else the failure's."""
-        return self.minimal.record if self.minimal is not None else self.failure
+        """The layout to replay: the minimal one when shrinking ran (unless it lost the rate the
+        screening measured), else the failure's."""
+        if self.minimal is None or self.lost_rate:
+            return self.failure
+        return self.minimal.record
 
     @property
     def kind(self) -> str:

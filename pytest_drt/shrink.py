@@ -18,13 +18,32 @@ from collections.abc import Callable, Sequence
 
 from .records import Minimal, ScenarioRecord
 from .runner import Call, Runner
-from .scenario import Cell, Workspace
+from .scenario import Cell, Scenario, Workspace
 from .seeds import shrink_seed
 from .verdicts import Judge
 
 Layout = tuple[Cell, ...]
 FirstFailing = Callable[[Sequence[Layout]], "int | None"]
 """Given candidate layouts in order, the index of the first that still fails, or None."""
+
+
+def plan_layout(
+    runner: Runner,
+    judge: Judge,
+    scenario: Scenario,
+    iteration: int,
+    origin: str,
+    seeds: int,
+    kind: str | None,
+    needed: int,
+) -> tuple[ScenarioRecord, int]:
+    """Plan a layout the way shrinking does: with the ``seeds`` shrink seeds derived from
+    ``scenario.seed``; it fails when at least ``needed`` of them give ``kind`` (None: any kind in
+    ``fail_on``). Replayed layouts are planned this way too, so a regression line replays what
+    shrinking saw. Returns the record and how many trials failed that way."""
+    calls = [Call(scenario, shrink_seed(scenario.seed, index)) for index in range(seeds)]
+    trials = runner.run(calls)
+    return judge.layout(scenario, trials, iteration, origin, base_seed=scenario.seed, kind=kind, needed=needed)
 
 
 class ShrinkBound(Exception):
@@ -56,6 +75,7 @@ class Shrinker:
         self.runner = runner
         self.judge = judge
         self.seeds = tuple(shrink_seed(failure.seed, index) for index in range(seeds))
+        """The seeds every candidate is planned with: the failure's replay seed first."""
         self.needed = needed
         self.max_calls = max_calls
         self.max_seconds = max_seconds
@@ -74,12 +94,20 @@ class Shrinker:
             raise ShrinkBound("shrink_calls")
         if time.perf_counter() - self._started >= self.max_seconds:
             raise ShrinkBound("shrink_time")
-        scenario = self.workspace.scenario(self.workspace.matrix(layout), self.seeds[0])
-        trials = self.runner.run([Call(scenario, seed) for seed in self.seeds])
-        self.calls += len(trials)
-        self.planner_seconds += sum(trial.seconds for trial in trials)
-        record, same = self.judge.shrink_record(scenario, trials, self.failure.iteration, self.failure.kind)
-        still = same >= self.needed
+        scenario = self.workspace.scenario(self.workspace.matrix(layout), self.failure.seed)
+        record, _ = plan_layout(
+            self.runner,
+            self.judge,
+            scenario,
+            self.failure.iteration,
+            "shrink",
+            len(self.seeds),
+            self.failure.kind,
+            self.needed,
+        )
+        self.calls += len(record.trials)
+        self.planner_seconds += record.planner_seconds
+        still = record.failed
         self._verdicts[key] = still
         if still and record.obstacle_count < self.best.obstacle_count:
             self.best = record

@@ -73,7 +73,9 @@ class Judge:
         """The record of one scenario planned with ``trials``."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
         verdict, lead = self.aggregated(judged)
-        return ScenarioRecord(iteration, scenario.matrix, profile, judged, verdict, self.counts(verdict), lead, origin)
+        failed = self.counts(verdict)
+        accepted = verdict.failed and not failed
+        return ScenarioRecord(iteration, scenario.matrix, profile, judged, verdict, failed, lead, origin, accepted)
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
         """The scenario's verdict and the index of the trial that stands for it."""
@@ -92,17 +94,34 @@ class Judge:
         detail = f"{aggregate_name(self.aggregate, len(scored))}, {length:.4f} {relation} budget {self.budget:g}"
         return Verdict(kind, length, detail), lead
 
-    def shrink_record(
-        self, scenario: Scenario, trials: Sequence[Trial], iteration: int, kind: str
+    def layout(
+        self,
+        scenario: Scenario,
+        trials: Sequence[Trial],
+        iteration: int,
+        origin: str,
+        *,
+        base_seed: int,
+        kind: str | None,
+        needed: int,
     ) -> tuple[ScenarioRecord, int]:
-        """A candidate layout tried while shrinking: its record (verdict: the first trial of ``kind``,
-        else the aggregate) and how many of its trials gave ``kind``."""
+        """A layout planned the way shrinking plans it (with the shrink seeds derived from
+        ``base_seed``): it fails when at least ``needed`` trials give ``kind`` (with None: any kind in
+        ``fail_on``); its verdict is then the first such trial's. Also returns how many did."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
-        same = [index for index, trial in enumerate(judged) if trial.kind == kind]
-        if same:
-            lead = same[0]
-            verdict = judged[lead].verdict
+        wanted = [
+            index
+            for index, trial in enumerate(judged)
+            if (trial.kind == kind if kind is not None else trial.kind in self.fail_on)
+        ]
+        if len(wanted) >= needed:
+            lead = wanted[0]
+            verdict, failed = judged[lead].verdict, True
         else:
             verdict, lead = self.aggregated(judged)
-        record = ScenarioRecord(iteration, scenario.matrix, None, judged, verdict, self.counts(verdict), lead, "shrink")
-        return record, len(same)
+            failed = False
+        accepted = verdict.failed and not self.counts(verdict)
+        record = ScenarioRecord(
+            iteration, scenario.matrix, None, judged, verdict, failed, lead, origin, accepted, base_seed
+        )
+        return record, len(wanted)

@@ -111,7 +111,12 @@ def test_a_minimal_layout_that_lost_the_rate_is_noted():
     reproduction = result.reproduction
     assert reproduction.screening.rate >= 0.5 and reproduction.minimal.cells == ((4, 4),)
     assert reproduction.confirmation.rate < 0.5 and not result.passed  # the layout as found decides
-    assert "note: the minimal layout fails less often than min_fail_rate 50 %" in failure_message(result)
+    assert reproduction.lost_rate and reproduction.layout is reproduction.failure
+    message = failure_message(result)
+    assert (
+        "note: the minimal layout fails less often than min_fail_rate 50 %, so the regression line replays" in message
+    )
+    assert f"@pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={seed})" in message
 
 
 def test_a_failing_test_lists_the_layouts_it_waived():
@@ -129,7 +134,7 @@ def test_a_failing_test_lists_the_layouts_it_waived():
     assert result.failure.kind == "budget" and result.failure.origin == "search"
     message = failure_message(result)
     waived = [line for line in message.splitlines() if line.startswith("waived: ")][0]
-    assert waived.startswith("waived: no_path, 1 obstacles as found, fails in ")
+    assert waived.startswith("waived: no_path, 1 obstacle as found, fails in ")
     assert waived.endswith(
         f"below min_fail_rate 50 %: @pytest.mark.drt_example(obstacles=[(2, 2)], seed={result.waived[0].layout.seed})"
     )
@@ -157,7 +162,9 @@ def test_a_planner_that_does_not_repeat_itself_for_a_seed_is_named():
     result = falsify(forgetful, budget=250)
     confirmation = result.reproduction.confirmation
     assert confirmation.own == "ok" and not confirmation.reproduced
-    assert "the planner draws from randomness its trial seed does not fix" in failure_message(result)
+    assert confirmation.failures == 0 and not confirmation.flaky  # not "failed with its own seed": it did not
+    message = failure_message(result)
+    assert "the planner draws from randomness its trial seed does not fix" in message and "flaky" not in message
 
 
 def lucky_for_the_rare_cell(seed):
@@ -184,3 +191,30 @@ def test_shrink_seeds_finds_the_layout_that_fails_on_most_seeds():
     assert several.minimal.cells == ((4, 8),) and several.reproduction.confirmation.rate > 0.6
     assert len(several.minimal.record.trials) == 5 and several.minimal.record.trials[0].seed == seed
     assert "each candidate tried with 5 seeds" in failure_message(several)
+
+
+def long_on_half_the_seeds(scenario):
+    """With (4, 3): the long way round on half of the seeds."""
+    return LONG if scenario.matrix[4, 3] and random.random() < 0.5 else below(scenario)
+
+
+def test_a_regression_line_replays_what_shrinking_saw_under_repeats_and_median():
+    found = falsify(long_on_half_the_seeds, budget=250, repeats=3, aggregate="median", seed=2)
+    layout = found.reproduction.layout
+    assert found.failure.kind == "budget" and layout.cells == ((4, 3),)
+    assert found.failure.trials[found.failure.lead].kind == "budget" and layout.seed == found.failure.lead_seed
+    pasted = Example(layout.cells, layout.seed, "drt_example")
+    replayed = falsify(long_on_half_the_seeds, budget=250, repeats=3, aggregate="median", seed=2, examples=[pasted])
+    assert replayed.replays[0].failed and replayed.failure is replayed.replays[0]
+    assert [trial.seed for trial in replayed.replays[0].trials] == [layout.seed]  # planned as shrinking planned it
+
+
+def test_with_shrink_seeds_a_regression_line_is_a_fixpoint():
+    options = dict(budget=250, shrink_seeds=5, min_fail_rate=0.5, confirm=30)
+    seed = next(s for s in range(1, 10_000) if lucky_for_the_rare_cell(s))
+    found = falsify(rare_and_common, examples=[Example(((2, 2), (4, 7), (4, 8)), seed, "drt_example")], **options)
+    layout = found.reproduction.layout
+    assert layout.cells == ((4, 8),) and layout.seed == seed
+    again = falsify(rare_and_common, examples=[Example(layout.cells, layout.seed, "drt_example")], **options)
+    assert again.reproduction.layout.cells == layout.cells and again.reproduction.layout.seed == layout.seed
+    assert failure_message(again).splitlines()[-1] == failure_message(found).splitlines()[-1]  # the same line

@@ -177,3 +177,24 @@ def test_bad_ini_values_of_the_new_settings_are_usage_errors(pytester, line, exp
     write(pytester, "budget=250")
     result = pytester.runpytest()
     assert result.ret == pytest.ExitCode.USAGE_ERROR and expected in result.stderr.str()
+
+
+def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester):
+    pytester.makepyfile(
+        test_gives_up="""
+        import pytest
+
+        def gives_up(scenario):
+            if scenario.matrix.sum() > 30:
+                return None
+            (x0, y0), (x1, y1) = scenario.start, scenario.goal
+            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+        @pytest.mark.drt(budget=250, iterations=30, fail_on=("collision", "error", "invalid", "endpoints", "bounds"))
+        def test_gives_up(drt_scenarios):
+            assert drt_scenarios.check(gives_up).accepted
+        """
+    )
+    result = pytester.runpytest("--drt-no-db")
+    result.assert_outcomes(passed=1)
+    assert re.search(r"test_gives_up.py::test_gives_up +30 +200.0 / 250 +ok \(\d+ accepted\)", result.stdout.str())

@@ -21,8 +21,10 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     failing = next((c for c in drt if c["failure"] is not None), None)
     verdict = "ok" if failing is None else failing["failure"]["kind"]
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
-    if waived:
-        verdict += f" ({waived} waived)"
+    accepted = sum(n for c in drt for n in c["accepted_counts"].values())
+    notes = [f"{waived} waived"] * bool(waived) + [f"{accepted} accepted"] * bool(accepted)
+    if notes:
+        verdict += f" ({', '.join(notes)})"
     if any(c["interrupted"] for c in drt):
         verdict += " (interrupted)"
     obstacles = "-"
