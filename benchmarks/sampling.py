@@ -84,7 +84,7 @@ def rrt(campaigns: int) -> None:
         from pytest_drt import ompl
     except ImportError:
         return
-    print(f"3. OMPL RRT, budget 200, {campaigns} campaigns, confirm=20: the reported (not waived) reproductions")
+    print(f"3. OMPL RRT, budget 200, {campaigns} campaigns, confirm=20: the reported (not waived) layouts")
     print(
         f"   {'shrinking':<36} {'failing':>7} {'waived':>6} {'obstacles':>9} {'rate mean':>9} {'flaky':>5}"
         f" {'calls/campaign':>14}"
@@ -98,9 +98,9 @@ def rrt(campaigns: int) -> None:
         results = [falsify(planner, budget=200, seed=seed, **options) for seed in range(campaigns)]
         reported = [result.reproduction for result in results if result.reproduction is not None]
         waived = sum(len(result.waived) for result in results)
-        rates = [r.confirmation.rate for r in reported]
+        rates = [r.layout_confirmation.rate for r in reported]
         sizes = [r.layout.obstacle_count for r in reported]
-        flaky = sum(r.confirmation.flaky for r in reported)
+        flaky = sum(r.layout_confirmation.flaky for r in reported)
         mean = (lambda values: f"{statistics.mean(values):.2f}") if reported else (lambda values: "-")
         print(
             f"   {label:<36} {len(reported):7d} {waived:6d} {mean(sizes):>9} {mean(rates):>9} {flaky:5d}"

@@ -291,6 +291,13 @@ class Reproduction:
         return self.failure.kind
 
     @property
+    def layout_confirmation(self) -> Confirmation | None:
+        """The confirmation of :attr:`layout`: the screening when the layout as found is replayed."""
+        if self.lost_rate or (self.minimal is None and self.screening is not None):
+            return self.screening
+        return self.confirmation
+
+    @property
     def decisive(self) -> Confirmation | None:
         """The confirmation ``min_fail_rate`` is compared with: the screening when there was one,
         else the layout's."""

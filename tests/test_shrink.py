@@ -87,6 +87,7 @@ def test_shrink_calls_bounds_shrinking_and_keeps_the_smallest_so_far():
     result = falsify(Recording(pair), budget=1000, iterations=500, seed=4, shrink_calls=3)
     minimal = result.minimal
     assert minimal.bound == "shrink_calls" and minimal.calls == 3 and not minimal.one_minimal
+    assert "machine's speed" not in failure_message(result)  # shrink_calls is the same on every machine
     assert {(4, 4), (4, 5)} <= set(minimal.cells)
     assert minimal.record.obstacle_count <= minimal.original_obstacles
     message = failure_message(result)
@@ -98,7 +99,16 @@ def test_shrink_time_bounds_shrinking():
     result = falsify(Recording(pair), budget=1000, iterations=500, seed=4, shrink_time=1e-9)
     assert result.minimal.bound == "shrink_time" and result.minimal.calls == 0
     assert result.minimal.record is result.failure
-    assert "shrinking stopped at shrink_time=1e-09s after 0 planner calls" in failure_message(result)
+    message = failure_message(result)
+    assert "shrinking stopped at shrink_time=1e-09s after 0 planner calls" in message
+    assert "note: this layout depends on the machine's speed (shrink_time is a safety stop): to make it" in message
+    assert "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls" in message
+    from pytest_drt.report.data import campaign_data, reproduction_data
+    from pytest_drt.report.html import _reproduction_text
+
+    data = campaign_data(result, "drt")
+    assert data["minimal"]["bound"] == "shrink_time" and "depends on the machine's speed" in data["minimal"]["note"]
+    assert "depends on the machine's speed" in _reproduction_text(reproduction_data(result.reproduction))
 
 
 def test_shrink_off():

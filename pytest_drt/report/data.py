@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..message import regression_line
+from ..message import MACHINE_SPEED, regression_line
 from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from ..result import Result
 from ..scenario import Workspace
@@ -58,6 +58,7 @@ def minimal_data(minimal: Minimal) -> dict[str, Any]:
         "bound": minimal.bound,
         "one_minimal": minimal.one_minimal,
         "inherited": minimal.inherited,
+        "note": MACHINE_SPEED if minimal.bound == "shrink_time" else None,
     }
 
 
