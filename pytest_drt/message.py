@@ -138,11 +138,18 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
     if minimal.bound == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
     lines += [
-        f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}",
+        f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}" + shrink_trials(record),
         f"minimal: {rows} x {cols} cells, {_count(record.obstacle_count, 'obstacle')} {LEGEND}:",
         ascii_map(record.matrix, workspace),
     ]
     return lines
+
+
+def shrink_trials(record: ScenarioRecord) -> str:
+    """How many of the shrink seeds a minimal layout failed with, when there were several."""
+    if len(record.trials) < 2:
+        return ""
+    return f"; {record.kind} with {rate_text(record.failing_trials, len(record.trials), 'shrink seeds')}"
 
 
 def confirmation_lines(confirmation: Confirmation) -> list[str]:

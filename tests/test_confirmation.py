@@ -190,7 +190,10 @@ def test_shrink_seeds_finds_the_layout_that_fails_on_most_seeds():
     assert several.settings.shrink_needed == 3
     assert several.minimal.cells == ((4, 8),) and several.reproduction.confirmation.rate > 0.6
     assert len(several.minimal.record.trials) == 5 and several.minimal.record.trials[0].seed == seed
-    assert "each candidate tried with 5 seeds" in failure_message(several)
+    message = failure_message(several)
+    assert "each candidate tried with 5 seeds" in message
+    failing = several.minimal.record.failing_trials
+    assert failing >= 3 and f"; no_path with {failing} of 5 shrink seeds (" in message
 
 
 def long_on_half_the_seeds(scenario):
