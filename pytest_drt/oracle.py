@@ -50,8 +50,12 @@ class Verdict:
 
 
 def as_points(path: Any) -> tuple[np.ndarray | None, str]:
-    """The planner's answer as a float array (k, 2), or None and the reason it is not one."""
-    if not isinstance(path, np.ndarray):
+    """The planner's answer as a float array (k, 2), or None and the reason it is not one.
+
+    Sequences and iterables of points are read point by point; an array, or an object that only
+    converts to one (it has ``__array__`` but cannot be iterated), as a whole.
+    """
+    if not isinstance(path, np.ndarray) and not _array_only(path):
         try:
             path = list(path)
         except Exception as exc:  # not iterable, or iterating it failed
@@ -76,8 +80,28 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
     return points, ""
 
 
+def _array_only(path: Any) -> bool:
+    """True for an object numpy converts (it has ``__array__``) that cannot be iterated."""
+    try:
+        if not hasattr(path, "__array__"):
+            return False
+    except Exception:  # a __getattr__ that raises
+        return False
+    try:
+        iter(path)
+    except TypeError:
+        return True
+    except Exception:  # iter() itself failed: not merely "not iterable"
+        return False
+    return False
+
+
 def is_empty(path: Any) -> bool:
-    """True for None and for answers of length 0 (an empty list or array: no path found)."""
+    """True for None and for answers of length 0 (an empty list or array: no path found).
+
+    An object that only converts to an array (see :func:`as_points`) has no length: :func:`examine`
+    converts it first.
+    """
     if path is None:
         return True
     try:
@@ -91,25 +115,103 @@ def path_length(points: np.ndarray) -> float:
     return float(np.hypot(*np.diff(points, axis=0).T).sum())
 
 
+SEGMENT_CHUNK = 2**16
+"""Segments checked together by :func:`first_collision`, whatever the path's length."""
+PAIR_CHUNK = 2**18
+"""(segment, cell) pairs checked together by :func:`first_collision`: its memory is O(this)."""
+
+
 def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
-    """(segment index, obstacle cell) of the first segment passing strictly closer than r to a centre."""
-    centres = scenario.workspace.centres[scenario.matrix]  # (n, 2), cells in row-major order
-    if not len(centres):
+    """(segment index, obstacle cell) of the first segment passing strictly closer than r to a centre.
+
+    The first segment in path order, and for it the first obstacle in row-major order. Exact
+    segment-to-point distance, in bounded memory: segments go by chunks of :data:`SEGMENT_CHUNK`,
+    (segment, cell) pairs by :data:`PAIR_CHUNK`.
+
+    A circle lies inside its own cell, r + b from its border, so a segment only reaches the
+    circles of the cells its bounding box overlaps (a cell index rounded the wrong way at a border
+    only misses a cell whose centre is r + b away). Each segment is checked against the obstacles
+    of a block of cells from its bounding box's lowest cell, as many rows and columns as the box
+    spans rounded up to a power of two (at least 2, at most the grid's): 2 x 2 cells for most
+    segments of a long path, the whole grid for a segment across it. Each (segment, obstacle) pair
+    is computed with the same floating-point operations whichever block it is reached from.
+    """
+    matrix = scenario.matrix
+    if not matrix.any():
         return None
-    starts = points[:-1, None, :]
-    steps = (points[1:] - points[:-1])[:, None, :]
-    length2 = (steps**2).sum(axis=-1)
-    offsets = centres[None, :, :] - starts
+    points = np.asarray(points, dtype=float)
+    rows, cols = scenario.grid
+    xmin, ymin = scenario.bounds[:2]
+    bx, by = scenario.workspace.cell_size
+    r2 = scenario.radius**2
+    # the grid, flat, with empty rows and columns past its last: any block from any cell fits in it
+    width = 2 * cols - 1
+    padded = np.zeros((2 * rows - 1, width, 3))
+    padded[:rows, :cols, :2] = scenario.workspace.centres
+    padded[:rows, :cols, 2] = matrix
+    centre_x, centre_y = padded[..., 0].ravel(), padded[..., 1].ravel()
+    held = padded[..., 2].ravel() > 0
+    obstacles = scenario.workspace.centres[matrix]  # (n, 2), row-major
+    obstacle_x, obstacle_y = obstacles[:, 0].copy(), obstacles[:, 1].copy()
+    for first in range(0, len(points) - 1, SEGMENT_CHUNK):
+        chunk = points[first : first + SEGMENT_CHUNK + 1]
+        x, y = chunk[:-1, 0], chunk[:-1, 1]
+        sx, sy = chunk[1:, 0] - x, chunk[1:, 1] - y
+        col_low = _cell_index(np.minimum(x, chunk[1:, 0]), xmin, bx, cols)
+        col_high = _cell_index(np.maximum(x, chunk[1:, 0]), xmin, bx, cols)
+        row_low = _cell_index(np.minimum(y, chunk[1:, 1]), ymin, by, rows)
+        row_high = _cell_index(np.maximum(y, chunk[1:, 1]), ymin, by, rows)
+        lowest = row_low * width + col_low
+        keys = _block_power(row_low, row_high) * 64 + _block_power(col_low, col_high)  # one per block shape
+        hit: int | None = None
+        for key in np.flatnonzero(np.bincount(keys)):
+            members = np.flatnonzero(keys == key)
+            if hit is not None:
+                members = members[members < hit]  # only an earlier segment can come first
+            block_rows, block_cols = min(2 ** int(key // 64), rows), min(2 ** int(key % 64), cols)
+            block = (np.arange(block_rows)[:, None] * width + np.arange(block_cols)).ravel()  # row-major
+            step = max(1, PAIR_CHUNK // len(block))
+            for part in range(0, len(members), step):
+                segments = members[part : part + step]
+                candidates = lowest[segments, None] + block
+                which, cell = np.nonzero(held[candidates])  # segment-major
+                cells = candidates[which, cell]
+                pairs = segments[which]
+                hits = _hits(x[pairs], y[pairs], sx[pairs], sy[pairs], centre_x[cells], centre_y[cells], r2)
+                if hits.any():
+                    hit = int(pairs[np.argmax(hits)])
+                    break
+        if hit is not None:
+            hits = _hits(x[hit], y[hit], sx[hit], sy[hit], obstacle_x, obstacle_y, r2)
+            i, j = np.argwhere(matrix)[np.argmax(hits)]
+            return first + hit, (int(i), int(j))
+    return None
+
+
+def _block_power(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The least p >= 1 with 2**p cells from ``low`` reaching ``high`` (cell indices, high >= low)."""
+    power: np.ndarray = np.maximum(np.frexp(high - low)[1], 1)  # the bit length of high - low
+    return power
+
+
+def _cell_index(values: np.ndarray, low: float, size: float, count: int) -> np.ndarray:
+    """Index of the cell row or column holding each value, clipped to the grid."""
+    return np.clip(np.floor((values - low) / size), 0, count - 1).astype(np.intp)
+
+
+def _hits(x: Any, y: Any, sx: Any, sy: Any, cx: np.ndarray, cy: np.ndarray, r2: float) -> np.ndarray:
+    """True where the segment from (x, y) along (sx, sy) passes strictly closer than sqrt(r2) to (cx, cy).
+
+    The arguments broadcast together. The closest point of the segment is at t in [0, 1] along it
+    (the start for a segment of length 0).
+    """
+    length2 = sx * sx + sy * sy
+    ox, oy = cx - x, cy - y
     with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(length2 > 0, (offsets * steps).sum(axis=-1) / length2, 0.0)
+        t = np.where(length2 > 0, (ox * sx + oy * sy) / length2, 0.0)
     t = np.clip(t, 0.0, 1.0)
-    gaps = offsets - t[..., None] * steps
-    hits = (gaps**2).sum(axis=-1) < scenario.radius**2
-    if not hits.any():
-        return None
-    segment, obstacle = np.argwhere(hits)[0]
-    i, j = np.argwhere(scenario.matrix)[obstacle]
-    return int(segment), (int(i), int(j))
+    gx, gy = ox - t * sx, oy - t * sy
+    return np.asarray(gx * gx + gy * gy < r2)
 
 
 def judge(path: Any, scenario: Scenario, budget: float, *, traceback: str | None = None) -> Verdict:
@@ -127,6 +229,11 @@ def examine(
     if traceback is not None:
         last = traceback.strip().splitlines()[-1] if traceback.strip() else "exception"
         return Verdict("error", detail=f"the planner raised {last}", traceback=traceback), None
+    if _array_only(path):
+        try:
+            path = np.asarray(path)  # once: is_empty and as_points read the array
+        except Exception:
+            pass  # as_points says why
     if is_empty(path):
         return Verdict("no_path", detail="the planner found no path"), None
     points, reason = as_points(path)

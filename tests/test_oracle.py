@@ -1,10 +1,11 @@
 import math
+import tracemalloc
 
 import numpy as np
 import pytest
 
-from pytest_drt import Verdict, Workspace, judge, make_settings
-from pytest_drt.oracle import VERDICT_KINDS, path_length
+from pytest_drt import Verdict, Workspace, judge, make_settings, oracle
+from pytest_drt.oracle import VERDICT_KINDS, as_points, examine, first_collision, path_length
 
 SPACE = Workspace.from_settings(make_settings(budget=1000, grid=(3, 3)))
 R = SPACE.radius  # 100/3/2 - 100/3/20 = 15.0
@@ -108,7 +109,8 @@ def test_collision_of_a_zero_length_segment_inside_a_circle():
 
 
 def test_verdicts_are_checked_in_the_documented_order():
-    assert VERDICT_KINDS == ("error", "no_path", "invalid", "endpoints", "bounds", "collision", "budget", "ok")
+    # the oracle's kinds close the list (how the call ended may come before: error, and others)
+    assert VERDICT_KINDS[-8:] == ("error", "no_path", "invalid", "endpoints", "bounds", "collision", "budget", "ok")
     # out of bounds *and* colliding *and* over budget: bounds comes first
     path = [(0.0, 50.0), (50.0, 50.0), (50.0, 200.0), (100.0, 50.0)]
     assert verdict(path, MIDDLE, budget=10).kind == "bounds"
@@ -125,3 +127,236 @@ def test_path_length():
 def test_quality_of_a_zero_length_path():
     assert Verdict("ok", 0.0).quality == math.inf
     assert Verdict("collision", 10.0).quality == 0.0
+
+
+class ArrayOnly:
+    """Converts to an array, but has neither __iter__ nor __len__ (nor __getitem__)."""
+
+    def __init__(self, value):
+        self.value = value
+
+    def __array__(self, dtype=None, copy=None):
+        if isinstance(self.value, Exception):
+            raise self.value
+        return np.asarray(self.value, dtype=dtype)
+
+
+def test_an_object_that_only_converts_to_an_array_is_a_path():
+    result = verdict(ArrayOnly(STRAIGHT))
+    assert (result.kind, result.length) == ("ok", 100.0)
+    points, reason = as_points(ArrayOnly(STRAIGHT))
+    assert reason == "" and points.tolist() == [list(p) for p in STRAIGHT]
+    assert verdict(ArrayOnly(BELOW), MIDDLE, budget=1000).kind == "ok"
+    assert verdict(ArrayOnly(STRAIGHT), MIDDLE, budget=1000).kind == "collision"
+    assert examine(ArrayOnly(np.array(STRAIGHT, dtype=np.int32)), EMPTY, 130.0)[1].dtype == float
+
+
+@pytest.mark.parametrize(
+    "value, kind, reason",
+    [
+        (np.zeros((0, 2)), "no_path", "no path"),
+        ([(0.0, 50.0)], "invalid", "at least 2 points"),
+        ([(0.0, 50.0, 1.0), (100.0, 50.0, 1.0)], "invalid", "k x 2"),
+        ([(0.0, 50.0), (math.nan, 50.0)], "invalid", "not finite"),
+        (np.array([("0", "50"), ("100", "50")]), "invalid", "numbers"),
+        (3.0, "invalid", "k x 2"),
+        (ValueError("no array today"), "invalid", "not an array of points (ValueError: no array today)"),
+    ],
+    ids=["empty", "one point", "three columns", "nan", "strings", "scalar", "raises"],
+)
+def test_an_array_only_object_gets_the_verdict_of_its_array(value, kind, reason):
+    result = verdict(ArrayOnly(value))
+    assert result.kind == kind and reason in result.detail
+
+
+def test_iterables_with_an_array_method_are_still_read_point_by_point():
+    class Listed(list):
+        def __array__(self, dtype=None, copy=None):
+            raise AssertionError("not called: the object is iterable")
+
+    assert verdict(Listed(STRAIGHT)).kind == "ok"
+
+
+def reference_first_collision(points, scenario):
+    """The oracle's collision check before bounded memory: every segment against every obstacle at once."""
+    centres = scenario.workspace.centres[scenario.matrix]  # (n, 2), cells in row-major order
+    if not len(centres):
+        return None
+    starts = points[:-1, None, :]
+    steps = (points[1:] - points[:-1])[:, None, :]
+    length2 = (steps**2).sum(axis=-1)
+    offsets = centres[None, :, :] - starts
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(length2 > 0, (offsets * steps).sum(axis=-1) / length2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    gaps = offsets - t[..., None] * steps
+    hits = (gaps**2).sum(axis=-1) < scenario.radius**2
+    if not hits.any():
+        return None
+    segment, obstacle = np.argwhere(hits)[0]
+    i, j = np.argwhere(scenario.matrix)[obstacle]
+    return int(segment), (int(i), int(j))
+
+
+LAYOUTS = {
+    "9x9": {},
+    "20x20": {"grid": (20, 20)},
+    "exact 9x9": {"region": (0, 0, 90, 90), "grid": (9, 9)},  # B = 10, r = 4.5: tangents are exact
+    "wide cells": {"region": (100, 50), "grid": (5, 4)},  # 25 x 10
+    "tall cells": {"region": (-30, 10, 50, 70), "grid": (3, 8)},  # 10 x 20
+    "non-square grid": {"region": (0, 0, 160, 90), "grid": (9, 16)},
+    "one row": {"grid": (1, 7)},
+    "one column": {"grid": (6, 1)},
+    "one cell": {"grid": (1, 1)},
+}
+
+
+def random_scenario(rng, options):
+    space = Workspace.from_settings(make_settings(budget=1000, **options))
+    density = rng.choice([0.2, 0.5, 0.8, 1.0])
+    return space.scenario(rng.random(space.grid) < density, int(rng.integers(100)))
+
+
+def random_paths(rng, scenario):
+    """Paths of every shape the fast check treats apart: short and long segments, tangents, borders."""
+    space = scenario.workspace
+    xmin, ymin, xmax, ymax = space.bounds
+    bx, by = space.cell_size
+    r = space.radius
+    rows, cols = space.grid
+    lows, highs = np.array([xmin, ymin]), np.array([xmax, ymax])
+    size = highs - lows
+    # a random walk, steps of ~0.05, 0.3 or 0.8 cell: mostly short segments, some spanning 3 cells or more
+    steps = rng.normal(size=(300, 2)) * rng.choice([0.05, 0.3, 0.8]) * np.array([bx, by])
+    walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)
+    yield "walk", walk
+    # long segments anywhere, a little outside the region too
+    yield "uniform", lows - 0.05 * size + rng.random((60, 2)) * 1.1 * size
+    # a walk on the lattice of cell corners: along borders, diagonals through centres, repeats
+    moves = rng.integers(-1, 2, size=(200, 2))
+    moves[rng.random(200) < 0.05] *= rng.integers(2, 5)
+    lattice = np.clip(np.cumsum(moves, axis=0) + [rows // 2, cols // 2], 0, [rows, cols])  # corner (row, col)
+    yield "lattice", np.column_stack([xmin + lattice[:, 1] * bx, ymin + lattice[:, 0] * by])
+    # along a border line, split into many points (never a collision: borders are B/2 > r from centres)
+    line = np.linspace(xmin, xmax, 500)
+    row = int(rng.integers(rows + 1))
+    yield "border", np.column_stack([line, np.full(500, ymin + row * by)])
+    # tangent to circles (distance exactly r where the numbers allow), and one ulp inside or outside
+    centres = space.centres.reshape(-1, 2)[rng.integers(rows * cols, size=40)]
+    sides = rng.choice([-1.0, 1.0], size=(40, 1))
+    reach = rng.choice([0.0, 0.3, 1.0, 3.0], size=(40, 1)) * min(bx, by)
+    horizontal = rng.random((40, 1)) < 0.5
+    ulp = rng.choice([-1, 0, 0, 0, 1], size=(40, 1))
+    level = centres + sides * r * np.where(horizontal, [[0.0, 1.0]], [[1.0, 0.0]])
+    level = np.nextafter(level, level + ulp)  # ulp 0 leaves it
+    along = np.where(horizontal, [[1.0, 0.0]], [[0.0, 1.0]]) * reach
+    tangents = np.stack([level - along, level + along], axis=1).reshape(-1, 2)
+    yield "tangents", tangents
+    # zero-length segments: repeated points, some at centres or inside circles
+    points = np.concatenate([walk[:40], centres[:10], centres[:10] + 0.9 * r * rng.random((10, 2))])
+    points = np.repeat(points[rng.permutation(len(points))], rng.integers(1, 4, size=len(points)), axis=0)
+    yield "repeats", points
+    # all of them, shuffled by blocks: collisions of short and long segments in any order
+    blocks = [walk[:50], tangents[:20], points[:30], lattice[:40], lows + rng.random((10, 2)) * size]
+    yield "mixed", np.concatenate([blocks[k] for k in rng.permutation(len(blocks))])
+
+
+def every_collision(check, points, scenario):
+    """(segment, cell) of every segment the check finds colliding, by asking again after each."""
+    found, first = [], 0
+    while len(points) - first >= 2:
+        hit = check(points[first:], scenario)
+        if hit is None:
+            break
+        found.append((first + hit[0], hit[1]))
+        first += hit[0] + 1
+    return found
+
+
+@pytest.mark.parametrize("chunks", ["default", "tiny"])
+@pytest.mark.parametrize("layout", list(LAYOUTS))
+def test_first_collision_matches_the_reference(layout, chunks, monkeypatch):
+    if chunks == "tiny":  # many chunks, and long segments a few at a time
+        monkeypatch.setattr(oracle, "SEGMENT_CHUNK", 7)
+        monkeypatch.setattr(oracle, "PAIR_CHUNK", 5)
+    rng = np.random.default_rng(sorted(LAYOUTS).index(layout))
+    kinds = set()
+    for _ in range(4):
+        scenario = random_scenario(rng, LAYOUTS[layout])
+        for name, points in random_paths(rng, scenario):
+            expected = every_collision(reference_first_collision, points, scenario)
+            assert every_collision(first_collision, points, scenario) == expected, name
+            assert first_collision(points, scenario) == reference_first_collision(points, scenario), name
+            kinds.add((name, bool(expected)))
+    # the paths did collide, and did not (borders never do)
+    assert {"walk", "uniform", "mixed", "tangents"} <= {name for name, hit in kinds if hit}
+    assert ("border", False) in kinds
+
+
+def test_exactly_tangent_segments_do_not_collide():
+    space = Workspace.from_settings(make_settings(budget=1000, region=(0, 0, 90, 90), grid=(9, 9)))
+    scenario = space.scenario(space.matrix([(4, 4)]), 1)  # centre (45, 45), r = 4.5 exactly
+    assert space.radius == 4.5
+    top = 45.0 + 4.5
+    for path in ([(30.0, top), (60.0, top)], [(40.5, 30.0), (40.5, 60.0)], [(45.0, top), (45.0, top)]):
+        assert first_collision(np.array(path), scenario) is None
+    inside = np.nextafter(top, 0.0)
+    assert first_collision(np.array([(30.0, inside), (60.0, inside)]), scenario) == (0, (4, 4))
+    assert first_collision(np.array([(45.0, inside), (45.0, inside)]), scenario) == (0, (4, 4))
+
+
+def lower_edge_path(scenario, count):
+    """``count`` points: start, down to y = ymin, along the lower edge split evenly, up to the goal."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    xmin, ymin, xmax, _ = scenario.bounds
+    edge = np.column_stack([np.linspace(xmin, xmax, count - 2), np.full(count - 2, ymin)])
+    return np.vstack([[x0, y0], edge, [x1, y1]])
+
+
+def judged_with_peak(path, scenario, budget=1000.0):
+    """The verdict on ``path`` and the tracemalloc peak (bytes) while judging it."""
+    tracemalloc.start()
+    try:
+        result = judge(path, scenario, budget)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return result, peak
+
+
+MILLION = 10**6
+
+
+@pytest.mark.parametrize("grid", [(9, 9), (20, 20)], ids=["9x9", "20x20"])
+def test_a_million_point_path_is_judged_in_bounded_memory(grid):
+    space = Workspace.from_settings(make_settings(budget=1000, grid=grid))
+    rows, cols = grid
+    matrix = np.random.default_rng(5).random(grid) < 0.5
+    matrix[0, cols - 1] = True
+    scenario = space.scenario(matrix, 1)
+    free = lower_edge_path(scenario, MILLION)
+    result, peak = judged_with_peak(free, scenario)
+    assert result.kind == "ok" and result.length == pytest.approx(200.0, rel=1e-9)
+    assert peak < 200 * 2**20
+    # the same, but the lower edge leads into the centre of cell (0, cols - 1) before the goal
+    late = np.vstack([free[:-1], [space.centre(0, cols - 1)], free[-1:]])
+    result, peak = judged_with_peak(late, scenario)
+    segment = MILLION - 2
+    assert result.kind == "collision" and f"segment {segment} " in result.detail
+    assert f"cell (0, {cols - 1})" in result.detail
+    assert first_collision(late, scenario) == (segment, (0, cols - 1))
+    assert peak < 200 * 2**20
+
+
+def test_a_million_point_path_with_long_segments_is_judged_in_bounded_memory():
+    space = Workspace.from_settings(make_settings(budget=10**9, grid=(20, 20)))
+    scenario = space.scenario(np.random.default_rng(6).random((20, 20)) < 0.5, 1)
+    # up and down the column borders, right then back left: long segments, none colliding
+    xs = np.repeat(np.arange(21) * 5.0, 2)
+    ys = np.tile([0.0, 100.0, 100.0, 0.0], 11)[: len(xs)]
+    there = np.column_stack([xs, ys])
+    laps = np.tile(np.vstack([there, there[::-1]]), (MILLION // (2 * len(there)), 1))
+    path = np.vstack([[0.0, 50.0], laps, [(100.0, 0.0), (100.0, 50.0)]])
+    result, peak = judged_with_peak(path, scenario, budget=10**9)
+    assert result.kind == "ok" and result.length == pytest.approx(len(laps) // 84 * 4400 + 200, rel=1e-9)
+    assert peak < 200 * 2**20
