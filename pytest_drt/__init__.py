@@ -25,6 +25,10 @@ _EXPORTS = {
     "InProcessRunner": "runner",
     "Settings": "settings",
     "SettingsError": "settings",
+    "DrtVacuousWarning": "settings",
+    "Progress": "campaign",
+    "WorkerRunner": "worker",
+    "PlannerNotPicklable": "worker",
     "make_settings": "settings",
     "Scenario": "scenario",
     "Workspace": "scenario",
@@ -47,10 +51,13 @@ __all__ = [
     "Call",
     "CampaignInterrupted",
     "Circle",
+    "DrtVacuousWarning",
     "Confirmation",
     "Example",
     "InProcessRunner",
     "Minimal",
+    "PlannerNotPicklable",
+    "Progress",
     "Reproduction",
     "Result",
     "Runner",
@@ -61,6 +68,7 @@ __all__ = [
     "Trial",
     "TrialRecord",
     "Verdict",
+    "WorkerRunner",
     "Workspace",
     "call_planner",
     "compare_with_random",
@@ -72,14 +80,15 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:
-    from .campaign import CampaignInterrupted, compare_with_random, falsify, run_campaign
+    from .campaign import CampaignInterrupted, Progress, compare_with_random, falsify, run_campaign
     from .message import failure_message
     from .oracle import Verdict, judge
     from .records import Confirmation, Minimal, Reproduction, ScenarioRecord, TrialRecord
     from .result import Result
     from .runner import Call, InProcessRunner, Runner, Trial, call_planner
     from .scenario import Circle, Example, Scenario, Workspace
-    from .settings import Settings, SettingsError, make_settings
+    from .settings import DrtVacuousWarning, Settings, SettingsError, make_settings
+    from .worker import PlannerNotPicklable, WorkerRunner
 
 
 def __getattr__(name: str) -> Any:

@@ -4,9 +4,12 @@ failed (shrunk and confirmed). No pytest in here; every planner call goes throug
 
 from __future__ import annotations
 
+import contextlib
+import math
 import time
-from collections.abc import Sequence
-from dataclasses import replace
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -17,12 +20,25 @@ from .result import Result
 from .runner import Call, InProcessRunner, Planner, Runner
 from .scenario import Example, Workspace
 from .seeds import comparison_seed, confirmation_seed, scenario_seed, trial_seed
-from .settings import Settings, make_settings
+from .settings import DrtVacuousWarning, Settings, make_settings, vacuous_reasons
 from .shrink import Shrinker, plan_layout
 from .strategies import make_strategy
 from .verdicts import Judge
 
-__all__ = ["Campaign", "CampaignInterrupted", "compare_with_random", "falsify", "make_runner", "run_campaign"]
+__all__ = [
+    "Campaign",
+    "CampaignInterrupted",
+    "Progress",
+    "ProgressListener",
+    "compare_with_random",
+    "falsify",
+    "make_runner",
+    "run_campaign",
+]
+
+
+CONFIRM_BATCH = 8
+"""Confirmation seeds handed to the runner at once (``max_time`` is checked between batches)."""
 
 
 class CampaignInterrupted(KeyboardInterrupt):
@@ -34,8 +50,37 @@ class CampaignInterrupted(KeyboardInterrupt):
 
 
 def make_runner(planner: Planner, settings: Settings) -> Runner:
-    """The runner ``settings`` ask for, around ``planner``."""
-    return InProcessRunner(planner, seed_globals=settings.seed_globals)
+    """The runner ``settings`` ask for, around ``planner``: a worker process with ``isolate``
+    (raises :class:`pytest_drt.worker.PlannerNotPicklable` for a planner it cannot send), else this
+    process."""
+    if settings.isolate:
+        from .worker import WorkerRunner
+
+        return WorkerRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout)
+    return InProcessRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout)
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Where a running campaign is, for a progress display (the plugin's, or your own)."""
+
+    phase: str
+    """``"replay"``, ``"search"``, ``"shrink"`` or ``"confirm"``."""
+    scenarios: int
+    """Search scenarios judged so far."""
+    iterations: int
+    failures: int
+    """Failing scenarios so far (replays included)."""
+    longest: float | None
+    """The longest path so far."""
+    elapsed: float
+    remaining: float | None
+    """Seconds left of ``max_time``; None without a limit."""
+    calls: int = 0
+    """Planner calls spent shrinking so far."""
+
+
+ProgressListener = Callable[[Progress], None]
 
 
 def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Workspace) -> np.ndarray:
@@ -47,8 +92,15 @@ def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Work
 class Campaign:
     """One campaign's state: replays first, then the search, then reproductions of its failures."""
 
-    def __init__(self, runner: Runner, settings: Settings, examples: Sequence[Example] = ()) -> None:
+    def __init__(
+        self,
+        runner: Runner,
+        settings: Settings,
+        examples: Sequence[Example] = (),
+        progress: ProgressListener | None = None,
+    ) -> None:
         self.runner = runner
+        self.progress = progress
         self.settings = settings
         self.workspace = Workspace.from_settings(settings)
         self.judge = Judge(settings)
@@ -62,6 +114,36 @@ class Campaign:
         """Planner calls spent shrinking so far: ``shrink_calls`` bounds the campaign's total."""
         self._pending: tuple[ScenarioRecord, Shrinker | None, Minimal | None] | None = None
         self.started = time.perf_counter()
+        self.deadline = self.started + settings.max_time
+        self.stopped: str | None = None
+        """``"max_time"`` once the campaign's time limit ended it early."""
+        self.longest: float | None = None
+
+    def out_of_time(self) -> bool:
+        """True (and the campaign marked stopped) once ``max_time`` is spent."""
+        if self.stopped is None and time.perf_counter() >= self.deadline:
+            self.stopped = "max_time"
+        return self.stopped is not None
+
+    def report(self, phase: str) -> None:
+        """Tell the progress listener where the campaign is."""
+        if self.progress is None:
+            return
+        now = time.perf_counter()
+        remaining = None if math.isinf(self.settings.max_time) else max(self.deadline - now, 0.0)
+        failures = sum(record.failed for record in self.replays) + sum(record.failed for record in self.history)
+        self.progress(
+            Progress(
+                phase,
+                len(self.history),
+                self.settings.iterations,
+                failures,
+                self.longest,
+                now - self.started,
+                remaining,
+                self.shrink_spent + (self._pending[1].calls if self._pending and self._pending[1] else 0),
+            )
+        )
 
     def run(self) -> Result:
         try:
@@ -70,6 +152,10 @@ class Campaign:
                     self.search()
         except KeyboardInterrupt as interrupt:
             raise CampaignInterrupted(self.result(interrupted=True)) from interrupt
+        except BaseException as stopped:  # a test harness stopping the test (pytest-timeout, say)
+            with contextlib.suppress(AttributeError):
+                stopped.drt_result = self.result(interrupted=True)  # type: ignore[attr-defined]
+            raise
         return self.result()
 
     def plan(
@@ -86,6 +172,9 @@ class Campaign:
         is not waived."""
         settings = self.settings
         for index, (example, matrix) in enumerate(zip(self.examples, self.matrices), start=1):
+            if self.out_of_time():
+                return True
+            self.report("replay")
             scenario = self.workspace.scenario(matrix, example.seed)
             record, _ = plan_layout(
                 self.runner,
@@ -108,11 +197,16 @@ class Campaign:
         settings, workspace = self.settings, self.workspace
         rng = np.random.default_rng(settings.seed)
         for iteration in range(1, settings.iterations + 1):
+            if self.out_of_time():
+                break
             profile = self.strategy.profile.copy()
             profile.flags.writeable = False
             matrix = sample_matrix(rng, profile, workspace)
             record = self.plan(matrix, scenario_seed(settings.seed, iteration), iteration, profile, "search")
             self.history.append(record)
+            if record.length is not None and (self.longest is None or record.length > self.longest):
+                self.longest = record.length
+            self.report("search")
             self.strategy.observe(record.matrix, record.quality)
             if record.failed and not settings.explore and not self.reproduce(record).waived:
                 return
@@ -131,7 +225,7 @@ class Campaign:
         kinds = [kind for kind in FAILING_KINDS if kind in worst]
         for done, kind in enumerate(kinds):
             share = (self.settings.shrink_calls - self.shrink_spent) // (len(kinds) - done)
-            self.reproduce(worst[kind], max_calls=share)
+            self.reproduce(worst[kind], max_calls=share)  # out of time: not shrunk, not confirmed
 
     def reproduce(
         self, failure: ScenarioRecord, example: Example | None = None, *, max_calls: int | None = None
@@ -145,7 +239,8 @@ class Campaign:
         inherited = example is not None and example.minimal_for == predicate
         self._pending = (failure, None, None)
         screening = None
-        if settings.min_fail_rate > 0 and settings.shrink and not inherited:
+        if settings.min_fail_rate > 0 and settings.shrink and not inherited and not self.out_of_time():
+            self.report("confirm")
             screening = self.confirm(failure, failure.kind, recheck=False)
             if screening.rate < settings.min_fail_rate:
                 return self._keep(Reproduction(failure, None, None, settings.min_fail_rate, screening))
@@ -161,13 +256,20 @@ class Campaign:
                 needed=settings.shrink_needed,
                 max_calls=settings.shrink_calls - self.shrink_spent if max_calls is None else max_calls,
                 max_seconds=settings.shrink_time,
+                deadline=self.deadline,
+                tick=lambda: self.report("shrink"),
             )
             self._pending = (failure, shrinker, None)
             minimal = shrinker.shrink()
             self.shrink_spent += minimal.calls
         self._pending = (failure, None, minimal)
+        if minimal is not None and minimal.bound == "max_time":
+            self.stopped = "max_time"
         layout = minimal.record if minimal is not None else failure
-        confirmation = self.confirm(layout, failure.kind, recheck=not inherited) if settings.confirm else None
+        confirmation = None
+        if settings.confirm and not self.out_of_time():
+            self.report("confirm")
+            confirmation = self.confirm(layout, failure.kind, recheck=not inherited)
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
@@ -177,15 +279,22 @@ class Campaign:
 
     def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
         """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
-        once more (a planner that is deterministic for a seed gives the same verdict)."""
-        seeds = tuple(confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1))
+        once more (a planner that is deterministic for a seed gives the same verdict). The seeds go
+        to the runner in batches of :data:`CONFIRM_BATCH`; once ``max_time`` is spent, the
+        confirmation holds the seeds run so far."""
+        seeds = [confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1)]
         scenario = self.workspace.scenario(layout.matrix, layout.seed)
         own = [layout.lead_seed] if recheck else []
-        trials = self.runner.run([Call(scenario, seed) for seed in own + list(seeds)])
+        calls = [Call(scenario, seed) for seed in own + seeds]
+        trials = []
+        for start in range(0, len(calls), CONFIRM_BATCH):
+            if start and self.out_of_time():
+                break
+            trials += self.runner.run(calls[start : start + CONFIRM_BATCH])
         kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
         return Confirmation(
             kind,
-            seeds,
+            tuple(seeds[: len(kinds) - len(own)]),
             kinds[len(own) :],
             kinds[0] if recheck else None,
             sum(trial.seconds for trial in trials),
@@ -214,6 +323,7 @@ class Campaign:
             interrupted=interrupted,
             replays=tuple(self.replays),
             reproductions=tuple(reproductions),
+            stopped=self.stopped,
         )
 
 
@@ -222,12 +332,24 @@ def _quality(record: ScenarioRecord) -> tuple[float, int]:
     return (0.0 if quality is None else quality, record.iteration)
 
 
-def run_campaign(runner: Runner, settings: Settings, examples: Sequence[Example] = ()) -> Result:
-    """Run the campaign ``settings`` describe through ``runner``, replaying ``examples`` first.
+def run_campaign(
+    runner: Runner,
+    settings: Settings,
+    examples: Sequence[Example] = (),
+    progress: ProgressListener | None = None,
+    *,
+    warn: bool = True,
+) -> Result:
+    """Run the campaign ``settings`` describe through ``runner``, replaying ``examples`` first;
+    ``progress`` hears where it is after every scenario and shrinking step. Warns with
+    :class:`pytest_drt.DrtVacuousWarning` when the settings cannot find anything.
 
     Raises ValueError for an example cell outside the grid or one that cannot hold an obstacle.
     """
-    return Campaign(runner, settings, examples).run()
+    if warn:
+        for reason in vacuous_reasons(settings):
+            warnings.warn(DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}"), stacklevel=2)
+    return Campaign(runner, settings, examples, progress).run()
 
 
 def compare_with_random(runner: Runner, result: Result) -> Result:
@@ -243,7 +365,7 @@ def compare_with_random(runner: Runner, result: Result) -> Result:
         confirm=0,
         min_fail_rate=0.0,
     )
-    return run_campaign(runner, settings)
+    return run_campaign(runner, settings, warn=False)
 
 
 def falsify(

@@ -6,6 +6,7 @@ import numpy as np
 
 from .records import Confirmation, Reproduction, ScenarioRecord
 from .result import Result
+from .runner import cut_line
 from .scenario import Workspace
 from .stats import clopper_pearson
 
@@ -98,14 +99,27 @@ def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:
     if record.verdict.traceback:
         tail = record.verdict.traceback.rstrip().splitlines()[-TRACEBACK_LINES:]
         lines += ["planner traceback:", *("  " + line for line in tail)]
-    return "\n".join(lines)
+    output = record.trials[record.lead].output
+    if output:
+        lines += [f"planner output (the last lines of trial seed {record.lead_seed}):"]
+        lines += ["  " + line for line in output.splitlines()]
+    return "\n".join(cut(line) for line in lines)
+
+
+def cut(line: str) -> str:
+    """A line cut to :data:`LINE_LIMIT` characters."""
+    return cut_line(line, LINE_LIMIT)
 
 
 BOUNDS = {
     "shrink_calls": "shrinking stopped at shrink_calls={calls}",
     "shrink_time": "shrinking stopped at shrink_time={time:g}s",
+    "max_time": "shrinking stopped at the campaign's max_time={max_time:g}s",
     "interrupted": "shrinking was interrupted",
 }
+
+LINE_LIMIT = 1_000
+"""Characters of one message line (a planner's exception can be megabytes long)."""
 
 MACHINE_SPEED = (
     "this layout depends on the machine's speed (shrink_time is a safety stop): to make it reproducible, "
@@ -130,7 +144,9 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
     if minimal.one_minimal:
         how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking{seeds}"
     else:
-        stop = BOUNDS[minimal.bound or "interrupted"].format(calls=settings.shrink_calls, time=settings.shrink_time)
+        stop = BOUNDS[minimal.bound or "interrupted"].format(
+            calls=settings.shrink_calls, time=settings.shrink_time, max_time=settings.max_time
+        )
         how = f"{stop} after {calls}: the smallest failing layout so far, maybe not 1-minimal"
     workspace = Workspace.from_settings(settings)
     rows, cols = settings.grid
@@ -259,7 +275,17 @@ def failure_message(result: Result, rerun: str | None = None) -> str:
         parts.append("failures:\n" + "\n".join(listed))
     if result.accepted:
         parts.append(accepted_line(result))
+    if result.stopped:
+        parts.append(stopped_line(result))
     return "\n".join(parts)
+
+
+def stopped_line(result: Result) -> str:
+    settings = result.settings
+    return (
+        f"note: the campaign stopped at max_time={settings.max_time:g}s after {_count(len(result.history), 'scenario')}"
+        f" of {settings.iterations}; this is what it found by then"
+    )
 
 
 def accepted_line(result: Result) -> str:
@@ -281,4 +307,6 @@ def summary(result: Result) -> str:
     outcome = "no failure" if result.passed else f"{len(result.failures)} failing"
     if result.waived:
         outcome += f", {_count(len(result.waived), 'waived layout')}"
-    return f"DRT campaign: {_count(len(result.history), 'scenario')}, {worst_text} (budget {budget:g}), {outcome}."
+    stopped = f" (stopped at max_time={result.settings.max_time:g}s)" if result.stopped else ""
+    scenarios = _count(len(result.history), "scenario")
+    return f"DRT campaign: {scenarios}{stopped}, {worst_text} (budget {budget:g}), {outcome}."

@@ -37,6 +37,8 @@ class TrialRecord:
     verdict: Verdict
     path: np.ndarray | None
     """The answer as a float array (k, 2), when it was a well-formed path."""
+    output: str = ""
+    """The last lines the call printed."""
 
     @property
     def kind(self) -> str:
@@ -53,6 +55,7 @@ class TrialRecord:
             "seconds": self.seconds,
             "kind": self.kind,
             "length": self.length,
+            "output": self.output,
         }
 
 
@@ -168,7 +171,8 @@ class Minimal:
     planner_seconds: float
     """Time spent inside the planner while shrinking."""
     bound: str | None
-    """``"shrink_calls"``, ``"shrink_time"`` or ``"interrupted"`` when shrinking stopped early, else None."""
+    """``"shrink_calls"``, ``"shrink_time"``, ``"max_time"`` or ``"interrupted"`` when shrinking stopped
+    early, else None."""
     inherited: bool = False
     """True for a saved failure that was 1-minimal when saved and failed the same way again: not shrunk again."""
 

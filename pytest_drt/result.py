@@ -33,6 +33,8 @@ class Result:
     """Every failure shrunk and confirmed, in the order they were made: one per failing kind with
     ``explore``; otherwise the failure that stopped the campaign, after any that ``min_fail_rate``
     waived (the search goes on after a waived one)."""
+    stopped: str | None = None
+    """``"max_time"`` when the campaign's time limit ended it early: it holds what it found by then."""
 
     @property
     def seed(self) -> int:
@@ -134,6 +136,7 @@ class Result:
             "seconds": self.seconds,
             "planner_seconds": self.planner_seconds,
             "interrupted": self.interrupted,
+            "stopped": self.stopped,
             "replays": [record.to_dict() for record in self.replays],
             "history": [record.to_dict() for record in self.history],
             "reproductions": [reproduction.to_dict() for reproduction in self.reproductions],

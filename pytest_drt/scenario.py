@@ -65,6 +65,9 @@ class Workspace:
     def from_settings(cls, settings: Settings) -> Workspace:
         return cls(settings.region, settings.grid, settings.start, settings.goal)
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return Workspace, (self.bounds, self.grid, self.start, self.goal)  # without the cached arrays
+
     @property
     def width(self) -> float:
         return self.bounds[2] - self.bounds[0]

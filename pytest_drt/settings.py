@@ -62,6 +62,10 @@ class Settings:
     shrink_seeds: int = 1
     confirm: int = 20
     min_fail_rate: float = 0.0
+    isolate: bool = False
+    timeout: float = math.inf
+    max_time: float = math.inf
+    max_saved: int = 20
 
     @property
     def shrink_needed(self) -> int:
@@ -151,7 +155,7 @@ def _unit(name: str) -> Callable[[Any], float]:
     return check
 
 
-FLAGS = ("explore", "shrink", "seed_globals")
+FLAGS = ("explore", "shrink", "seed_globals", "isolate")
 
 
 def _flag(name: str) -> Callable[[Any], bool]:
@@ -173,6 +177,15 @@ def _shrink_time(value: Any) -> float:
     if not _is_number(value) or math.isnan(value) or value <= 0:
         raise SettingsError("shrink_time", value, "a number of seconds > 0 (math.inf for no limit)")
     return float(value)
+
+
+def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
+    def check(value: Any) -> float:
+        if not _is_number(value) or math.isnan(value) or value <= 0:
+            raise SettingsError(name, value, f"a number of seconds > 0 ({meaning}; math.inf for no limit)")
+        return float(value)
+
+    return check
 
 
 def _count(name: str, low: int, meaning: str) -> Callable[[Any], int]:
@@ -228,6 +241,10 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "shrink_seeds": _count("shrink_seeds", 1, "trial seeds each candidate layout is tried with while shrinking"),
     "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
     "min_fail_rate": _unit("min_fail_rate"),
+    "isolate": _flag("isolate"),
+    "timeout": _seconds("timeout", "per planner call"),
+    "max_time": _seconds("max_time", "per campaign: search, shrinking and confirmation"),
+    "max_saved": _count("max_saved", 0, "saved failures replayed per test, newest first"),
 }
 
 
@@ -238,6 +255,28 @@ def check_names(options: Mapping[str, Any]) -> None:
             close = difflib.get_close_matches(name, SETTING_NAMES, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
             raise SettingsError(name, value, hint + "the settings are " + ", ".join(SETTING_NAMES), unknown=True)
+
+
+class DrtVacuousWarning(UserWarning):
+    """A campaign that cannot find anything as set up (every map empty, start at the goal, ...)."""
+
+
+def vacuous_reasons(settings: Settings) -> list[str]:
+    """Why a campaign with these settings would test nothing, or fail on everything; empty when it is fine."""
+    reasons = []
+    if settings.initial == 0:
+        reasons.append("initial=0: every map starts empty (and stays empty unless the paths change)")
+    if settings.start == settings.goal:
+        reasons.append(f"start == goal == {settings.start}: every path is a point")
+    distance = math.dist(settings.start, settings.goal)
+    if settings.budget < distance and "budget" in settings.fail_on:
+        reasons.append(
+            f"budget={settings.budget:g} is below the straight-line distance {distance:.4g} from start to goal: "
+            "every path breaks it"
+        )
+    if settings.strategy == "drt" and settings.delta == 0 and settings.delta_prime == 0:
+        reasons.append("delta = delta_prime = 0: the DRT profile never moves (this is random testing)")
+    return reasons
 
 
 def make_settings(**options: Any) -> Settings:

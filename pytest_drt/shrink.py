@@ -13,6 +13,7 @@ without changing the outcome.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable, Sequence
 
@@ -69,6 +70,8 @@ class Shrinker:
         needed: int = 1,
         max_calls: int,
         max_seconds: float,
+        deadline: float = math.inf,
+        tick: Callable[[], None] | None = None,
     ) -> None:
         self.workspace = workspace
         self.failure = failure
@@ -79,6 +82,9 @@ class Shrinker:
         self.needed = needed
         self.max_calls = max_calls
         self.max_seconds = max_seconds
+        self.deadline = deadline
+        """perf_counter() time at which the campaign's ``max_time`` ends shrinking."""
+        self.tick = tick
         self.best = failure
         self.calls = 0
         self.planner_seconds = 0.0
@@ -92,7 +98,10 @@ class Shrinker:
             return self._verdicts[key]
         if self.calls + len(self.seeds) > self.max_calls:
             raise ShrinkBound("shrink_calls")
-        if time.perf_counter() - self._started >= self.max_seconds:
+        now = time.perf_counter()
+        if now >= self.deadline:
+            raise ShrinkBound("max_time")
+        if now - self._started >= self.max_seconds:
             raise ShrinkBound("shrink_time")
         scenario = self.workspace.scenario(self.workspace.matrix(layout), self.failure.seed)
         record, _ = plan_layout(
@@ -111,6 +120,8 @@ class Shrinker:
         self._verdicts[key] = still
         if still and record.obstacle_count < self.best.obstacle_count:
             self.best = record
+        if self.tick is not None:
+            self.tick()
         return still
 
     def first_failing(self, candidates: Sequence[Layout]) -> int | None:

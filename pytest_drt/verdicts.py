@@ -23,7 +23,7 @@ import numpy as np
 from .kinds import SCORED_KINDS
 from .oracle import Verdict, examine
 from .records import ScenarioRecord, TrialRecord
-from .runner import Trial
+from .runner import Trial, Unpicklable
 from .scenario import Scenario
 from .settings import Settings
 
@@ -54,9 +54,21 @@ class Judge:
         self.aggregate = settings.aggregate
 
     def trial(self, trial: Trial, scenario: Scenario) -> TrialRecord:
-        """The oracle's verdict on one trial."""
-        verdict, points = examine(trial.answer, scenario, self.budget, traceback=trial.traceback)
-        return TrialRecord(trial.seed, trial.status, trial.seconds, verdict, points)
+        """The verdict on one trial: ``crash`` or ``timeout`` from how the call ended, else the oracle's."""
+        if trial.status == "crashed":
+            verdict, points = Verdict("crash", detail=trial.detail), None
+        elif trial.status == "timeout":
+            verdict, points = Verdict("timeout", detail=trial.detail), None
+        elif isinstance(trial.answer, Unpicklable):
+            verdict, points = Verdict("invalid", detail=f"the planner returned {trial.answer.text}"), None
+        else:
+            try:
+                verdict, points = examine(trial.answer, scenario, self.budget, traceback=trial.traceback)
+            except MemoryError:
+                raise MemoryError(
+                    f"pytest-drt ran out of memory judging the answer to {scenario!r} (trial seed {trial.seed})"
+                ) from None
+        return TrialRecord(trial.seed, trial.status, trial.seconds, verdict, points, trial.output)
 
     def counts(self, verdict: Verdict) -> bool:
         """Whether a verdict counts as a failure."""

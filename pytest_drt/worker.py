@@ -1,0 +1,281 @@
+"""Process isolation: planner calls in a worker process that survives its planner.
+
+:class:`WorkerRunner` starts one worker (a fresh interpreter run as ``python -c``, in a session of
+its own, talking over a socket pair with ``multiprocessing.connection``), sends it ``sys.path`` and
+the pickled planner once, then sends it one call at a time and waits for the trial, at most
+``timeout`` seconds. The worker's file descriptors 1 and 2
+go to a file, so what a call prints (Python or C) is kept, its last lines only, and nothing
+reaches the terminal. A worker that dies during a call (segfault, abort, ``os._exit``, SIGKILL)
+gives the trial status ``crashed`` with its signal or exit code and its last output lines (with
+faulthandler's traceback of the crash); a call past ``timeout`` gets the worker killed. Either
+way the next call starts a new worker. Leaving the runner stops its worker: no process outlives
+a campaign.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import pickle
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from dataclasses import replace
+from multiprocessing.connection import Connection
+from types import TracebackType
+
+from .runner import Call, Planner, Trial, Unpicklable, call_planner, seed_generators, tail_lines
+from .scenario import Scenario, Workspace
+
+SERVE = "import sys; from pytest_drt.worker import serve; serve(int(sys.argv[1]))"
+"""The worker's program (``python -u -c``: unbuffered, so nothing printed before a crash is lost)."""
+
+START_SECONDS = 120.0
+"""How long a new worker may take to import the planner's module and say it is ready."""
+
+TAIL_BYTES = 64 * 1024
+"""Bytes read from the end of a call's output to find its last lines."""
+
+
+class PlannerNotPicklable(TypeError):
+    """``isolate=True`` with a planner that cannot be sent to a worker process."""
+
+
+class WorkerStartError(RuntimeError):
+    """The worker process could not load the planner."""
+
+
+def check_picklable(planner: Planner) -> bytes:
+    """The pickled planner, or PlannerNotPicklable saying why it cannot be sent to a worker."""
+    try:
+        return pickle.dumps(planner)
+    except Exception as exc:
+        raise PlannerNotPicklable(
+            f"isolate=True runs the planner in a worker process, which receives it pickled, and {planner!r} "
+            f"cannot be pickled ({type(exc).__name__}: {exc}): define the planner at module level, not as a "
+            "lambda or a function inside a function (functools.partial of a module-level function works)"
+        ) from None
+
+
+def describe_exit(code: int | None) -> str:
+    if code is None:
+        return "the worker process died"
+    if code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return f"the worker process was killed by {name} (signal {-code})"
+    return f"the worker process exited with code {code}"
+
+
+def _read_tail(path: str) -> str:
+    try:
+        with open(path, "rb") as handle:
+            handle.seek(0, os.SEEK_END)
+            size = handle.tell()
+            handle.seek(max(size - TAIL_BYTES, 0))
+            return tail_lines(handle.read().decode("utf-8", "replace"))
+    except OSError:
+        return ""
+
+
+class _Worker:
+    """One worker process and the parent's end of its socket."""
+
+    def __init__(self, payload: bytes, seed_globals: bool) -> None:
+        descriptor, self.output = tempfile.mkstemp(prefix="pytest-drt-worker-", suffix=".log")
+        parent, child = socket.socketpair()
+        command = [
+            sys.executable,
+            "-u",
+            "-c",
+            "import sys; from pytest_drt.worker import serve; serve(int(sys.argv[1]))",
+        ]
+        try:
+            self.process = subprocess.Popen(
+                [*command, str(child.fileno())],
+                stdin=subprocess.DEVNULL,
+                stdout=descriptor,
+                stderr=subprocess.STDOUT,
+                pass_fds=(child.fileno(),),
+                start_new_session=True,  # Ctrl-C and SIGTERM are for the parent, which stops the worker
+            )
+        finally:
+            os.close(descriptor)
+            child.close()
+        self.connection = Connection(parent.detach())
+        try:
+            self.connection.send((list(sys.path), payload, seed_globals))
+            ready = self.connection.poll(START_SECONDS)
+            message = self.connection.recv() if ready else ("failed", f"no answer within {START_SECONDS:g}s")
+        except (EOFError, OSError):
+            code = self.process.wait(5)
+            tail = _read_tail(self.output)
+            self.stop()
+            raise WorkerStartError(f"{describe_exit(code)} while loading the planner:\n{tail}") from None
+        if message[0] != "ready":
+            self.stop()
+            raise WorkerStartError(f"the worker process could not load the planner:\n{message[1]}")
+
+    def alive(self) -> bool:
+        return self.process.poll() is None
+
+    def exit_code(self) -> int | None:
+        try:
+            return self.process.wait(5)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def stop(self) -> None:
+        with contextlib.suppress(OSError):
+            self.connection.close()
+        if self.process.poll() is None:
+            self.process.kill()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self.process.wait(5)
+        with contextlib.suppress(OSError):
+            os.unlink(self.output)
+
+
+class WorkerRunner:
+    """Calls the planner in a worker process (``isolate=True``); see the module docstring.
+
+    Raises :class:`PlannerNotPicklable` at once for a planner that cannot be pickled. Costs one
+    process start (an interpreter, numpy and the planner's module) when the first call is made
+    and after every crash or timeout, and a pickled round trip per call.
+    """
+
+    def __init__(self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf) -> None:
+        if not callable(planner):
+            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        self.planner = planner
+        self.payload = check_picklable(planner)
+        self.seed_globals = seed_globals
+        self.timeout = timeout
+        self.starts = 0
+        """Worker processes started so far."""
+        self._worker: _Worker | None = None
+
+    def __repr__(self) -> str:
+        return f"WorkerRunner({self.planner!r}, seed_globals={self.seed_globals}, timeout={self.timeout:g})"
+
+    def __enter__(self) -> WorkerRunner:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop the worker, if one runs."""
+        if self._worker is not None:
+            self._worker.stop()
+            self._worker = None
+
+    def run(self, calls: Sequence[Call]) -> list[Trial]:
+        return [self._call(call) for call in calls]
+
+    def _call(self, call: Call) -> Trial:
+        if self._worker is None or not self._worker.alive():
+            self.close()
+            self._worker = _Worker(self.payload, self.seed_globals)
+            self.starts += 1
+        worker = self._worker
+        scenario = call.scenario
+        started = time.perf_counter()
+        try:
+            worker.connection.send((scenario.workspace, scenario.matrix, call.seed))
+            ready = worker.connection.poll(None if math.isinf(self.timeout) else self.timeout)
+            if ready:
+                status, trial = worker.connection.recv()
+                if status == "interrupted":
+                    raise KeyboardInterrupt("the planner raised KeyboardInterrupt")
+                assert isinstance(trial, Trial)
+                return trial
+        except (EOFError, OSError, pickle.UnpicklingError):
+            code = worker.exit_code()
+            seconds = time.perf_counter() - started
+            output = _read_tail(worker.output)
+            self.close()
+            return Trial(call.seed, None, "crashed", seconds, None, output, describe_exit(code))
+        output = _read_tail(worker.output)
+        self.close()
+        detail = f"the planner call ran past timeout={self.timeout:g}s; its worker process was killed"
+        return Trial(call.seed, None, "timeout", time.perf_counter() - started, None, output, detail)
+
+
+def serve(descriptor: int) -> None:
+    """The worker process (``python -c`` from :class:`_Worker`): load the planner, then answer
+    calls until the socket closes. Its stdout and stderr are the output file."""
+    import faulthandler
+    import traceback
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    faulthandler.enable(all_threads=False)
+    connection = Connection(descriptor)
+    _watch_parent()
+    path, payload, seed_globals = connection.recv()
+    sys.path[:] = path
+    try:
+        planner = pickle.loads(payload)
+    except BaseException:
+        connection.send(("failed", traceback.format_exc()))
+        return
+    connection.send(("ready", None))
+    workspaces: dict[Workspace, Workspace] = {}
+    while True:
+        try:
+            workspace, matrix, seed = connection.recv()
+        except (EOFError, OSError):
+            return
+        workspace = workspaces.setdefault(workspace, workspace)
+        _flush()
+        if os.fstat(1).st_size:  # the previous call printed: start the file afresh
+            os.ftruncate(1, 0)
+            os.lseek(1, 0, os.SEEK_SET)
+        if seed_globals:
+            seed_generators(seed)
+        try:
+            trial = call_planner(planner, Scenario(workspace, matrix, seed), capture=False)
+        except KeyboardInterrupt:
+            connection.send(("interrupted", None))
+            continue
+        _flush()
+        if os.fstat(1).st_size:
+            trial = replace(trial, output=_read_tail("/proc/self/fd/1"))
+        try:
+            connection.send(("done", trial))
+        except Exception as exc:  # the answer does not pickle
+            text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({exc})"
+            connection.send(("done", replace(trial, answer=Unpicklable(text))))
+
+
+def _watch_parent() -> None:
+    """End the worker when its parent is gone (killed without stopping it), even mid-call."""
+    import threading
+
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(3)
+
+    threading.Thread(target=watch, daemon=True, name="pytest-drt-parent-watch").start()
+
+
+def _flush() -> None:
+    import sys
+
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass

@@ -1,0 +1,90 @@
+"""Planners that misbehave, in a module of their own so that a worker process can import them.
+
+Each is well behaved (along the region's lower edge, length 200 on the default region) unless
+cell (4, 4) holds an obstacle; then it misbehaves its own way.
+"""
+
+import ctypes
+import os
+import signal
+import threading
+import time
+
+import numpy as np
+
+
+def below(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+
+def segfaults(scenario):
+    if scenario.matrix[4, 4]:
+        print("about to read address 0", flush=True)
+        ctypes.string_at(0)
+    return below(scenario)
+
+
+def aborts(scenario):
+    if scenario.matrix[4, 4]:
+        os.abort()
+    return below(scenario)
+
+
+def exits_0(scenario):
+    if scenario.matrix[4, 4]:
+        os._exit(0)
+    return below(scenario)
+
+
+def kills_itself(scenario):
+    if scenario.matrix[4, 4]:
+        os.kill(os.getpid(), signal.SIGKILL)
+    return below(scenario)
+
+
+def sleeps_forever(scenario):
+    if scenario.matrix[4, 4]:
+        time.sleep(10_000)
+    return below(scenario)
+
+
+def spins_forever(scenario):
+    if scenario.matrix[4, 4]:
+        while True:
+            pass
+    return below(scenario)
+
+
+def chatters(scenario):
+    for line in range(5000):
+        print(f"iteration {line} of the planner's debug output")
+    return None if scenario.matrix[4, 4] else below(scenario)
+
+
+def interrupts(scenario):
+    if scenario.matrix[4, 4]:
+        raise KeyboardInterrupt
+    return below(scenario)
+
+
+class Odd(BaseException):
+    pass
+
+
+def raises_base_exception(scenario):
+    if scenario.matrix[4, 4]:
+        raise Odd("not an Exception")
+    return below(scenario)
+
+
+def a_million_points(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    xs = np.linspace(x0, x1, 1_000_000)
+    path = np.column_stack([xs, np.zeros_like(xs)])
+    return np.vstack([[x0, y0], path, [x1, y1]])
+
+
+def prints_and_returns_garbage(scenario):
+    print("hello from the planner")
+    return [threading.Lock()] if scenario.matrix[4, 4] else below(scenario)  # a lock does not pickle

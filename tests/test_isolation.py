@@ -1,0 +1,202 @@
+"""The session survives its planner: worker processes, crashes, timeouts, output, and time limits."""
+
+import math
+import os
+import signal
+import sys
+import time
+
+import faulty_planners as faulty
+import pytest
+
+from pytest_drt import PlannerNotPicklable, WorkerRunner, failure_message, falsify
+from pytest_drt.campaign import CampaignInterrupted, make_runner
+from pytest_drt.runner import OUTPUT_LINES, Call, InProcessRunner
+from pytest_drt.scenario import Workspace
+from pytest_drt.settings import make_settings
+
+FAST = dict(budget=250, iterations=30, confirm=3, seed=1)
+"""Small campaigns: a few planner calls spent shrinking and confirming."""
+
+
+@pytest.mark.parametrize(
+    "planner, signature",
+    [
+        (faulty.segfaults, "killed by SIGSEGV (signal 11)"),
+        (faulty.aborts, "killed by SIGABRT (signal 6)"),
+        (faulty.exits_0, "exited with code 0"),
+        (faulty.kills_itself, "killed by SIGKILL (signal 9)"),
+    ],
+)
+def test_a_worker_death_is_a_crash_shrunk_like_any_failure(planner, signature):
+    result = falsify(planner, isolate=True, **FAST)
+    failure = result.failure
+    assert failure.kind == "crash" and signature in failure.verdict.detail
+    assert result.minimal.cells == ((4, 4),) and result.minimal.one_minimal
+    assert result.reproduction.confirmation.failures == 3  # each fresh seed crashed a new worker
+    assert f"why: {failure.verdict.detail}" in failure_message(result)
+
+
+def test_a_segfault_leaves_its_last_output_and_faulthandlers_traceback():
+    result = falsify(faulty.segfaults, isolate=True, **FAST)
+    output = result.failure.trials[0].output
+    assert "about to read address 0" in output and "Fatal Python error: Segmentation fault" in output
+    assert "in segfaults" in output
+    assert "planner output (the last lines of trial seed" in failure_message(result)
+
+
+def test_a_call_past_timeout_kills_its_worker_and_is_a_timeout():
+    started = time.perf_counter()
+    result = falsify(faulty.sleeps_forever, isolate=True, timeout=0.5, **FAST)
+    assert result.failure.kind == "timeout" and "ran past timeout=0.5s" in result.failure.verdict.detail
+    assert result.minimal.cells == ((4, 4),)
+    assert time.perf_counter() - started < 60  # the sleeps were cut short
+
+
+def test_no_worker_outlives_the_campaign():
+    runner = WorkerRunner(faulty.below)
+    workspace = Workspace.from_settings(make_settings(budget=250))
+    scenario = workspace.scenario(workspace.matrix([(4, 4)]), 1)
+    with runner:
+        runner.run([Call(scenario, 1), Call(scenario, 2)])
+        process = runner._worker.process
+        assert process.poll() is None and runner.starts == 1  # one worker for both calls
+    assert runner._worker is None and process.poll() is not None
+    with pytest.raises(ProcessLookupError):
+        os.kill(process.pid, 0)
+
+
+def test_a_worker_is_restarted_after_a_death_and_the_campaign_goes_on():
+    runner = WorkerRunner(faulty.exits_0)
+    workspace = Workspace.from_settings(make_settings(budget=250))
+    blocked = workspace.scenario(workspace.matrix([(4, 4)]), 1)
+    free = workspace.scenario(workspace.matrix([]), 1)
+    with runner:
+        trials = runner.run([Call(free, 1), Call(blocked, 2), Call(free, 3)])
+    assert [trial.status for trial in trials] == ["returned", "crashed", "returned"]
+    assert runner.starts == 2
+
+
+def test_isolated_and_in_process_campaigns_agree():
+    options = dict(budget=250, iterations=40, explore=True, repeats=2, confirm=4, seed=3)
+    local = falsify(faulty.chatters, **options)
+    isolated = falsify(faulty.chatters, isolate=True, **options)
+    assert [r.verdict for r in local.history] == [r.verdict for r in isolated.history]
+    assert local.minimal.cells == isolated.minimal.cells
+    assert failure_message(local) == failure_message(isolated)
+
+
+def test_a_planner_that_cannot_be_pickled_is_a_clear_error():
+    with pytest.raises(PlannerNotPicklable, match="isolate=True runs the planner in a worker process, which"):
+        falsify(lambda scenario: None, isolate=True, **FAST)
+
+    def local(scenario):
+        return None
+
+    with pytest.raises(PlannerNotPicklable, match="define the planner at module level"):
+        make_runner(local, make_settings(budget=250, isolate=True))
+
+
+def test_a_chatty_planner_keeps_only_its_last_lines():
+    for isolate in (False, True):
+        result = falsify(faulty.chatters, isolate=isolate, **FAST)
+        output = result.failure.trials[0].output.splitlines()
+        assert len(output) == OUTPUT_LINES and output[-1] == "iteration 4999 of the planner's debug output"
+        message = failure_message(result)
+        assert message.count("of the planner's debug output") == OUTPUT_LINES
+
+
+def test_an_answer_that_cannot_be_sent_back_is_invalid():
+    result = falsify(faulty.prints_and_returns_garbage, isolate=True, **FAST)
+    assert result.failure.kind == "invalid" and "cannot be sent back" in result.failure.verdict.detail
+    assert result.failure.trials[0].output == "hello from the planner"
+
+
+@pytest.mark.parametrize("isolate", [False, True])
+def test_keyboard_interrupt_raised_by_the_planner_stops_the_campaign(isolate):
+    with pytest.raises(CampaignInterrupted) as caught:
+        falsify(faulty.interrupts, isolate=isolate, **FAST)
+    assert caught.value.result.interrupted and all(r.kind == "ok" for r in caught.value.result.history)
+
+
+def test_any_other_base_exception_is_an_error():
+    result = falsify(faulty.raises_base_exception, **FAST)
+    assert result.failure.kind == "error" and "Odd: not an Exception" in result.failure.verdict.detail
+
+
+def test_an_in_process_timeout_interrupts_python_code_and_sleeps():
+    for planner in (faulty.spins_forever, faulty.sleeps_forever):
+        result = falsify(planner, timeout=0.2, **FAST)
+        assert result.failure.kind == "timeout" and "was interrupted" in result.failure.verdict.detail
+        assert result.minimal.cells == ((4, 4),)
+    assert signal.getsignal(signal.SIGALRM) == signal.SIG_DFL and signal.getitimer(signal.ITIMER_REAL)[0] == 0
+
+
+def test_an_in_process_timeout_gives_way_to_an_alarm_someone_else_holds(recwarn):
+    def outer(signum, frame):
+        raise AssertionError("not ours")
+
+    previous = signal.signal(signal.SIGALRM, outer)
+    try:
+        runner = InProcessRunner(faulty.below, timeout=0.1)
+        workspace = Workspace.from_settings(make_settings(budget=250))
+        with runner:
+            (trial,) = runner.run([Call(workspace.scenario(workspace.matrix([]), 1), 1)])
+        assert trial.status == "returned" and signal.getsignal(signal.SIGALRM) is outer
+    finally:
+        signal.signal(signal.SIGALRM, previous)
+
+
+def test_max_time_ends_the_campaign_with_what_it_found():
+    def slow(scenario):
+        time.sleep(0.02)
+        return faulty.below(scenario)
+
+    result = falsify(slow, budget=250, iterations=10_000, max_time=0.5)
+    assert result.stopped == "max_time" and result.passed and 5 < len(result.history) < 10_000
+    assert "stopped at max_time=0.5s" in failure_message(result)
+
+
+def test_max_time_stops_shrinking_and_confirmation_too():
+    def slow_pair(scenario):
+        time.sleep(0.03)
+        return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else faulty.below(scenario)
+
+    result = falsify(slow_pair, budget=1000, iterations=500, seed=4, max_time=0.4)
+    assert result.stopped == "max_time" and not result.passed
+    confirmation = result.reproduction.confirmation
+    cut_short = result.minimal.bound == "max_time" or confirmation is None or confirmation.runs < 20
+    assert cut_short  # shrinking or confirmation ended at the time limit
+    assert "note: the campaign stopped at max_time=0.4s" in failure_message(result)
+
+
+def test_a_seed_too_large_for_numpy_still_seeds_it():
+    runner = InProcessRunner(faulty.below)
+    workspace = Workspace.from_settings(make_settings(budget=250))
+    with runner:
+        (trial,) = runner.run([Call(workspace.scenario(workspace.matrix([]), 2**40), 2**40)])
+    assert trial.status == "returned"
+
+
+def test_isolation_needs_no_main_guard_in_a_script(tmp_path):
+    script = tmp_path / "script.py"
+    script.write_text(
+        "import sys\n"
+        f"sys.path.insert(0, {str(os.path.dirname(faulty.__file__))!r})\n"
+        "import faulty_planners\n"
+        "from pytest_drt import falsify\n"
+        "print(falsify(faulty_planners.exits_0, budget=250, iterations=5, confirm=1, isolate=True).failure.kind)\n"
+    )
+    import subprocess
+
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert done.stdout.strip().splitlines()[-1] == "crash", done.stderr
+
+
+def test_timeouts_and_limits_are_settings():
+    from pytest_drt import SettingsError
+
+    for name, value in (("timeout", 0), ("timeout", -1), ("max_time", float("nan")), ("max_saved", -1)):
+        with pytest.raises(SettingsError, match=name):
+            make_settings(budget=1, **{name: value})
+    assert make_settings(budget=1).timeout == math.inf and make_settings(budget=1, isolate=True).isolate
