@@ -2,14 +2,20 @@
 
 Plain JSON only (nothing is unpickled or evaluated); every write goes to a temporary file in the
 same directory and is renamed into place, so a reader never sees half a file. One file per test
-node id means two processes (pytest-xdist workers) never write the same file.
+node id means two processes (pytest-xdist workers) never write the same file. A file is read only
+when it is a regular file of at most :data:`MAX_BYTES` bytes of UTF-8 JSON; anything else is a
+:class:`DatabaseProblem`, never an error of the test. Entries are kept oldest first: a new failure
+is appended, and the newest ``max_saved`` are replayed, newest first (:func:`replayed`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
+import reprlib
+import stat
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +31,8 @@ FORMAT = "pytest-drt failures"
 VERSION = 2
 """Version 2 adds ``one_minimal``, ``shrink_seeds`` and ``needed``; version 1 files are still read."""
 READABLE_VERSIONS = (1, 2)
+MAX_BYTES = 1 << 20
+"""The largest database file read (1 MiB, some thousands of entries); a larger one is a DatabaseProblem."""
 
 
 @dataclass(frozen=True)
@@ -72,34 +80,44 @@ class FailureDatabase:
         return self.directory / f"{digest}.json"
 
     def load(self, nodeid: str) -> list[SavedFailure]:
-        """The saved failures of ``nodeid`` (none when there is no file).
+        """The saved failures of ``nodeid``, oldest first (none when there is no file).
 
-        Raises DatabaseProblem for a corrupted or foreign file; the caller warns and goes on.
+        Raises DatabaseProblem, naming the file and why, for anything but a regular file of at most
+        :data:`MAX_BYTES` bytes of UTF-8 JSON in this format (a directory, FIFO, device or socket is
+        neither read from nor waited on); the caller warns and goes on.
         """
         path = self.path(nodeid)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
+        raw = _read(path)
+        if raw is None:
             return []
-        except OSError as exc:
-            raise DatabaseProblem(f"{path}: cannot be read ({exc})") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise DatabaseProblem(f"{path}: not UTF-8 ({exc.reason} at byte {exc.start})") from None
         try:
             data = json.loads(text)
+        except RecursionError:
+            raise DatabaseProblem(f"{path}: not usable JSON (nested too deeply)") from None
         except ValueError as exc:
             raise DatabaseProblem(f"{path}: not JSON ({exc})") from None
         if not isinstance(data, dict) or data.get("format") != FORMAT or data.get("version") not in READABLE_VERSIONS:
             versions = " or ".join(map(str, READABLE_VERSIONS))
             raise DatabaseProblem(f"{path}: not a {FORMAT!r} file of version {versions}")
         if data.get("nodeid") != nodeid:
-            raise DatabaseProblem(f"{path}: holds failures of {data.get('nodeid')!r}, not of {nodeid!r}")
+            raise DatabaseProblem(f"{path}: holds failures of {_brief(data.get('nodeid'))}, not of {nodeid!r}")
         failures = data.get("failures")
         if not isinstance(failures, list):
             raise DatabaseProblem(f"{path}: 'failures' is not a list")
         return [_parse(entry, path) for entry in failures]
 
     def save(self, nodeid: str, failures: list[SavedFailure]) -> None:
-        """Replace the saved failures of ``nodeid`` atomically; no failures removes the file."""
+        """Replace the saved failures of ``nodeid`` atomically; no failures removes the file.
+
+        Raises OSError, naming it, when the file's place holds something other than a regular file
+        (a directory, FIFO, device or socket, or a symbolic link to one): that is left as it is.
+        """
         path = self.path(nodeid)
+        _check_replaceable(path)
         if not failures:
             path.unlink(missing_ok=True)
             return
@@ -115,12 +133,88 @@ class FailureDatabase:
             raise
 
 
+def _read(path: Path) -> bytes | None:
+    """The bytes of ``path`` (None when it does not exist), at most MAX_BYTES + 1 of them.
+
+    Opened non-blocking so that a FIFO does not block the open; whatever is not a regular file
+    is refused before a byte is read.
+    """
+    try:
+        descriptor = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError:
+        return None
+    except OSError as exc:  # a socket cannot be opened, say; say what it is
+        with contextlib.suppress(OSError):
+            mode = os.stat(path).st_mode
+            if not stat.S_ISREG(mode):
+                raise _not_regular(path, mode) from None
+        raise DatabaseProblem(f"{path}: cannot be opened ({exc.strerror or exc})") from None
+    try:
+        info = os.fstat(descriptor)
+        if not stat.S_ISREG(info.st_mode):
+            raise _not_regular(path, info.st_mode)
+        if info.st_size > MAX_BYTES:
+            raise DatabaseProblem(f"{path}: is {info.st_size} bytes, larger than the {MAX_BYTES} read; not read")
+        chunks: list[bytes] = []
+        left = MAX_BYTES + 1
+        while left > 0:
+            chunk = os.read(descriptor, left)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            left -= len(chunk)
+    except OSError as exc:
+        raise DatabaseProblem(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    finally:
+        os.close(descriptor)
+    raw = b"".join(chunks)
+    if len(raw) > MAX_BYTES:  # it grew after fstat
+        raise DatabaseProblem(f"{path}: is larger than the {MAX_BYTES} bytes read; not read")
+    return raw
+
+
+def _not_regular(path: Path, mode: int) -> DatabaseProblem:
+    return DatabaseProblem(f"{path}: is {_kind(mode)}, not a regular file; not read")
+
+
+def _check_replaceable(path: Path) -> None:
+    """Raise OSError naming ``path`` when it exists and is not a regular file (links are followed)."""
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not stat.S_ISREG(mode):
+        raise OSError(f"{path} is {_kind(mode)}, not a regular file; it was left as it is")
+
+
+def _kind(mode: int) -> str:
+    """What a file of ``mode`` is, in words: 'a directory', 'a FIFO', ..."""
+    kinds = (
+        (stat.S_ISDIR, "a directory"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+        (stat.S_ISREG, "a regular file"),
+    )
+    return next((name for test, name in kinds if test(mode)), f"a file of mode {stat.filemode(mode)}")
+
+
+_BRIEF = reprlib.Repr()
+_BRIEF.maxstring = _BRIEF.maxother = 80
+
+
+def _brief(value: Any) -> str:
+    """``repr(value)`` cut short: the part of a file a message quotes."""
+    return _BRIEF.repr(value)
+
+
 def _whole(value: Any) -> bool:
     return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _parse(entry: Any, path: Path) -> SavedFailure:
-    problem = DatabaseProblem(f"{path}: a failure entry is malformed: {entry!r}")
+    problem = DatabaseProblem(f"{path}: a failure entry is malformed: {_brief(entry)}")
     if not isinstance(entry, dict):
         raise problem
     obstacles, seed, kind, grid = (entry.get(key) for key in ("obstacles", "seed", "kind", "grid"))
@@ -156,26 +250,48 @@ def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
     )
 
 
-def updated(saved: list[SavedFailure], result: Result) -> list[SavedFailure]:
-    """The saved failures after ``result``, whose replays began with ``saved`` (after any drt_example).
+def replayed(saved: list[SavedFailure], limit: int) -> list[SavedFailure]:
+    """The entries of ``saved`` (oldest first, as in the file) that are replayed: the newest
+    ``limit`` (``max_saved``), newest first."""
+    return [saved[index] for index in _replay_order(len(saved), limit)]
 
-    A saved failure that replayed and passed, or whose confirmed rate ``min_fail_rate`` waived, is
-    dropped; one that failed is replaced by its reproduction (minimal when shrinking ran); one not
-    reached stays. The failures of the search that fail the test are added.
+
+def _replay_order(count: int, limit: int) -> range:
+    """The indices of the entries :func:`replayed` picks, in their replay order."""
+    return range(count - 1, max(count - limit, 0) - 1, -1)
+
+
+def newest(saved: list[SavedFailure], limit: int) -> list[SavedFailure]:
+    """The newest ``limit`` entries of ``saved``, oldest first: what the file keeps."""
+    return saved[max(len(saved) - limit, 0) :]
+
+
+def updated(saved: list[SavedFailure], result: Result) -> list[SavedFailure]:
+    """The saved failures after ``result``, oldest first.
+
+    ``saved`` is the file's list, oldest first; the replays of ``result`` with origin "database"
+    were ``replayed(saved, result.settings.max_saved)`` (newest first), in that order, and are
+    matched to those entries by position. A saved failure that replayed and passed, or whose
+    confirmed rate ``min_fail_rate`` waived, is dropped; one that failed is replaced, in its place,
+    by its reproduction (minimal when shrinking ran); one not reached, or not replayed because of
+    ``max_saved``, stays. The failures of the search that fail the test are added at the end (the
+    newest). The caller caps the list with :func:`newest`.
     """
-    replayed = [record for record in result.replays if record.origin == "database"]
+    records = [record for record in result.replays if record.origin == "database"]
     reproduction_of = {id(reproduction.failure): reproduction for reproduction in result.reproductions}
     settings = result.settings
-    kept: list[SavedFailure] = []
-    for index, entry in enumerate(saved):
-        if index >= len(replayed):
-            kept.append(entry)
-            continue
-        record = replayed[index]
+    outcome: dict[int, SavedFailure | None] = {}  # by index in saved; None: dropped
+    for index, record in zip(_replay_order(len(saved), settings.max_saved), records):
         reproduction = reproduction_of.get(id(record))
         if not record.failed or (reproduction is not None and reproduction.waived):
-            continue
-        kept.append(entry if reproduction is None else saved_from(reproduction, settings))
+            outcome[index] = None
+        else:
+            outcome[index] = saved[index] if reproduction is None else saved_from(reproduction, settings)
+    kept: list[SavedFailure] = []
+    for index, entry in enumerate(saved):
+        now = outcome.get(index, entry)
+        if now is not None:
+            kept.append(now)
     for reproduction in result.reproductions:
         if reproduction.failure.origin == "search" and not reproduction.waived:
             kept.append(saved_from(reproduction, settings))

@@ -1,11 +1,16 @@
+import contextlib
 import json
 import os
+import socket
+import threading
 
 import pytest
 from helpers import below
 
 from pytest_drt import Example, falsify
-from pytest_drt.database import DatabaseProblem, FailureDatabase, SavedFailure, updated
+from pytest_drt.database import MAX_BYTES, DatabaseProblem, FailureDatabase, SavedFailure, replayed, updated
+from pytest_drt.plugin.fixture import DrtDatabaseWarning, SavedFailures
+from pytest_drt.settings import make_settings
 
 NODE = "tests/test_nav.py::test_voyage"
 PAIR = SavedFailure(((4, 4), (4, 5)), 123, "no_path", (9, 9), one_minimal=True)
@@ -106,11 +111,32 @@ def test_updated_adds_the_minimal_failure_of_a_search():
 
 def test_updated_drops_a_replayed_failure_that_passes_and_keeps_one_not_reached():
     other = SavedFailure(((1, 1),), 7, "budget", (9, 9))
-    passing = falsify(below, budget=1000, iterations=3, examples=[PAIR.example(), other.example()])
-    assert updated([PAIR, other], passing) == []
-    failing = falsify(pair_planner, budget=1000, iterations=3, examples=[PAIR.example(), other.example()])
+    saved = [other, PAIR]  # oldest first: PAIR is the newest, replayed first
+    assert replayed(saved, 20) == [PAIR, other]
+    passing = falsify(below, budget=1000, iterations=3, examples=[e.example() for e in replayed(saved, 20)])
+    assert updated(saved, passing) == []
+    failing = falsify(pair_planner, budget=1000, iterations=3, examples=[e.example() for e in replayed(saved, 20)])
     assert [r.origin for r in failing.replays] == ["database"]  # stopped at the first failure
-    assert updated([PAIR, other], failing) == [PAIR, other]
+    assert updated(saved, failing) == [other, PAIR]
+
+
+def test_updated_keeps_the_entries_max_saved_left_out_of_the_replays():
+    first, second = SavedFailure(((1, 1),), 7, "budget", (9, 9)), SavedFailure(((2, 2),), 8, "budget", (9, 9))
+    saved = [PAIR, first, second]  # PAIR, the oldest, is not replayed with max_saved=2
+    assert replayed(saved, 2) == [second, first] and replayed(saved, 0) == []
+    examples = [e.example() for e in replayed(saved, 2)]
+    result = falsify(pair_planner, budget=1000, iterations=3, initial=0.0, max_saved=2, examples=examples)
+    assert [r.seed for r in result.replays] == [8, 7] and result.passed
+    assert updated(saved, result) == [PAIR]  # the two replayed passed: dropped; PAIR stays
+
+
+def test_updated_replaces_a_failing_entry_in_its_place():
+    bigger = SavedFailure(((0, 0), (4, 4), (4, 5)), 123, "no_path", (9, 9))
+    older, newer = SavedFailure(((1, 1),), 7, "budget", (9, 9)), SavedFailure(((2, 2),), 8, "budget", (9, 9))
+    saved = [older, bigger, newer]
+    result = falsify(pair_planner, budget=1000, examples=[e.example() for e in replayed(saved, 20)])
+    assert [r.seed for r in result.replays] == [8, 123]  # newer passed, bigger failed, older not reached
+    assert updated(saved, result) == [older, PAIR]
 
 
 def test_updated_keeps_saved_failures_when_a_drt_example_fails_first():
@@ -124,3 +150,197 @@ def test_updated_replaces_a_saved_failure_by_its_new_minimal():
     bigger = SavedFailure(((0, 0), (4, 4), (4, 5)), 123, "no_path", (9, 9))
     result = falsify(pair_planner, budget=1000, examples=[bigger.example()])
     assert updated([bigger], result) == [PAIR]
+
+
+def valid_file(size=None):
+    """A valid database file of PAIR, padded with spaces to ``size`` bytes."""
+    text = json.dumps({"format": "pytest-drt failures", "version": 2, "nodeid": NODE, "failures": [PAIR.to_dict()]})
+    return (text if size is None else text.ljust(size)).encode("utf-8")
+
+
+@contextlib.contextmanager
+def unblocked(fifo):
+    """While the block runs, a thread opens ``fifo`` for writing after 10 s if the block has not
+    finished: a reader stuck in a blocking open gets EOF instead of hanging the test suite."""
+    done = threading.Event()
+
+    def writer():
+        if not done.wait(10):
+            with contextlib.suppress(OSError):
+                os.close(os.open(fifo, os.O_WRONLY | os.O_NONBLOCK))  # ENXIO unless a reader waits
+
+    thread = threading.Thread(target=writer, daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        done.set()
+        thread.join()
+
+
+@pytest.mark.parametrize(
+    "content, reason",
+    [
+        (b'{"format": "pytest-drt failures", "nodeid": "caf\xe9"}', "not UTF-8 (invalid continuation byte at byte 48)"),
+        (b"\xff\xff\xff", "not UTF-8 (invalid start byte at byte 0)"),
+        (valid_file().decode().encode("utf-16"), "not UTF-8"),
+        (b"[" * 10**5, "not usable JSON (nested too deeply)"),
+        (b"[" * 10**7, f"is 10000000 bytes, larger than the {MAX_BYTES} read"),
+        (valid_file(MAX_BYTES + 1), f"is {MAX_BYTES + 1} bytes, larger than the {MAX_BYTES} read"),
+        (b"\xef\xbb\xbf" + valid_file(), "not JSON (Unexpected UTF-8 BOM"),
+        (json.dumps({"format": "pytest-drt failures", "version": 2, "nodeid": "x" * 10**5}).encode(), "'xxxxx"),
+    ],
+    ids=["latin-1", "invalid", "utf-16", "nested", "nested-huge", "too-large", "utf-8-bom", "long-nodeid"],
+)
+def test_load_refuses_bytes_that_are_not_a_small_utf8_json_file(tmp_path, content, reason):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).write_bytes(content)
+    with pytest.raises(DatabaseProblem) as caught:
+        db.load(NODE)
+    message = str(caught.value)
+    assert message.startswith(f"{db.path(NODE)}: ") and reason in message
+    assert len(message) < 500  # a message quotes the file's content cut short
+
+
+def test_load_reads_a_file_of_max_bytes(tmp_path):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).write_bytes(valid_file(MAX_BYTES))
+    assert db.load(NODE) == [PAIR]
+
+
+def test_a_deeply_nested_entry_is_malformed_not_an_error(tmp_path):
+    db = FailureDatabase(tmp_path)
+    deep = "[" * 900 + "]" * 900  # json reads it; its repr in the message is cut short
+    db.path(NODE).write_text(
+        f'{{"format": "pytest-drt failures", "version": 2, "nodeid": "{NODE}", "failures": [{deep}]}}'
+    )
+    with pytest.raises(DatabaseProblem, match="a failure entry is malformed: "):
+        db.load(NODE)
+
+
+def test_load_refuses_a_directory(tmp_path):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).mkdir()
+    with pytest.raises(DatabaseProblem, match="is a directory, not a regular file") as caught:
+        db.load(NODE)
+    assert str(db.path(NODE)) in str(caught.value)
+
+
+def test_load_refuses_a_fifo_without_blocking(tmp_path):
+    db = FailureDatabase(tmp_path)
+    os.mkfifo(db.path(NODE))
+    with unblocked(db.path(NODE)), pytest.raises(DatabaseProblem, match="is a FIFO, not a regular file") as caught:
+        db.load(NODE)
+    assert str(db.path(NODE)) in str(caught.value)
+
+
+def test_load_refuses_a_link_to_a_character_device(tmp_path):
+    # /dev/null, not /dev/zero: read without a bound, /dev/zero never ends (test_database_zoo runs
+    # that one in a subprocess with a timeout)
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).symlink_to(os.devnull)
+    with pytest.raises(DatabaseProblem, match="is a character device, not a regular file") as caught:
+        db.load(NODE)
+    assert str(db.path(NODE)) in str(caught.value)
+
+
+def test_load_refuses_a_socket(tmp_path, monkeypatch):
+    db = FailureDatabase(tmp_path)
+    monkeypatch.chdir(tmp_path)  # a short relative name: socket paths are limited to about 100 bytes
+    with socket.socket(socket.AF_UNIX) as listener:
+        listener.bind(db.path(NODE).name)
+        with pytest.raises(DatabaseProblem, match="is a socket, not a regular file"):
+            db.load(NODE)
+
+
+def test_load_follows_a_link_to_a_regular_file(tmp_path):
+    db = FailureDatabase(tmp_path)
+    (tmp_path / "elsewhere.json").write_bytes(valid_file())
+    db.path(NODE).symlink_to(tmp_path / "elsewhere.json")
+    assert db.load(NODE) == [PAIR]
+
+
+def test_save_leaves_a_directory_in_place_of_the_file_alone(tmp_path):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).mkdir()
+    (db.path(NODE) / "kept").write_text("x")
+    for failures in ([PAIR], []):
+        with pytest.raises(OSError, match="is a directory, not a regular file") as caught:
+            db.save(NODE, failures)
+        assert str(db.path(NODE)) in str(caught.value)
+    assert (db.path(NODE) / "kept").read_text() == "x"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [db.path(NODE).name]  # no temporary file left
+
+
+def test_save_leaves_a_fifo_or_a_link_to_a_device_alone(tmp_path):
+    db = FailureDatabase(tmp_path)
+    fifo, link = db.path(NODE), db.path("other.py::test")
+    os.mkfifo(fifo)
+    link.symlink_to(os.devnull)
+    for nodeid, what in ((NODE, "a FIFO"), ("other.py::test", "a character device")):
+        for failures in ([PAIR], []):
+            with pytest.raises(OSError, match=f"is {what}, not a regular file"):
+                db.save(nodeid, failures)
+    assert fifo.is_fifo() and link.is_symlink() and os.readlink(link) == os.devnull
+
+
+def saved_failures(tmp_path, count, **settings):
+    """A SavedFailures over a file of ``count`` entries (oldest first), seeds 0 to ``count`` - 1."""
+    db = FailureDatabase(tmp_path)
+    db.save(NODE, [SavedFailure(PAIR.obstacles, seed, "no_path", (9, 9)) for seed in range(count)])
+    return db, SavedFailures(db, NODE, make_settings(budget=1000, **settings))
+
+
+def test_only_the_newest_max_saved_failures_are_replayed_newest_first(tmp_path):
+    db, saved = saved_failures(tmp_path, 30, max_saved=5)
+    assert [example.seed for example in saved.examples()] == [29, 28, 27, 26, 25]
+    assert {example.origin for example in saved.examples()} == {"database"}
+    assert len(db.load(NODE)) == 30  # loading alone does not rewrite the file
+    assert [example.seed for example in saved_failures(tmp_path, 30)[1].examples()] == list(range(29, 9, -1))
+
+
+def test_max_saved_0_replays_none_and_keeps_none(tmp_path):
+    db, saved = saved_failures(tmp_path, 30, max_saved=0)
+    assert saved.examples() == []
+    result = falsify(pair_planner, budget=1000, iterations=500, seed=1, max_saved=0, examples=saved.examples())
+    assert not result.passed and result.failure.origin == "search"
+    saved.record(result)
+    assert not db.path(NODE).exists()
+
+
+def test_saving_keeps_the_newest_max_saved(tmp_path):
+    db, saved = saved_failures(tmp_path, 30, max_saved=5)
+    passing = falsify(below, budget=1000, iterations=3, max_saved=5, examples=saved.examples())
+    assert [r.seed for r in passing.replays] == [29, 28, 27, 26, 25]
+    saved.record(passing)  # the five replayed pass: dropped; of the other 25 the newest 5 are kept
+    assert [entry.seed for entry in db.load(NODE)] == [20, 21, 22, 23, 24]
+    assert [example.seed for example in saved.examples()] == [24, 23, 22, 21, 20]
+
+    failing = falsify(pair_planner, budget=1000, iterations=3, max_saved=5, examples=saved.examples())
+    assert [r.seed for r in failing.replays] == [24]  # the newest fails first
+    saved.record(failing)
+    assert [(entry.seed, entry.one_minimal) for entry in db.load(NODE)] == [
+        (20, False),
+        (21, False),
+        (22, False),
+        (23, False),
+        (24, True),  # replaced by its reproduction, 1-minimal now
+    ]
+
+
+def test_a_new_failure_pushes_out_the_oldest(tmp_path):
+    db, saved = saved_failures(tmp_path, 3, max_saved=3)
+    result = falsify(pair_planner, budget=1000, iterations=500, seed=1, max_saved=3, examples=[])
+    saved.record(result)  # nothing replayed: the three stay, the new one is added, the oldest goes
+    assert [entry.seed for entry in db.load(NODE)] == [1, 2, result.failure.seed]
+
+
+def test_saved_failures_warn_when_the_file_is_not_a_regular_file(tmp_path):
+    db = FailureDatabase(tmp_path)
+    db.path(NODE).mkdir()
+    with pytest.warns(DrtDatabaseWarning, match="ignored: .* is a directory, not a regular file"):
+        saved = SavedFailures(db, NODE, make_settings(budget=1000))
+    assert saved.examples() == []
+    with pytest.warns(DrtDatabaseWarning, match="could not save failures of .* is a directory, not a regular file"):
+        saved.record(falsify(below, budget=1000, iterations=3))
+    assert db.path(NODE).is_dir()
