@@ -8,9 +8,13 @@ from helpers import failure_text
 
 from pytest_drt.database import FailureDatabase
 
+EMPTY_MAPS_ARE_MEANT = ("-W", "ignore::pytest_drt.settings.DrtVacuousWarning")
+"""These runs use initial=0 (empty maps) on purpose: only the database warnings count."""
+
 PLANNER = """
 import os
 import pytest
+
 
 def below(scenario):
     (x0, y0), (x1, y1) = scenario.start, scenario.goal
@@ -191,7 +195,7 @@ def test_a_corrupted_or_foreign_entry_warns_naming_the_file_and_is_ignored(pytes
     path = database(pytester).path("test_pair.py::test_pair")
     path.parent.mkdir(parents=True)
     path.write_text(content)
-    result = pytester.runpytest("-W", "always")
+    result = pytester.runpytest("-W", "always", *EMPTY_MAPS_ARE_MEANT)
     result.assert_outcomes(passed=1, warnings=1)
     text = result.stdout.str()
     assert "DrtDatabaseWarning: pytest-drt failure database: ignored: " in text
@@ -205,7 +209,7 @@ def test_a_saved_failure_for_another_grid_is_dropped_with_a_warning(pytester):
     entry = {"obstacles": [[4, 4]], "seed": 3, "kind": "no_path", "grid": [5, 5]}
     data = {"format": "pytest-drt failures", "version": 1, "nodeid": "test_pair.py::test_pair", "failures": [entry]}
     db.path("test_pair.py::test_pair").write_text(json.dumps(data))
-    result = pytester.runpytest("-W", "always")
+    result = pytester.runpytest("-W", "always", *EMPTY_MAPS_ARE_MEANT)
     result.assert_outcomes(passed=1, warnings=1)
     assert "saved for a (5, 5) grid, the test now has (9, 9)" in result.stdout.str()
     assert not db.path("test_pair.py::test_pair").exists()

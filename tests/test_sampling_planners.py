@@ -123,7 +123,7 @@ def teardown_module():
         ("repeats=0", "@pytest.mark.drt(repeats=0) is not allowed: repeats must be a whole number >= 1"),
         ("aggregate='worst'", "aggregate must be 'max', 'mean', 'median' or a quantile in (0, 1)"),
         ("aggregate=1.0", "aggregate must be 'max', 'mean', 'median' or a quantile in (0, 1)"),
-        ("fail_on=('crash',)", "fail_on must be a verdict kind or a non-empty list of them, from 'error', 'no_path'"),
+        ("fail_on=('explode',)", "fail_on must be a verdict kind or a non-empty list of them, from 'crash', 'timeout'"),
         ("fail_on=()", "fail_on must be a verdict kind or a non-empty list of them"),
         ("fail_on=('ok',)", "fail_on must be a verdict kind or a non-empty list of them"),
         ("seed_globals='yes'", "seed_globals must be True or False"),
@@ -167,7 +167,7 @@ def test_the_new_settings_have_ini_twins(pytester):
     "line, expected",
     [
         ("drt_repeats = many", "ini option drt_repeats = 'many' is not allowed: repeats must be a whole number >= 1"),
-        ("drt_fail_on = crash", "ini option drt_fail_on = 'crash' is not allowed: fail_on must be a verdict kind"),
+        ("drt_fail_on = explode", "ini option drt_fail_on = 'explode' is not allowed: fail_on must be a verdict kind"),
         ("drt_aggregate = 2", "ini option drt_aggregate = '2' is not allowed: aggregate must be 'max'"),
         ("drt_seed_globals = maybe", "ini option drt_seed_globals = 'maybe' is not allowed: seed_globals must be"),
     ],

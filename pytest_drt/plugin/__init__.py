@@ -29,6 +29,11 @@ OPTION_NO_DB = "--drt-no-db"
 OPTION_REPORT = "--drt-report"
 OPTION_REPORT_JSON = "--drt-report-json"
 OPTION_COMPARE = "--drt-compare"
+OPTION_ISOLATE = "--drt-isolate"
+OPTION_TIMEOUT = "--drt-timeout"
+INI_SEED = "drt_seed"
+SPOOL = "drt_spool"
+"""workerinput key: the directory where pytest-xdist workers leave an interrupted test's campaigns."""
 DEFAULT_REPORT = "drt-report.html"
 DATABASE_DIRECTORY = "pytest-drt"
 """Name of the failure database's directory under pytest's cache (.pytest_cache/d/pytest-drt)."""
@@ -54,12 +59,17 @@ INI_SETTINGS = {
     "shrink_seeds": "trial seeds each candidate layout is tried with while shrinking (1)",
     "confirm": "fresh seeds a minimal layout is replayed with to measure its failure rate; 0 for none (20)",
     "min_fail_rate": "fail only on layouts whose confirmed failure rate is at least this (0)",
+    "isolate": "run planner calls in a worker process that survives crashes: true/false (false)",
+    "timeout": "seconds a planner call may take before its verdict is timeout (inf: no limit)",
+    "max_time": "seconds a whole campaign may take: search, shrinking and confirmation (inf: no limit)",
+    "max_saved": "at most this many saved failures replayed per test, newest first (20)",
 }
 MARKER_HELP = (
     "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
     "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False, fail_on=(every failing kind), "
     "repeats=1, aggregate='max', seed_globals=True, shrink=True, shrink_calls=500, shrink_time=300, "
-    "shrink_seeds=1, confirm=20, min_fail_rate=0): run a Dynamic Random Testing campaign through the "
+    "shrink_seeds=1, confirm=20, min_fail_rate=0, isolate=False, timeout=inf, max_time=inf, max_saved=20): run a "
+    "Dynamic Random Testing campaign through the "
     "drt_scenarios fixture (pytest-drt)"
 )
 EXAMPLE_MARKER_HELP = (
@@ -80,12 +90,15 @@ class DrtConfig:
     """pytest's cache when the failure database is in use (no --drt-no-db, cacheprovider on)."""
     compare: str | None = None
     """``"random"`` with --drt-compare=random: a random-testing campaign runs beside each DRT one."""
+    command_line: dict[str, Any] = field(default_factory=dict)
+    """Setting defaults from the command line (``--drt-isolate``, ``--drt-timeout``): above ini, below markers."""
 
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
 EXAMPLES_KEY: pytest.StashKey[list[Example]] = pytest.StashKey()
 CAMPAIGNS_KEY: pytest.StashKey[list[dict[str, Any]]] = pytest.StashKey()
+REPORTED_KEY: pytest.StashKey[set[str]] = pytest.StashKey()
 
 
 def _whole_number(option: str, low: int) -> Callable[[str], int]:
@@ -101,15 +114,46 @@ def _whole_number(option: str, low: int) -> Callable[[str], int]:
     return parse
 
 
+def _seconds(option: str) -> Callable[[str], float]:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = -1.0
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"{option} must be a number of seconds > 0, got {text!r}")
+        return value
+
+    return parse
+
+
+def _base_seed(config: pytest.Config) -> int:
+    given = config.getoption(OPTION_SEED)
+    if given is not None:
+        return int(given)
+    text = config.getini(INI_SEED)
+    if text is None or str(text).strip() == "":
+        return 0
+    try:
+        value = int(str(text).strip())
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise pytest.UsageError(
+            f"ini option {INI_SEED} = {text!r} is not allowed: the base seed must be a whole number >= 0"
+        )
+    return value
+
+
 def pytest_addoption(parser: pytest.Parser) -> None:
     group = parser.getgroup("drt", "pytest-drt: Dynamic Random Testing of path planners")
     group.addoption(
         OPTION_SEED,
         type=_whole_number(OPTION_SEED, 0),
-        default=0,
+        default=None,
         metavar="N",
-        help="base seed of every drt campaign (default 0); a test's campaign seed derives from it and the "
-        "test's node id, unless its marker gives seed=",
+        help=f"base seed of every drt campaign (default: ini {INI_SEED}, else 0); a test's campaign seed derives "
+        "from it and the test's node id, unless its marker gives seed=",
     )
     group.addoption(
         OPTION_ITERATIONS,
@@ -144,6 +188,21 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         default=None,
         help="run a pure random-testing campaign of the same size beside each DRT campaign, for the report",
     )
+    group.addoption(
+        OPTION_ISOLATE,
+        action="store_true",
+        default=None,
+        help="run planner calls in a worker process that survives segfaults, aborts and hangs (a marker's "
+        "isolate= wins)",
+    )
+    group.addoption(
+        OPTION_TIMEOUT,
+        type=_seconds(OPTION_TIMEOUT),
+        default=None,
+        metavar="SECONDS",
+        help="a planner call past this many seconds is the verdict timeout (a marker's timeout= wins)",
+    )
+    parser.addini(INI_SEED, help="drt: the base seed, when --drt-seed is not given (0)", default=None)
     for name, text in INI_SETTINGS.items():
         parser.addini(INI_PREFIX + name, help="drt: " + text, default=None)
 
@@ -171,16 +230,28 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", EXAMPLE_MARKER_HELP)
     ini, ini_text = _read_ini(config)
     use_database = not config.getoption(OPTION_NO_DB) and getattr(config, "cache", None) is not None
+    command_line = {
+        name: value
+        for name, value in (
+            ("isolate", config.getoption(OPTION_ISOLATE)),
+            ("timeout", config.getoption(OPTION_TIMEOUT)),
+        )
+        if value is not None
+    }
     config.stash[CONFIG_KEY] = drt = DrtConfig(
-        base_seed=config.getoption(OPTION_SEED),
+        base_seed=_base_seed(config),
         iterations_override=config.getoption(OPTION_ITERATIONS),
         ini=ini,
         ini_text=ini_text,
         cache=config.cache if use_database else None,
         compare=config.getoption(OPTION_COMPARE),
+        command_line=command_line,
     )
     if not hasattr(config, "workerinput"):  # pytest-xdist workers only send their results
         config.pluginmanager.register(_reporter(config, drt), "drt-reporter")
+    from .stopping import install_signals
+
+    install_signals(config)
 
 
 def _reporter(config: pytest.Config, drt: DrtConfig) -> Any:
@@ -210,22 +281,49 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) ->
         from .reporting import REPORT_ATTRIBUTE
 
         setattr(report, REPORT_ATTRIBUTE, json.dumps(campaigns, allow_nan=False))
+        item.config.stash.setdefault(REPORTED_KEY, set()).add(item.nodeid)
     return report
+
+
+def _unfinished(session: pytest.Session) -> list[tuple[str, list[dict[str, Any]]]]:
+    """The campaigns of tests that have no call report: the one Ctrl-C (or SIGTERM) stopped."""
+    reported = session.config.stash.get(REPORTED_KEY, set())
+    return [
+        (item.nodeid, campaigns)
+        for item in session.items
+        if (campaigns := item.stash.get(CAMPAIGNS_KEY, None)) and item.nodeid not in reported
+    ]
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
-    """After Ctrl-C, hand the interrupted test's campaigns (kept by the fixture) to the reports."""
-    reporter = session.config.pluginmanager.get_plugin("drt-reporter")
-    if reporter is None or exitstatus != pytest.ExitCode.INTERRUPTED:
+    """After Ctrl-C or SIGTERM, hand the stopped test's campaigns (kept by the fixture) to the reports;
+    a pytest-xdist worker leaves them in the controller's spool directory."""
+    unfinished = _unfinished(session)
+    if not unfinished:
         return
-    for item in session.items:
-        campaigns = item.stash.get(CAMPAIGNS_KEY, None)
-        if campaigns:
-            reporter.add_unfinished(item.nodeid, campaigns)
+    reporter = session.config.pluginmanager.get_plugin("drt-reporter")
+    if reporter is not None:
+        for nodeid, campaigns in unfinished:
+            reporter.add_unfinished(nodeid, campaigns)
+        return
+    from .stopping import spool_unfinished
+
+    spool_unfinished(session.config, unfinished)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node: Any) -> None:
+    """pytest-xdist: tell each worker where to leave a stopped test's campaigns."""
+    reporter = node.config.pluginmanager.get_plugin("drt-reporter")
+    if reporter is not None:
+        node.workerinput[SPOOL] = str(reporter.spool())
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
+    from .stopping import restore_signals
+
+    restore_signals(config)
     if "ompl" in sys.modules:  # a user's own OMPL planner may leave objects alive at exit
         from ..ompl import hide_exit_report
 
@@ -253,7 +351,9 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
                 problems.append(f"{item.nodeid}: @pytest.mark.drt_example needs a @pytest.mark.drt(budget=...) marker")
             continue
         try:
-            settings = settings_for(item, drt.ini, drt.ini_text, drt.base_seed, drt.iterations_override)
+            settings = settings_for(
+                item, drt.ini, drt.ini_text, drt.base_seed, drt.iterations_override, drt.command_line
+            )
             item.stash[SETTINGS_KEY] = settings
             item.stash[EXAMPLES_KEY] = examples_for(item, settings)
         except pytest.UsageError as error:
@@ -270,6 +370,10 @@ def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
         command += f" {OPTION_SEED}={drt.base_seed}"
     if drt.iterations_override is not None:
         command += f" {OPTION_ITERATIONS}={drt.iterations_override}"
+    if drt.command_line.get("isolate"):
+        command += f" {OPTION_ISOLATE}"
+    if "timeout" in drt.command_line:
+        command += f" {OPTION_TIMEOUT}={drt.command_line['timeout']:g}"
     return command
 
 
@@ -290,4 +394,7 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     item.stash[CAMPAIGNS_KEY] = campaigns
     rerun = _rerun_hint(item, drt)
     examples = item.stash[EXAMPLES_KEY]
-    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare)
+    from .progress import ProgressDisplay
+
+    progress = ProgressDisplay(request.config, item.nodeid)
+    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare, progress)

@@ -22,7 +22,8 @@ class DrtDatabaseWarning(pytest.PytestWarning):
 
 class SavedFailures:
     """This test's entries in the failure database: loaded when the fixture starts, updated after
-    each campaign (so an interrupted session keeps what it found)."""
+    each campaign (so an interrupted session keeps what it found). At most ``max_saved`` of them
+    are replayed, the newest first, and at most ``max_saved`` are kept."""
 
     def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
         from ..database import DatabaseProblem
@@ -30,7 +31,9 @@ class SavedFailures:
 
         self.database = database
         self.nodeid = nodeid
+        self.max_saved = settings.max_saved
         self.entries: list[SavedFailure] = []
+        """Oldest first, as in the file."""
         try:
             loaded = database.load(nodeid)
         except DatabaseProblem as problem:
@@ -50,7 +53,10 @@ class SavedFailures:
             self.save(self.entries)
 
     def examples(self) -> list[Example]:
-        return [entry.example() for entry in self.entries]
+        """The saved failures to replay: the newest ``max_saved``, newest first."""
+        from ..database import replayed
+
+        return [entry.example() for entry in replayed(self.entries, self.max_saved)]
 
     def record(self, result: Result) -> None:
         from ..database import updated
@@ -58,9 +64,13 @@ class SavedFailures:
         self.save(updated(self.entries, result))
 
     def save(self, entries: list[SavedFailure]) -> None:
+        """Write ``entries`` (oldest first), the newest ``max_saved`` of them; warn if that fails."""
+        from ..database import DatabaseProblem, newest
+
+        entries = newest(entries, self.max_saved)
         try:
             self.database.save(self.nodeid, entries)
-        except OSError as error:
+        except (OSError, DatabaseProblem) as error:
             _warn(f"could not save failures of {self.nodeid} in {self.database.path(self.nodeid)}: {error}")
             return
         self.entries = entries
@@ -82,6 +92,7 @@ class DrtScenarios:
         campaigns: list[dict[str, Any]],
         properties: list[tuple[str, object]],
         compare: str | None = None,
+        progress: Callable[[Any], None] | None = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -97,6 +108,7 @@ class DrtScenarios:
         """The campaigns as report data, for the reports."""
         self._properties = properties
         self._compare = compare
+        self._progress = progress
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -109,18 +121,33 @@ class DrtScenarios:
         __tracebackhide__ = True
         from ..campaign import CampaignInterrupted, compare_with_random, make_runner, run_campaign
         from ..message import failure_message
+        from ..worker import PlannerNotPicklable
 
         if not callable(planner):
             pytest.fail(
                 f"drt_scenarios.check() needs a planner callable (scenario -> path), got {planner!r}", pytrace=False
             )
         replays = self.examples + (self.saved.examples() if self.saved is not None else [])
-        runner = make_runner(planner, self.settings)
         try:
-            result = run_campaign(runner, self.settings, replays)
-        except CampaignInterrupted as interrupted:
-            self._keep(interrupted.result)  # nothing found is lost
+            runner = make_runner(planner, self.settings)
+        except PlannerNotPicklable as error:
+            pytest.fail(f"usage error: {error}", pytrace=False)
+        try:
+            result = run_campaign(runner, self.settings, replays, self._progress)
+        except BaseException as stopped:  # Ctrl-C, SIGTERM, pytest-timeout: nothing found is lost
+            partial = getattr(stopped, "drt_result", None)
+            if isinstance(stopped, CampaignInterrupted):
+                partial = stopped.result
+            if partial is not None:
+                from .stopping import signals_held
+
+                with signals_held():
+                    self._keep(partial)
             raise
+        finally:
+            finish = getattr(self._progress, "finish", None)
+            if finish is not None:
+                finish()
         self._keep(result)
         if self._compare == "random" and result.history:
             self._keep(compare_with_random(runner, result), "random")

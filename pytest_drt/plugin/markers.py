@@ -34,10 +34,16 @@ def marker_options(item: pytest.Item) -> dict[str, Any]:
 
 
 def settings_for(
-    item: pytest.Item, ini: dict[str, Any], ini_text: dict[str, str], base_seed: int, iterations: int | None
+    item: pytest.Item,
+    ini: dict[str, Any],
+    ini_text: dict[str, str],
+    base_seed: int,
+    iterations: int | None,
+    command_line: dict[str, Any] | None = None,
 ) -> Settings:
-    """The engine settings of one drt test: marker beats ini beats defaults; ``iterations`` (the
-    command line's override) beats all. Without a ``seed`` keyword the campaign seed derives from
+    """The engine settings of one drt test: marker beats the command line's defaults
+    (``--drt-isolate``, ``--drt-timeout``) beat ini beats defaults; ``iterations`` (the command
+    line's override) beats all. Without a ``seed`` keyword the campaign seed derives from
     ``base_seed`` and the node id."""
     marked = marker_options(item)
     try:
@@ -45,7 +51,7 @@ def settings_for(
     except SettingsError as error:
         written = f"@pytest.mark.drt({error.name}={error.value!r})"
         raise usage(item, f"{written} is not a setting: {error.explanation}") from None
-    options = {**ini, **marked}
+    options = {**ini, **(command_line or {}), **marked}
     if "budget" not in options:
         raise usage(
             item,

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -17,15 +19,63 @@ REPORT_ATTRIBUTE = "drt_json"
 
 INSTALL_REPORT = 'pip install "pytest-drt[report]"'
 
+FILE_TYPES = (
+    (stat.S_ISDIR, "a directory"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISSOCK, "a socket"),
+    (stat.S_ISLNK, "a symbolic link"),
+)
+"""How messages name what is not a regular file (a symbolic link: one that loops, or appeared late)."""
+
+
+class NotRegularFile(OSError):
+    """The report path is something other than a regular file: it is left as it is."""
+
+
+def file_type(mode: int) -> str:
+    """What a file of this ``st_mode`` is, for messages: ``"a character device"``, say."""
+    return next((name for test, name in FILE_TYPES if test(mode)), "a special file")
+
+
+def report_target(path: Path) -> Path:
+    """Where the report at ``path`` (absolute) is written: ``path`` with every symbolic link
+    followed. A symlink is written through to its target (created when missing); the link stays."""
+    return Path(os.path.realpath(path))
+
+
+def not_regular(target: Path) -> str | None:
+    """What ``target`` is (lstat: a link is not followed) when it exists and is not a regular
+    file, e.g. ``"a character device"``; None for a regular file or nothing."""
+    try:
+        mode = os.lstat(target).st_mode
+    except FileNotFoundError:
+        return None
+    return None if stat.S_ISREG(mode) else file_type(mode)
+
 
 def check_writable(option: str, given: str, path: Path) -> None:
     """Raise a UsageError now, at session start, if ``path`` (``given`` on the command line, then
-    resolved) cannot be written after the run."""
-    if not path.parent.is_dir():
-        raise pytest.UsageError(f"{option}={given}: the directory {Path(given).parent} does not exist")
-    if path.is_dir():
-        raise pytest.UsageError(f"{option}={given}: that is a directory, give a file name")
-    if (path.exists() and not os.access(path, os.W_OK)) or not os.access(path.parent, os.W_OK):
+    made absolute) cannot be written after the run: its directory is missing or read-only, or it
+    exists and is not a regular file (a directory, a device such as /dev/null, a FIFO, a socket),
+    which a report never replaces. A symbolic link is followed (:func:`report_target`): the report
+    is written to its target, which must be a regular file or not exist yet, in a directory that
+    does; the link itself is left as it is."""
+    target = report_target(path)
+    if not target.parent.is_dir():
+        shown = target.parent if path.is_symlink() else Path(given).parent
+        raise pytest.UsageError(f"{option}={given}: the directory {shown} does not exist")
+    try:
+        what = not_regular(target)
+    except OSError as error:  # cannot even look at it (a directory that may not be searched, say)
+        raise pytest.UsageError(f"{option}={given}: cannot write there ({_reason(error)})") from None
+    if what is not None:
+        via = f" (the symbolic link's target {target})" if path.is_symlink() else ""
+        raise pytest.UsageError(
+            f"{option}={given}: that is {what}{via}, not a regular file: give the name of a file to write"
+        )
+    if (target.exists() and not os.access(target, os.W_OK)) or not os.access(target.parent, os.W_OK):
         raise pytest.UsageError(f"{option}={given}: cannot write there (permission denied)")
 
 
@@ -47,7 +97,34 @@ class DrtReporter:
         self.json_path = json_path
         self.tests: list[dict[str, Any]] = []
         self.written: list[Path] = []
+        self.unwritten: list[tuple[Path, OSError]] = []
+        """Reports that could not be written at the end, and why: said after the summary."""
         self.interrupted = False
+        self._spool: Path | None = None
+
+    def spool(self) -> Path:
+        """The directory where pytest-xdist workers leave a stopped test's campaigns (made on demand)."""
+        if self._spool is None:
+            import tempfile
+
+            self._spool = Path(tempfile.mkdtemp(prefix="pytest-drt-spool-"))
+        return self._spool
+
+    def pytest_keyboard_interrupt(self, excinfo: Any) -> None:
+        """Ctrl-C or SIGTERM, however many: the report says the run was interrupted."""
+        self.interrupted = True
+
+    def _collect_spool(self) -> None:
+        if self._spool is None:
+            return
+        import shutil
+
+        from .stopping import read_spool
+
+        for entry in read_spool(self._spool):
+            self.add_unfinished(str(entry["nodeid"]), entry.get("campaigns") or [])
+        shutil.rmtree(self._spool, ignore_errors=True)
+        self._spool = None
 
     def pytest_runtest_logreport(self, report: pytest.TestReport) -> None:
         carried = getattr(report, REPORT_ATTRIBUTE, None)
@@ -72,21 +149,33 @@ class DrtReporter:
 
     @pytest.hookimpl(trylast=True)
     def pytest_sessionfinish(self, session: pytest.Session, exitstatus: int) -> None:
-        self.interrupted = exitstatus == pytest.ExitCode.INTERRUPTED
-        if self.json_path is None and self.html is None:
-            return
-        document = self.document()
-        if self.json_path is not None:
-            _write(self.json_path, json.dumps(document, indent=1, allow_nan=False) + "\n")
-            self.written.append(self.json_path)
-        if self.html is not None:
-            from ..report.html import render
+        from .stopping import signals_held
 
-            _write(self.html, render(document))
-            self.written.append(self.html)
+        self.interrupted = self.interrupted or exitstatus == pytest.ExitCode.INTERRUPTED
+        with signals_held():  # a second Ctrl-C waits until the reports are whole
+            self._collect_spool()
+            if self.json_path is None and self.html is None:
+                return
+            document = self.document()
+            if self.json_path is not None:
+                self._save(self.json_path, json.dumps(document, indent=1, allow_nan=False) + "\n")
+            if self.html is not None:
+                from ..report.html import render
+
+                self._save(self.html, render(document))
+
+    def _save(self, path: Path, text: str) -> None:
+        """Write one report; a failure (the directory went away, the disk is full, the path is no
+        longer a regular file) is kept for the terminal summary and does not change the exit code."""
+        try:
+            _write(path, text)
+        except OSError as error:
+            self.unwritten.append((path, error))
+        else:
+            self.written.append(path)
 
     def pytest_terminal_summary(self, terminalreporter: Any) -> None:
-        if not self.tests and not self.written:
+        if not self.tests and not self.written and not self.unwritten:
             return
         if self.tests:
             from ..report.summary import summary_lines, waived_lines
@@ -97,9 +186,48 @@ class DrtReporter:
                 terminalreporter.write_line(line)
         for path in self.written:
             terminalreporter.write_line(f"drt report: {path}")
+        for path, error in self.unwritten:
+            terminalreporter.write_line(f"drt report: could not write {path}: {_reason(error)}", red=True)
+
+
+def _reason(error: OSError) -> str:
+    """``[Errno 2] No such file or directory``: without the file name, which may be the temporary one."""
+    return f"[Errno {error.errno}] {error.strerror}" if error.errno and error.strerror else str(error)
 
 
 def _write(path: Path, text: str) -> None:
-    temporary = path.with_name(path.name + ".tmp")
-    temporary.write_text(text, encoding="utf-8")
-    os.replace(temporary, path)
+    """Write ``text`` to the report at ``path`` whole or not at all: into a new temporary file
+    beside it (created exclusively, so nothing that already has its name is written through), then
+    renamed over it. A symbolic link is followed (:func:`report_target`); the target is checked
+    again just before the rename and never replaced when it is not a regular file
+    (:class:`NotRegularFile`). Raises OSError; the temporary file does not outlive a failure."""
+    target = report_target(path)
+    _refuse_not_regular(target)
+    temporary, descriptor = _temporary(target)
+    try:
+        with os.fdopen(descriptor, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        _refuse_not_regular(target)
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+
+
+def _refuse_not_regular(target: Path) -> None:
+    what = not_regular(target)
+    if what is not None:
+        raise NotRegularFile(f"{target} is {what}, not a regular file: left as it is")
+
+
+def _temporary(target: Path) -> tuple[Path, int]:
+    """A new empty file next to ``target``, open for writing (its name and descriptor), with the
+    mode a new file gets (0o666 less the umask). Created exclusively (O_EXCL): a name that exists,
+    even as a dangling symlink, is never written through."""
+    for _ in range(10):
+        temporary = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            return temporary, os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name next to {target}")

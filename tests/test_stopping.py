@@ -1,0 +1,315 @@
+"""Every way of stopping a session keeps what was found: SIGTERM, Ctrl-C twice, pytest-xdist,
+pytest-timeout, crashes under pytest, and many tests on many workers."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+import pytest
+
+from pytest_drt.database import FailureDatabase
+
+SLOW = """
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+
+def below(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+
+def slow_pair(scenario):
+    # 0.2 s a call; no path when (4, 4) and (4, 5) hold obstacles; says when it first found one
+    time.sleep(0.2)
+    if scenario.matrix[4, 4] and scenario.matrix[4, 5]:
+        Path("found").touch()
+        return None
+    return below(scenario)
+"""
+
+
+def start(pytester, *args, body="", name="test_slow"):
+    """Run pytest on a slow campaign in its own process group, as a terminal or CI would."""
+    pytester.makepyfile(**{name: SLOW + textwrap.dedent(body)})
+    command = [sys.executable, "-m", "pytest", *args]
+    return subprocess.Popen(
+        command, cwd=pytester.path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+    )
+
+
+def wait_for(path: Path, seconds: float = 60) -> None:
+    deadline = time.monotonic() + seconds
+    while not path.exists():
+        assert time.monotonic() < deadline, f"{path} never appeared"
+        time.sleep(0.05)
+
+
+ONE_TEST = """
+@pytest.mark.drt(budget=1000, iterations=500, seed=4)
+def test_pair(drt_scenarios):
+    drt_scenarios.check(slow_pair)
+"""
+
+
+def test_sigterm_keeps_the_report_the_database_and_the_summary(pytester):
+    process = start(pytester, "--drt-report-json=report.json", "-p", "no:randomly", body=ONE_TEST)
+    wait_for(pytester.path / "found")
+    time.sleep(0.5)  # shrinking or confirming
+    process.send_signal(signal.SIGTERM)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == pytest.ExitCode.INTERRUPTED, output
+    assert "drt summary" in output and "campaign interrupted after" in output
+    document = json.loads((pytester.path / "report.json").read_text())
+    assert document["interrupted"]
+    (test,) = document["tests"]
+    assert test["outcome"] == "interrupted" and test["campaigns"][0]["failure"]["kind"] == "no_path"
+    saved = FailureDatabase(pytester.path / ".pytest_cache" / "d" / "pytest-drt").load("test_slow.py::test_pair")
+    assert saved and {(4, 4), (4, 5)} <= set(saved[0].obstacles)
+
+
+def test_two_ctrl_c_50_ms_apart_leave_a_truthful_report(pytester):
+    process = start(pytester, "--drt-report-json=report.json", body=ONE_TEST)
+    wait_for(pytester.path / "found")
+    os.killpg(process.pid, signal.SIGINT)
+    time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    document = json.loads((pytester.path / "report.json").read_text())
+    assert document["interrupted"] and [test["nodeid"] for test in document["tests"]] == ["test_slow.py::test_pair"]
+    assert document["tests"][0]["campaigns"][0]["scenarios"] > 0
+
+
+def test_a_test_stopped_before_judging_anything_is_not_ok(pytester):
+    body = """
+    def stuck(scenario):
+        Path("found").touch()
+        time.sleep(600)
+
+    @pytest.mark.drt(budget=1000)
+    def test_stuck(drt_scenarios):
+        drt_scenarios.check(stuck)
+    """
+    process = start(pytester, "--drt-report-json=report.json", body=body)
+    wait_for(pytester.path / "found")
+    os.killpg(process.pid, signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    row = next(line for line in output.splitlines() if line.startswith("test_slow.py::test_stuck"))
+    assert "- (interrupted)" in row and " ok" not in row
+
+
+def test_under_xdist_ctrl_c_keeps_the_stopped_tests_campaigns(pytester):
+    pytest.importorskip("xdist")
+    body = """
+    @pytest.mark.drt(budget=1000, iterations=500, seed=4, explore=True)
+    def test_one(drt_scenarios):
+        drt_scenarios.check(slow_pair)
+
+    @pytest.mark.drt(budget=1000, iterations=500, seed=5, explore=True)
+    def test_two(drt_scenarios):
+        drt_scenarios.check(slow_pair)
+    """
+    process = start(pytester, "-n", "2", "--drt-report-json=report.json", body=body)
+    wait_for(pytester.path / "found")
+    time.sleep(1.0)
+    os.killpg(process.pid, signal.SIGINT)
+    output, _ = process.communicate(timeout=60)
+    document = json.loads((pytester.path / "report.json").read_text())
+    assert document["interrupted"], output
+    stopped = {test["nodeid"]: test for test in document["tests"]}
+    assert set(stopped) == {"test_slow.py::test_one", "test_slow.py::test_two"}, output
+    assert all(test["outcome"] == "interrupted" and test["campaigns"][0]["scenarios"] > 0 for test in stopped.values())
+
+
+def test_pytest_timeout_signal_method_keeps_what_was_found(pytester):
+    pytest.importorskip("pytest_timeout")
+    body = """
+    @pytest.mark.timeout(3, method="signal")
+    @pytest.mark.drt(budget=1000, iterations=500, seed=4)
+    def test_pair(drt_scenarios):
+        drt_scenarios.check(slow_pair)
+    """
+    pytester.makepyfile(test_slow=SLOW + textwrap.dedent(body))
+    result = pytester.runpytest_subprocess("--drt-report-json=report.json", timeout=120)
+    result.assert_outcomes(failed=1)
+    assert "Timeout" in result.stdout.str()
+    (test,) = json.loads((pytester.path / "report.json").read_text())["tests"]
+    campaign = test["campaigns"][0]
+    assert campaign["interrupted"] and campaign["failure"]["kind"] == "no_path"
+    saved = FailureDatabase(pytester.path / ".pytest_cache" / "d" / "pytest-drt").load("test_slow.py::test_pair")
+    assert saved
+
+
+def test_pytest_timeout_thread_method_kills_the_process_and_keeps_only_finished_tests_failures(pytester):
+    """As the README says: the thread method ends the process with os._exit, so no report is
+    written; the failure database holds what the campaigns that had finished saved."""
+    pytest.importorskip("pytest_timeout")
+    body = """
+    @pytest.mark.drt(budget=1000, iterations=500, seed=4)
+    def test_a_finishes(drt_scenarios):
+        drt_scenarios.check(lambda scenario: None)
+
+    @pytest.mark.timeout(2, method="thread")
+    @pytest.mark.drt(budget=1000, iterations=500, seed=4)
+    def test_b_hangs(drt_scenarios):
+        drt_scenarios.check(slow_pair)
+    """
+    pytester.makepyfile(test_slow=SLOW + textwrap.dedent(body))
+    result = pytester.runpytest_subprocess("--drt-report-json=report.json", timeout=120)
+    assert result.ret != 0 and not (pytester.path / "report.json").exists()
+    database = FailureDatabase(pytester.path / ".pytest_cache" / "d" / "pytest-drt")
+    assert database.load("test_slow.py::test_a_finishes") and not database.load("test_slow.py::test_b_hangs")
+
+
+CRASHING = """
+import os
+
+import pytest
+
+
+def exits_0(scenario):
+    if scenario.matrix[4, 4]:
+        os._exit(0)
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+
+@pytest.mark.drt(budget=250, iterations=30, confirm=2)
+def test_exits(drt_scenarios):
+    drt_scenarios.check(exits_0)
+"""
+
+
+def test_os_exit_0_under_isolation_fails_the_test_and_keeps_junit_and_report(pytester):
+    pytester.makepyfile(test_crash=CRASHING)
+    result = pytester.runpytest_subprocess("--drt-isolate", "--junitxml=junit.xml", "--drt-report-json=r.json")
+    assert result.ret == pytest.ExitCode.TESTS_FAILED
+    result.assert_outcomes(failed=1)
+    assert "verdict: crash at iteration" in result.stdout.str() and "exited with code 0" in result.stdout.str()
+    assert "rerun: pytest 'test_crash.py::test_exits' --drt-seed=0 --drt-isolate" in result.stdout.str()
+    case = next(ElementTree.parse(pytester.path / "junit.xml").iter("testcase"))
+    assert case.find("failure") is not None
+    assert json.loads((pytester.path / "r.json").read_text())["tests"][0]["campaigns"][0]["failure"]["kind"] == "crash"
+
+
+def test_os_exit_0_without_isolation_ends_the_session_as_the_guarantees_say(pytester):
+    pytester.makepyfile(test_crash=CRASHING)
+    result = pytester.runpytest_subprocess("--junitxml=junit.xml")
+    assert result.ret == 0 and not (pytester.path / "junit.xml").exists()  # what isolate is for
+
+
+def test_a_lambda_under_isolation_is_a_usage_error_not_a_pickling_traceback(pytester):
+    pytester.makepyfile(
+        test_lambda="""
+        import pytest
+
+        @pytest.mark.drt(budget=250, isolate=True)
+        def test_lambda(drt_scenarios):
+            drt_scenarios.check(lambda scenario: None)
+        """
+    )
+    result = pytester.runpytest()
+    result.assert_outcomes(failed=1)
+    text = result.stdout.str()
+    assert "usage error: isolate=True runs the planner in a worker process, which receives it pickled" in text
+    assert "Traceback (most recent call last)" not in text and "pickle" in text.lower()
+
+
+def test_the_timeout_option_and_marker(pytester):
+    pytester.makepyfile(
+        test_hang="""
+        import time
+
+        import pytest
+
+        def hangs(scenario):
+            if scenario.matrix[4, 4]:
+                time.sleep(600)
+            (x0, y0), (x1, y1) = scenario.start, scenario.goal
+            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+        @pytest.mark.drt(budget=250, iterations=20, confirm=1)
+        def test_hang(drt_scenarios):
+            drt_scenarios.check(hangs)
+        """
+    )
+    result = pytester.runpytest_subprocess("--drt-timeout=0.3", timeout=120)
+    result.assert_outcomes(failed=1)
+    assert "verdict: timeout at iteration" in result.stdout.str()
+    assert "--drt-timeout=0.3" in result.stdout.str()  # in the rerun line
+
+
+def test_fifty_drt_tests_under_xdist_lose_nothing_and_duplicate_nothing(pytester):
+    pytest.importorskip("xdist")
+    tests = "\n".join(
+        textwrap.dedent(
+            f"""
+            @pytest.mark.drt(budget={130 if k % 5 == 0 else 250}, iterations=10, confirm=2)
+            def test_{k:02d}(drt_scenarios):
+                drt_scenarios.check(straight if {k} % 5 == 0 else below)
+            """
+        )
+        for k in range(50)
+    )
+    pytester.makepyfile(
+        test_many="""
+import pytest
+
+def straight(scenario):
+    return [scenario.start, scenario.goal]
+
+def below(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+"""
+        + tests
+    )
+    result = pytester.runpytest_subprocess("-n", "2", "--drt-report-json=r.json", "--junitxml=j.xml", timeout=300)
+    result.assert_outcomes(passed=40, failed=10)
+    nodeids = [test["nodeid"] for test in json.loads((pytester.path / "r.json").read_text())["tests"]]
+    assert nodeids == sorted(f"test_many.py::test_{k:02d}" for k in range(50))
+    rows = [line for line in result.stdout.lines if line.startswith("test_many.py::test_")]
+    assert len(rows) == 50 and len(set(rows)) == 50
+    outcomes = {
+        case.get("name"): "failed" if case.find("failure") is not None else "passed"
+        for case in ElementTree.parse(pytester.path / "j.xml").iter("testcase")
+    }
+    report = {
+        t["nodeid"].split("::")[1]: t["outcome"] for t in json.loads((pytester.path / "r.json").read_text())["tests"]
+    }
+    assert outcomes == report
+
+
+def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
+    pytester.makepyfile(
+        test_long="""
+        import time
+
+        import pytest
+
+        def slow(scenario):
+            time.sleep(0.05)
+            (x0, y0), (x1, y1) = scenario.start, scenario.goal
+            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+        @pytest.mark.drt(budget=250, iterations=100)
+        def test_long(drt_scenarios):
+            drt_scenarios.check(slow)
+        """
+    )
+    shown = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+    shown.assert_outcomes(passed=1)
+    lines = [line for line in shown.stdout.lines if line.startswith("drt test_long.py::test_long: scenario ")]
+    assert lines and "0 failing" in lines[0] and "longest 200.0" in lines[0]
+    assert len(lines) <= 2  # not a tty: a line at most every 10 seconds
+    quiet = pytester.runpytest_subprocess("-q", "-p", "no:cacheprovider")
+    assert not any("drt test_long.py::test_long: scenario" in line for line in quiet.stdout.lines)
