@@ -181,6 +181,7 @@ def campaign(lengths, budget, label="drt"):
         "failure": None,
         "minimal": None,
         "reproductions": [],
+        "replays": [],
         "accepted_counts": {},
         "interrupted": False,
         "seconds": 0.5,

@@ -8,21 +8,41 @@ report) and what ``--drt-report-json`` writes. The schema is ``schema.json`` nex
 from __future__ import annotations
 
 import math
+import re
 from typing import Any
+
+import numpy as np
 
 from ..message import MACHINE_SPEED, regression_line
 from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from ..result import Result
+from ..runner import TEXT_CHARACTERS, cap_text
 from ..scenario import Workspace
 from ..stats import vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
-SCHEMA_VERSION = 2
-"""Version 2 (issue: trustworthy verdicts) adds trials and failure rates per scenario, the
-campaign's reproductions with their confirmation, flaky and waived labels, accepted verdict
-counts, and the new settings; ``minimal`` gains ``inherited``."""
+SCHEMA_VERSION = 3
+"""Version 2 added trials and failure rates per scenario, the campaign's reproductions with their
+confirmation, flaky and waived labels, accepted verdict counts, and their settings; version 3 adds
+the verdict kinds ``crash`` and ``timeout``, ``path_points``, ``stopped`` and the isolation settings
+(the schema's description lists it all)."""
 PROFILE_SNAPSHOTS = (0.0, 0.25, 0.5, 0.75)
 """Fractions of the campaign at which the profile is kept, besides the final one."""
+TEXT_CAP = TEXT_CHARACTERS
+"""At most this many characters (about 20 kB) of any text that comes from the planner or the
+verdicts (a verdict's detail, which quotes the planner's exception) in the report data: a longer
+text keeps its head and its tail around a marker saying how much was cut (:func:`cap_text`)."""
+PATH_POINTS = 2_000
+"""At most this many points of a path are kept in the report data, which is for drawing only: a
+longer path keeps its first and last points, the points the verdict names (a collision's segment,
+a point out of bounds) and evenly spaced points between (:func:`drawn_path`). The engine's records,
+and every verdict, use the whole path."""
+_NAMED_POINTS = {
+    "collision": (re.compile(r"segment (\d+) "), (0, 1)),
+    "bounds": (re.compile(r"point (\d+) "), (0,)),
+}
+"""For a verdict kind, how its detail names a point index (the oracle's wording) and the offsets
+from it of the points to keep: a collision's segment i runs from point i to point i + 1."""
 
 
 def finite(value: float | None) -> float | None:
@@ -30,17 +50,44 @@ def finite(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(value) else value
 
 
+def drawn_path(path: np.ndarray, kind: str, detail: str, limit: int = PATH_POINTS) -> np.ndarray:
+    """``path`` (k, 2) itself when it has at most ``limit`` points; else at most ``limit`` (at
+    least 4) of its points, in order: the first and the last, those the verdict's detail names
+    (see ``_NAMED_POINTS``) and evenly spaced ones. ``path`` itself is never changed."""
+    count = len(path)
+    if count <= limit:
+        return path
+    kept = {0, count - 1}
+    named = _NAMED_POINTS.get(kind)
+    if named is not None:
+        pattern, offsets = named
+        found = pattern.match(detail)
+        if found is not None:
+            index = int(found.group(1))
+            kept.update(index + offset for offset in offsets if 0 <= index + offset < count)
+    # distinct (their step is more than 1) and holding the first and the last: at most limit in all
+    spaced = np.linspace(0, count - 1, max(limit - len(kept) + 2, 2)).round().astype(int)
+    indices: np.ndarray = np.union1d(np.fromiter(kept, dtype=int), spaced)
+    thinned: np.ndarray = path[indices]
+    return thinned
+
+
 def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
-    """One scenario in full, for drawing it: obstacle cells and the planner's path."""
+    """One scenario in full, for drawing it: obstacle cells and the planner's path. The verdict's
+    detail is capped (:data:`TEXT_CAP`) and a long path thinned out (:data:`PATH_POINTS`);
+    ``path_points`` is the path's own number of points (null without a path)."""
+    path = record.path
+    detail = record.verdict.detail
     return {
         "iteration": record.iteration,
         "origin": record.origin,
         "seed": record.seed,
         "kind": record.kind,
         "length": record.length,
-        "detail": record.verdict.detail,
+        "detail": cap_text(detail),
         "obstacles": [list(cell) for cell in record.cells],
-        "path": None if record.path is None else record.path.tolist(),
+        "path": None if path is None else drawn_path(path, record.kind, detail).tolist(),
+        "path_points": None if path is None else len(path),
         "failed": record.failed,
         "trials": [
             {"seed": trial.seed, "status": trial.status, "kind": trial.kind, "length": trial.length}
@@ -119,6 +166,7 @@ def campaign_data(result: Result, label: str) -> dict[str, Any]:
         },
         "passed": result.passed,
         "interrupted": result.interrupted,
+        "stopped": result.stopped,
         "scenarios": len(result.history),
         "failure_counts": result.failure_counts,
         "accepted_counts": result.accepted_counts,

@@ -112,7 +112,11 @@ def _scenario_title(name: str, scenario: dict[str, Any]) -> str:
         f"iteration {scenario['iteration']}" if origin in ("search", "shrink") else f"{origin} #{scenario['iteration']}"
     )
     length = "no path" if scenario["length"] is None else f"length {scenario['length']:.1f}"
-    return f"{name}: {where}, {scenario['kind']}, {length}, {len(scenario['obstacles'])} obstacles"
+    title = f"{name}: {where}, {scenario['kind']}, {length}, {len(scenario['obstacles'])} obstacles"
+    points = scenario.get("path_points")
+    if scenario["path"] and points is not None and points > len(scenario["path"]):
+        title += f"\n(path drawn with {len(scenario['path'])} of its {points} points)"
+    return title
 
 
 def _drawn(campaign: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:

@@ -19,7 +19,8 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     budget = drt[0]["settings"]["budget"]
     worst = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
-    verdict = "ok" if failing is None else failing["failure"]["kind"]
+    judged = scenarios + sum(len(c["replays"]) for c in drt)
+    verdict = ("ok" if judged else "-") if failing is None else failing["failure"]["kind"]
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
     accepted = sum(n for c in drt for n in c["accepted_counts"].values())
     notes = [f"{waived} waived"] * bool(waived) + [f"{accepted} accepted"] * bool(accepted)
@@ -27,6 +28,8 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         verdict += f" ({', '.join(notes)})"
     if any(c["interrupted"] for c in drt):
         verdict += " (interrupted)"
+    elif any(c.get("stopped") for c in drt):
+        verdict += " (max_time)"
     obstacles = "-"
     if failing is not None:
         found = len(failing["failure"]["obstacles"])
