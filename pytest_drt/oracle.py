@@ -119,6 +119,9 @@ SEGMENT_CHUNK = 2**16
 """Segments checked together by :func:`first_collision`, whatever the path's length."""
 PAIR_CHUNK = 2**18
 """(segment, cell) pairs checked together by :func:`first_collision`: its memory is O(this)."""
+DIRECT_PAIRS = 2**14
+"""A path with at most this many (segment, obstacle) pairs is checked all at once (the usual case:
+tens of segments, tens of obstacles), with the same floating-point operations per pair."""
 
 
 def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
@@ -140,6 +143,17 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     if not matrix.any():
         return None
     points = np.asarray(points, dtype=float)
+    obstacles = scenario.workspace.centres[matrix]  # (n, 2), row-major
+    if (len(points) - 1) * len(obstacles) <= DIRECT_PAIRS:  # a short path: every pair at once
+        x, y = points[:-1, 0, None], points[:-1, 1, None]
+        sx, sy = points[1:, 0, None] - x, points[1:, 1, None] - y
+        hits = _hits(x, y, sx, sy, obstacles[None, :, 0], obstacles[None, :, 1], scenario.radius**2)
+        struck = hits.any(axis=1)
+        if not struck.any():
+            return None
+        segment = int(np.argmax(struck))
+        i, j = np.argwhere(matrix)[int(np.argmax(hits[segment]))]
+        return segment, (int(i), int(j))
     rows, cols = scenario.grid
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
@@ -151,7 +165,6 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     padded[:rows, :cols, 2] = matrix
     centre_x, centre_y = padded[..., 0].ravel(), padded[..., 1].ravel()
     held = padded[..., 2].ravel() > 0
-    obstacles = scenario.workspace.centres[matrix]  # (n, 2), row-major
     obstacle_x, obstacle_y = obstacles[:, 0].copy(), obstacles[:, 1].copy()
     for first in range(0, len(points) - 1, SEGMENT_CHUNK):
         chunk = points[first : first + SEGMENT_CHUNK + 1]

@@ -273,9 +273,11 @@ def every_collision(check, points, scenario):
     return found
 
 
-@pytest.mark.parametrize("chunks", ["default", "tiny"])
+@pytest.mark.parametrize("chunks", ["default", "blocks", "tiny"])
 @pytest.mark.parametrize("layout", list(LAYOUTS))
 def test_first_collision_matches_the_reference(layout, chunks, monkeypatch):
+    if chunks != "default":  # the cell blocks even for short paths (default: all pairs at once)
+        monkeypatch.setattr(oracle, "DIRECT_PAIRS", 0)
     if chunks == "tiny":  # many chunks, and long segments a few at a time
         monkeypatch.setattr(oracle, "SEGMENT_CHUNK", 7)
         monkeypatch.setattr(oracle, "PAIR_CHUNK", 5)

@@ -313,3 +313,12 @@ def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
     assert len(lines) <= 2  # not a tty: a line at most every 10 seconds
     quiet = pytester.runpytest_subprocess("-q", "-p", "no:cacheprovider")
     assert not any("drt test_long.py::test_long: scenario" in line for line in quiet.stdout.lines)
+
+
+def test_under_xdist_an_isolated_crash_is_a_verdict_in_the_report(pytester):
+    pytest.importorskip("xdist")
+    pytester.makepyfile(test_crash=CRASHING)
+    result = pytester.runpytest_subprocess("-n", "2", "--drt-isolate", "--drt-report-json=r.json", timeout=120)
+    result.assert_outcomes(failed=1)
+    (test,) = json.loads((pytester.path / "r.json").read_text())["tests"]
+    assert test["nodeid"] == "test_crash.py::test_exits" and test["campaigns"][0]["failure"]["kind"] == "crash"

@@ -1,0 +1,130 @@
+"""Campaigns that cannot find anything say so, and the new settings reject bad values clearly."""
+
+import math
+
+import pytest
+from helpers import below, straight
+
+from pytest_drt import DrtVacuousWarning, falsify
+
+
+@pytest.mark.parametrize(
+    "settings, reason",
+    [
+        ({"initial": 0.0}, "initial=0: every map starts empty"),
+        ({"start": (50, 50), "goal": (50, 50)}, "start == goal == (50.0, 50.0): every path is a point"),
+        ({"budget": 80}, "budget=80 is below the straight-line distance 100 from start to goal"),
+        ({"delta": 0.0, "delta_prime": 0.0}, "delta = delta_prime = 0: the DRT profile never moves"),
+    ],
+)
+def test_a_vacuous_campaign_warns_why(settings, reason):
+    options = {"budget": 250, "iterations": 3, **settings}
+    with pytest.warns(
+        DrtVacuousWarning, match="this campaign tests nothing useful: " + reason.replace("(", r"\(").replace(")", r"\)")
+    ):
+        falsify(below, **options)
+
+
+def test_a_sound_campaign_does_not_warn(recwarn):
+    falsify(below, budget=250, iterations=3)
+    falsify(below, budget=80, iterations=3, fail_on=("collision",))  # the budget is not judged
+    falsify(below, budget=250, iterations=3, strategy="random", delta=0.0, delta_prime=0.0)
+    assert not [w for w in recwarn if issubclass(w.category, DrtVacuousWarning)]
+
+
+def test_a_vacuous_pytest_test_warns_in_the_session(pytester):
+    pytester.makepyfile(
+        test_empty="""
+        import pytest
+
+        @pytest.mark.drt(budget=250, iterations=3, initial=0.0)
+        def test_empty(drt_scenarios):
+            drt_scenarios.check(lambda s: [s.start, (0.0, 0.0), (100.0, 0.0), s.goal])
+        """
+    )
+    result = pytester.runpytest_subprocess("--drt-no-db")  # inline runs share this session's filters
+    result.assert_outcomes(passed=1, warnings=1)
+    assert "DrtVacuousWarning: pytest-drt: this campaign tests nothing useful: initial=0" in result.stdout.str()
+
+
+def test_a_memory_error_in_the_planner_is_an_error():
+    def greedy(scenario):
+        raise MemoryError("the planner's own")
+
+    assert falsify(greedy, budget=250, iterations=2).failure.kind == "error"
+
+
+def test_a_memory_error_judging_an_answer_names_the_scenario(monkeypatch):
+    from pytest_drt import verdicts
+
+    def exhausted(*args, **kwargs):
+        raise MemoryError
+
+    monkeypatch.setattr(verdicts, "examine", exhausted)
+    with pytest.raises(MemoryError, match=r"pytest-drt ran out of memory judging the answer to Scenario\(9x9 grid, "):
+        falsify(straight, budget=250, iterations=2)
+
+
+@pytest.mark.parametrize(
+    "marker, expected",
+    [
+        ("isolate=1", "@pytest.mark.drt(isolate=1) is not allowed: isolate must be True or False"),
+        ("timeout=0", "timeout must be a number of seconds > 0 (per planner call; math.inf for no limit)"),
+        ("timeout='5'", "timeout must be a number of seconds > 0"),
+        ("max_time=-1", "max_time must be a number of seconds > 0 (per campaign"),
+        ("max_saved=2.5", "max_saved must be a whole number >= 0 (saved failures replayed per test, newest first)"),
+    ],
+)
+def test_bad_isolation_settings_are_usage_errors_naming_the_test(pytester, marker, expected):
+    pytester.makepyfile(
+        test_bad=f"""
+        import pytest
+
+        @pytest.mark.drt(budget=250, {marker})
+        def test_bad(drt_scenarios):
+            drt_scenarios.check(lambda s: None)
+        """
+    )
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "ERROR: test_bad.py::test_bad: " in result.stderr.str() and expected in result.stderr.str()
+
+
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["--drt-timeout=0"], "--drt-timeout must be a number of seconds > 0, got '0'"),
+        (["--drt-timeout=soon"], "--drt-timeout must be a number of seconds > 0, got 'soon'"),
+    ],
+)
+def test_bad_command_line_values_are_errors(pytester, args, expected):
+    result = pytester.runpytest(*args)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR and expected in result.stderr.str()
+
+
+def test_the_base_seed_has_an_ini_twin(pytester):
+    pytester.makeini("[pytest]\ndrt_seed = 17\n")
+    pytester.makepyfile(test_nothing="def test_nothing(): pass")
+    result = pytester.runpytest()
+    result.stdout.fnmatch_lines(["drt: base seed 17 (--drt-seed=17)"])
+    assert "drt: base seed 3 " in pytester.runpytest("--drt-seed=3").stdout.str()  # the command line wins
+    pytester.makeini("[pytest]\ndrt_seed = -2\n")
+    bad = pytester.runpytest()
+    assert bad.ret == pytest.ExitCode.USAGE_ERROR
+    assert "ini option drt_seed = '-2' is not allowed: the base seed must be a whole number >= 0" in bad.stderr.str()
+
+
+def test_the_isolation_settings_have_ini_twins(pytester):
+    pytester.makeini("[pytest]\ndrt_isolate = true\ndrt_timeout = 2.5\ndrt_max_time = 60\ndrt_max_saved = 3\n")
+    pytester.makepyfile(
+        test_ini="""
+        import pytest
+
+        @pytest.mark.drt(budget=250, iterations=2)
+        def test_ini(drt_scenarios):
+            s = drt_scenarios.settings
+            assert (s.isolate, s.timeout, s.max_time, s.max_saved) == (True, 2.5, 60.0, 3)
+        """
+    )
+    pytester.runpytest().assert_outcomes(passed=1)
+    assert math.isinf(falsify(below, budget=250, iterations=1).settings.timeout)
