@@ -83,10 +83,16 @@ class Progress:
 ProgressListener = Callable[[Progress], None]
 
 
-def sample_matrix(rng: np.random.Generator, profile: np.ndarray, workspace: Workspace) -> np.ndarray:
-    """C ~ Bernoulli(X), cell by cell; cells that cannot hold an obstacle stay free."""
-    matrix: np.ndarray = (rng.random(profile.shape) < profile) & workspace.can_hold
-    return matrix
+PROFILES_KEPT = 32
+"""At most about this many scenario records of a campaign keep a copy of the profile X they were
+drawn from (evenly spaced, the first included): the report draws a few, and a copy per scenario
+would cost 320 kB each on a 200 x 200 grid."""
+
+
+def keeps_profile(iteration: int, iterations: int) -> bool:
+    """Whether the record of ``iteration`` (1-based) of a campaign of ``iterations`` keeps its profile."""
+    stride = max(1, math.ceil(iterations / PROFILES_KEPT))
+    return (iteration - 1) % stride == 0
 
 
 class Campaign:
@@ -106,7 +112,7 @@ class Campaign:
         self.judge = Judge(settings)
         self.examples = tuple(examples)
         self.matrices = [self.workspace.matrix(example.obstacles) for example in self.examples]
-        self.strategy = make_strategy(settings)
+        self.strategy = make_strategy(settings, self.workspace)
         self.replays: list[ScenarioRecord] = []
         self.history: list[ScenarioRecord] = []
         self.reproductions: list[Reproduction] = []
@@ -118,6 +124,8 @@ class Campaign:
         self.stopped: str | None = None
         """``"max_time"`` once the campaign's time limit ended it early."""
         self.longest: float | None = None
+        self.search_failures = 0
+        """Failing search scenarios so far (counted as they come, for the progress line)."""
 
     def out_of_time(self) -> bool:
         """True (and the campaign marked stopped) once ``max_time`` is spent."""
@@ -131,7 +139,7 @@ class Campaign:
             return
         now = time.perf_counter()
         remaining = None if math.isinf(self.settings.max_time) else max(self.deadline - now, 0.0)
-        failures = sum(record.failed for record in self.replays) + sum(record.failed for record in self.history)
+        failures = sum(record.failed for record in self.replays) + self.search_failures
         self.progress(
             Progress(
                 phase,
@@ -157,14 +165,6 @@ class Campaign:
                 stopped.drt_result = self.result(interrupted=True)  # type: ignore[attr-defined]
             raise
         return self.result()
-
-    def plan(
-        self, matrix: np.ndarray, seed: int, iteration: int, profile: np.ndarray | None, origin: str
-    ) -> ScenarioRecord:
-        """Plan one layout with ``repeats`` trial seeds derived from ``seed`` and judge it."""
-        scenario = self.workspace.scenario(matrix, seed)
-        calls = [Call(scenario, trial_seed(seed, index)) for index in range(self.settings.repeats)]
-        return self.judge.scenario(scenario, self.runner.run(calls), iteration, profile, origin)
 
     def replay(self) -> bool:
         """Run the examples in order, planned the way shrinking plans a layout (its seed, and with
@@ -192,26 +192,56 @@ class Campaign:
         return False
 
     def search(self) -> None:
-        """The paper's loop: sample C from X, plan, judge, update X. Without ``explore`` it stops at
+        """The search: the strategy proposes a batch of layouts (DRT: one, the paper's loop), each is
+        planned and judged, the strategy learns from their qualities. Without ``explore`` it stops at
         the first failure that is not waived; with it, the worst failure of each kind is reproduced."""
-        settings, workspace = self.settings, self.workspace
-        rng = np.random.default_rng(settings.seed)
-        for iteration in range(1, settings.iterations + 1):
-            if self.out_of_time():
+        settings = self.settings
+        iteration = 0
+        while iteration < settings.iterations and not self.out_of_time():
+            profile = self.strategy.profile
+            matrices = self.strategy.propose()[: settings.iterations - iteration]
+            if not matrices:
                 break
-            profile = self.strategy.profile.copy()
-            profile.flags.writeable = False
-            matrix = sample_matrix(rng, profile, workspace)
-            record = self.plan(matrix, scenario_seed(settings.seed, iteration), iteration, profile, "search")
-            self.history.append(record)
-            if record.length is not None and (self.longest is None or record.length > self.longest):
-                self.longest = record.length
+            kept = None
+            if profile is not None and keeps_profile(iteration + 1, settings.iterations):
+                kept = profile.copy()
+                kept.flags.writeable = False
+            first = iteration + 1
+            seeds = [scenario_seed(settings.seed, first + index) for index in range(len(matrices))]
+            records = self.plan_batch(matrices, seeds, first, kept)
+            iteration += len(records)
+            self.history += records
+            for record in records:
+                if record.length is not None and (self.longest is None or record.length > self.longest):
+                    self.longest = record.length
+                self.search_failures += record.failed
             self.report("search")
-            self.strategy.observe(record.matrix, record.quality)
-            if record.failed and not settings.explore and not self.reproduce(record).waived:
-                return
+            self.strategy.observe([record.matrix for record in records], [record.quality for record in records])
+            if not settings.explore:
+                for record in records:
+                    if record.failed and not self.reproduce(record).waived:
+                        return
         if settings.explore:
             self.reproduce_each_kind()
+
+    def plan_batch(
+        self, matrices: Sequence[np.ndarray], seeds: Sequence[int], first: int, profile: np.ndarray | None
+    ) -> list[ScenarioRecord]:
+        """Plan a batch of layouts, ``repeats`` trials each, as one batch of runner calls."""
+        repeats = self.settings.repeats
+        scenarios = [self.workspace.scenario(matrix, seed) for matrix, seed in zip(matrices, seeds)]
+        calls = [
+            Call(scenario, trial_seed(seed, index))
+            for scenario, seed in zip(scenarios, seeds)
+            for index in range(repeats)
+        ]
+        trials = self.runner.run(calls)
+        return [
+            self.judge.scenario(
+                scenario, trials[k * repeats : (k + 1) * repeats], first + k, profile if k == 0 else None, "search"
+            )
+            for k, scenario in enumerate(scenarios)
+        ]
 
     def reproduce_each_kind(self) -> None:
         """Reproduce the worst failure of each failing kind, in the oracle's order. Each kind may
@@ -317,7 +347,7 @@ class Campaign:
         return Result(
             settings=self.settings,
             history=tuple(self.history),
-            profile=self.strategy.profile.copy(),
+            profile=None if self.strategy.profile is None else self.strategy.profile.copy(),
             seconds=time.perf_counter() - self.started,
             planner_seconds=planner_seconds,
             interrupted=interrupted,

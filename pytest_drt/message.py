@@ -223,6 +223,15 @@ def describe_reproduction(reproduction: Reproduction, result: Result, rerun: str
     return "\n".join(lines)
 
 
+CAMPAIGN_NAMES = {"drt": "DRT", "random": "Random-testing", "cem": "Cross-entropy", "hypothesis": "Hypothesis"}
+
+
+def campaign_name(result: Result) -> str:
+    """``DRT campaign``, ``Cross-entropy campaign``, ...: after the campaign's strategy."""
+    strategy = result.settings.strategy
+    return f"{CAMPAIGN_NAMES.get(strategy, strategy)} campaign"
+
+
 def headline(result: Result) -> str:
     failure = result.failure
     assert failure is not None
@@ -233,14 +242,17 @@ def headline(result: Result) -> str:
     waived = result.waived
     if len(failures) == 1 or (not result.settings.explore and len(failures) == len(waived) + 1):
         earlier = f" ({_count(len(waived), 'earlier failure')} waived by min_fail_rate)" if waived else ""
-        return f"DRT campaign falsified the planner after {_count(len(result.history), 'scenario')}{earlier}."
+        return (
+            f"{campaign_name(result)} falsified the planner after {_count(len(result.history), 'scenario')}{earlier}."
+        )
     counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(result.failure_counts.items()))
     shown = (
         "the worst of each kind is shown"
         if len(result.reported) > 1
         else f"the worst, iteration {failure.iteration}, is shown"
     )
-    return f"DRT campaign found {len(failures)} failing scenarios in {len(result.history)} ({counts}); {shown}."
+    found = f"found {len(failures)} failing scenarios in {len(result.history)} ({counts})"
+    return f"{campaign_name(result)} {found}; {shown}."
 
 
 def failure_message(result: Result, rerun: str | None = None) -> str:
@@ -302,11 +314,11 @@ def summary(result: Result) -> str:
     worst = result.worst
     budget = result.settings.budget
     if worst is None:
-        return "DRT campaign ran no scenario."
+        return f"{campaign_name(result)} ran no scenario."
     worst_text = f"worst length {worst.length:.4f}" if worst.length is not None else f"worst verdict {worst.kind}"
     outcome = "no failure" if result.passed else f"{len(result.failures)} failing"
     if result.waived:
         outcome += f", {_count(len(result.waived), 'waived layout')}"
     stopped = f" (stopped at max_time={result.settings.max_time:g}s)" if result.stopped else ""
     scenarios = _count(len(result.history), "scenario")
-    return f"DRT campaign: {scenarios}{stopped}, {worst_text} (budget {budget:g}), {outcome}."
+    return f"{campaign_name(result)}: {scenarios}{stopped}, {worst_text} (budget {budget:g}), {outcome}."

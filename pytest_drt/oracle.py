@@ -255,8 +255,65 @@ def examine(
     return _judge_points(points, scenario, budget), points
 
 
+SMALL_PATH = 64
+"""Paths of at most this many points are judged with Python floats (a numpy call costs more than
+the arithmetic of a few segments); longer ones with numpy, in bounded memory. Both compute each
+(segment, obstacle) distance with the same floating-point operations; the length of a short path
+is ``math.fsum`` of the segments' ``math.hypot`` (correctly rounded)."""
+
+
+def _small_first_collision(points: list[list[float]], scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
+    """:func:`first_collision` for a short path given as Python floats: each segment is checked
+    against the obstacles of the cells its bounding box overlaps (a circle lies inside its cell),
+    in row-major order."""
+    workspace = scenario.workspace
+    rows, cols = workspace.grid
+    held: Any = scenario.matrix.tolist() if rows * cols <= LISTED_CELLS else scenario.matrix
+    centres = workspace.centre_rows
+    xmin, ymin = workspace.bounds[0], workspace.bounds[1]
+    bx, by = workspace.cell_size
+    r2 = scenario.radius**2
+    last_row, last_col = rows - 1, cols - 1
+    x2, y2 = points[0]
+    for segment in range(len(points) - 1):
+        x, y = x2, y2
+        x2, y2 = points[segment + 1]
+        low_y, high_y = (y, y2) if y <= y2 else (y2, y)
+        low_x, high_x = (x, x2) if x <= x2 else (x2, x)
+        i_low, i_high = int((low_y - ymin) // by), int((high_y - ymin) // by)
+        j_low, j_high = int((low_x - xmin) // bx), int((high_x - xmin) // bx)
+        i_low = 0 if i_low < 0 else last_row if i_low > last_row else i_low
+        i_high = 0 if i_high < 0 else last_row if i_high > last_row else i_high
+        j_low = 0 if j_low < 0 else last_col if j_low > last_col else j_low
+        j_high = 0 if j_high < 0 else last_col if j_high > last_col else j_high
+        sx, sy = x2 - x, y2 - y
+        length2 = sx * sx + sy * sy
+        for i in range(i_low, i_high + 1):
+            row = held[i]
+            for j in range(j_low, j_high + 1):
+                if not row[j]:
+                    continue
+                cx, cy = centres[i][j]
+                ox, oy = cx - x, cy - y
+                t = (ox * sx + oy * sy) / length2 if length2 > 0 else 0.0
+                t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+                gx, gy = ox - t * sx, oy - t * sy
+                if gx * gx + gy * gy < r2:
+                    return segment, (i, j)
+    return None
+
+
+LISTED_CELLS = 1024
+"""Grids of at most this many cells are read as Python lists by the short-path check."""
+
+
 def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verdict:
-    length = path_length(points)
+    """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)."""
+    listed = points.tolist() if len(points) <= SMALL_PATH else None
+    if listed is not None:
+        length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(listed, listed[1:]))
+    else:
+        length = path_length(points)
     tolerance = scenario.workspace.tolerance
     for end, name, index in ((scenario.start, "start", 0), (scenario.goal, "goal", -1)):
         miss = math.dist(points[index], end)
@@ -267,17 +324,13 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
                 length,
                 f"the {where} point {_fmt(points[index])} is {miss:.6g} from the {name} {_fmt(end)}",
             )
-    xmin, ymin, xmax, ymax = scenario.bounds
-    outside = (
-        (points[:, 0] < xmin - tolerance)
-        | (points[:, 0] > xmax + tolerance)
-        | (points[:, 1] < ymin - tolerance)
-        | (points[:, 1] > ymax + tolerance)
-    )
-    if outside.any():
-        row = int(np.argmax(outside))
+    row = _first_outside(points, listed, scenario.bounds, tolerance)
+    if row is not None:
         return Verdict("bounds", length, f"point {row} {_fmt(points[row])} lies outside the region {scenario.bounds}")
-    hit = first_collision(points, scenario)
+    if listed is None:
+        hit = first_collision(points, scenario)
+    else:
+        hit = _small_first_collision(listed, scenario) if scenario.matrix.any() else None
     if hit is not None:
         segment, cell = hit
         centre = scenario.workspace.centre(*cell)
@@ -290,6 +343,20 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
     if length > budget:
         return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}")
     return Verdict("ok", length, f"path length {length:.4f} <= budget {budget:g}")
+
+
+def _first_outside(
+    points: np.ndarray, listed: list[list[float]] | None, bounds: tuple[float, ...], tolerance: float
+) -> int | None:
+    """The index of the first point outside the region (by more than ``tolerance``), or None."""
+    xmin, ymin, xmax, ymax = bounds
+    low_x, low_y, high_x, high_y = xmin - tolerance, ymin - tolerance, xmax + tolerance, ymax + tolerance
+    if listed is not None:
+        return next(
+            (row for row, (x, y) in enumerate(listed) if not (low_x <= x <= high_x and low_y <= y <= high_y)), None
+        )
+    outside = (points[:, 0] < low_x) | (points[:, 0] > high_x) | (points[:, 1] < low_y) | (points[:, 1] > high_y)
+    return int(np.argmax(outside)) if outside.any() else None
 
 
 def _fmt(point: Any) -> str:

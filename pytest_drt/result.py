@@ -19,8 +19,8 @@ class Result:
 
     settings: Settings
     history: tuple[ScenarioRecord, ...]
-    profile: np.ndarray
-    """The final test profile X."""
+    profile: np.ndarray | None
+    """The final test profile X (None for a strategy without one: ``hypothesis``)."""
     seconds: float
     """Wall time of the campaign."""
     planner_seconds: float = field(default=0.0)
@@ -132,7 +132,7 @@ class Result:
             "accepted_counts": self.accepted_counts,
             "worst_iteration": None if worst is None else worst.iteration,
             "failure_iterations": [record.iteration for record in self.failures if record.origin == "search"],
-            "profile": self.profile.tolist(),
+            "profile": None if self.profile is None else self.profile.tolist(),
             "seconds": self.seconds,
             "planner_seconds": self.planner_seconds,
             "interrupted": self.interrupted,

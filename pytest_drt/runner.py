@@ -15,6 +15,7 @@ import io
 import math
 import random
 import signal
+import sys
 import threading
 import time
 import traceback
@@ -155,21 +156,6 @@ def tail_lines(text: str) -> str:
     return buffer.text()
 
 
-class Capture:
-    """Python's ``sys.stdout`` and ``sys.stderr`` written to a buffer for the length of a call."""
-
-    def __init__(self, buffer: TailBuffer) -> None:
-        self.streams = (contextlib.redirect_stdout(buffer), contextlib.redirect_stderr(buffer))
-
-    def __enter__(self) -> None:
-        for stream in self.streams:
-            stream.__enter__()
-
-    def __exit__(self, *exc: object) -> None:
-        for stream in reversed(self.streams):
-            stream.__exit__(None, None, None)
-
-
 HARNESS_MODULE = "_pytest.outcomes"
 """Where pytest's outcome exceptions live (their base class does; pytest names the classes
 themselves ``builtins``): raised inside a planner call (pytest-timeout's signal method,
@@ -193,23 +179,33 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
     """
     output = TailBuffer()
     started = time.perf_counter()
+    streams = sys.stdout, sys.stderr
     try:
-        with Capture(output) if capture else contextlib.nullcontext(), Alarm(timeout):
+        if capture:
+            sys.stdout = sys.stderr = output
+        with Alarm(timeout) if math.isfinite(timeout) else NO_ALARM:
             answer = planner(scenario)
             if isinstance(answer, Iterator):
                 answer = list(answer)
     except PlannerTimeout:
+        sys.stdout, sys.stderr = streams
         detail = f"the planner call ran past timeout={timeout:g}s and was interrupted"
         return Trial(scenario.seed, None, "timeout", time.perf_counter() - started, None, output.text(), detail)
     except KeyboardInterrupt:
+        sys.stdout, sys.stderr = streams
         raise
     except BaseException as exc:  # noqa: B036 - a planner's SystemExit or GeneratorExit is its failure
+        sys.stdout, sys.stderr = streams
         if any(base.__module__ == HARNESS_MODULE for base in type(exc).__mro__):  # pytest-timeout, pytest.skip
             raise
         lines = traceback.format_exception(type(exc), exc, exc.__traceback__.tb_next if exc.__traceback__ else None)
         seconds = time.perf_counter() - started
         return Trial(scenario.seed, None, "raised", seconds, cap_traceback("".join(lines)), output.text())
+    sys.stdout, sys.stderr = streams
     return Trial(scenario.seed, answer, "returned", time.perf_counter() - started, None, output.text())
+
+
+NO_ALARM = contextlib.nullcontext()
 
 
 class Alarm:

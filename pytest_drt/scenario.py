@@ -178,10 +178,14 @@ class Scenario:
         self._cell_size = workspace.cell_size
         self._rows, self._cols = workspace.grid
         self._r = workspace.radius
-        centres = workspace.centre_rows
-        self._centre_of: list[list[tuple[float, float] | None]] = [
+
+    @cached_property
+    def _centre_of(self) -> list[list[tuple[float, float] | None]]:
+        """Per cell, the centre of its obstacle or None: built on the first point or segment test."""
+        centres = self.workspace.centre_rows
+        return [
             [(centres[i][j][0], centres[i][j][1]) if held else None for j, held in enumerate(row)]
-            for i, row in enumerate(cells.tolist())
+            for i, row in enumerate(self.matrix.tolist())
         ]
 
     def with_seed(self, seed: int) -> Scenario:

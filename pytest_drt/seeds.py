@@ -8,7 +8,9 @@ a seed of 0) and small enough for every generator a planner may use (``np.random
 
 from __future__ import annotations
 
+import functools
 import hashlib
+from typing import Any
 
 SEED_LIMIT = 2**31 - 1
 """Derived seeds lie in [1, SEED_LIMIT]."""
@@ -21,14 +23,22 @@ def derive_seed(*parts: object) -> int:
     return int.from_bytes(digest, "big") % SEED_LIMIT + 1
 
 
+@functools.lru_cache(maxsize=64)
+def _scenario_prefix(campaign: int) -> Any:
+    return hashlib.blake2b(f"str:scenario\x1fint:{campaign}\x1f".encode(), digest_size=8)
+
+
 def campaign_seed(base_seed: int, nodeid: str) -> int:
     """A pytest test's campaign seed: from the session's base seed (``--drt-seed``) and its node id."""
     return derive_seed(base_seed, nodeid)
 
 
 def scenario_seed(campaign: int, iteration: int) -> int:
-    """The planner seed of a campaign's ``iteration``-th scenario (1-based); its first trial's seed."""
-    return derive_seed("scenario", campaign, iteration)
+    """The planner seed of a campaign's ``iteration``-th scenario (1-based); its first trial's seed.
+    ``derive_seed("scenario", campaign, iteration)``, with the hash of the common prefix kept."""
+    hasher = _scenario_prefix(int(campaign)).copy()
+    hasher.update(f"int:{int(iteration)}".encode())
+    return int.from_bytes(hasher.digest(), "big") % SEED_LIMIT + 1
 
 
 def trial_seed(scenario: int, trial: int) -> int:

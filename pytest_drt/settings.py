@@ -18,7 +18,16 @@ from .kinds import FAILING_KINDS
 Point = tuple[float, float]
 Bounds = tuple[float, float, float, float]
 
-STRATEGY_NAMES = ("drt", "random")
+STRATEGY_NAMES = ("drt", "random", "cem", "hypothesis")
+"""The search strategies (:data:`pytest_drt.strategies.STRATEGIES` builds them)."""
+
+STRATEGY_PARAMETERS = {
+    "drt": ("initial", "delta", "delta_prime"),
+    "random": ("initial", "batch"),
+    "cem": ("initial", "batch", "elite", "smoothing", "epsilon"),
+    "hypothesis": (),
+}
+"""The settings each strategy reads, besides the common ones."""
 AGGREGATES = ("max", "mean", "median")
 """Named ways to aggregate the path lengths of a scenario's trials; a number in (0, 1) is a quantile."""
 
@@ -51,6 +60,10 @@ class Settings:
     delta: float = 0.1
     delta_prime: float = 0.05
     initial: float = 0.5
+    batch: int | None = None
+    elite: float = 0.2
+    smoothing: float = 0.7
+    epsilon: float = 0.02
     explore: bool = False
     fail_on: tuple[str, ...] = FAILING_KINDS
     repeats: int = 1
@@ -188,6 +201,24 @@ def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
     return check
 
 
+def _fraction(name: str, meaning: str) -> Callable[[Any], float]:
+    def check(value: Any) -> float:
+        if not _is_number(value) or not 0 < value <= 1:
+            raise SettingsError(name, value, f"a number in (0, 1] ({meaning})")
+        return float(value)
+
+    return check
+
+
+def _bounded(name: str, low: float, high: float, meaning: str) -> Callable[[Any], float]:
+    def check(value: Any) -> float:
+        if not _is_number(value) or not low <= value < high:
+            raise SettingsError(name, value, f"a number in [{low:g}, {high:g}) ({meaning})")
+        return float(value)
+
+    return check
+
+
 def _count(name: str, low: int, meaning: str) -> Callable[[Any], int]:
     def check(value: Any) -> int:
         if not _is_whole(value) or value < low:
@@ -242,6 +273,10 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
     "min_fail_rate": _unit("min_fail_rate"),
     "isolate": _flag("isolate"),
+    "batch": _count("batch", 1, "layouts a batch strategy proposes at once; default random 1, cem 20"),
+    "elite": _fraction("elite", "the fraction of a cem batch, of lowest quality, that the profile learns from"),
+    "smoothing": _fraction("smoothing", "how far cem moves the profile towards its elite's mean each batch"),
+    "epsilon": _bounded("epsilon", 0.0, 0.5, "cem keeps every cell's probability in [epsilon, 1 - epsilon]"),
     "timeout": _seconds("timeout", "per planner call"),
     "max_time": _seconds("max_time", "per campaign: search, shrinking and confirmation"),
     "max_saved": _count("max_saved", 0, "saved failures replayed per test, newest first"),

@@ -1,41 +1,61 @@
-"""Search strategies: each owns the test profile X and learns from every scenario's quality.
+"""Search strategies: each proposes a batch of obstacle layouts and learns from their outcomes.
 
-The interface is two members: ``profile`` (the current X, rows x cols in [0, 1], read before each
-scenario is drawn) and ``observe(matrix, quality)`` (called after each scenario is judged). A
-quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
-(``no_path`` for a planner allowed to give up, say) leaves the strategy as it was, so the search
-does not chase accepted outcomes.
+The interface (:class:`Strategy`) is three members: ``propose()`` (the next batch of obstacle
+matrices C, cells that cannot hold an obstacle left free; an empty batch ends the search),
+``observe(matrices, qualities)`` (their qualities Q, in order; None is no signal, see below) and
+``profile`` (the current X, rows x cols in [0, 1], or None for a strategy without one). The
+registry :data:`STRATEGIES` builds them by the name ``settings.strategy`` gives; the names and
+their parameters are :data:`pytest_drt.settings.STRATEGY_NAMES` (the settings check, the JSON
+schema and the README read the same list).
 
-The paper's eq. (1), as its text intends, with C = 1 meaning *obstacle* (the paper's printed
-definition swaps 0 and 1 in one sentence; its update rule and figures use C = 1 for obstacle):
+- ``drt``: the paper's eq. (1), as its text intends, one layout at a time, with C = 1 meaning
+  *obstacle* (the paper's printed definition swaps 0 and 1 in one sentence; its update rule and
+  figures use C = 1 for obstacle)::
 
-    s = sgn(Q_{k-1} - Q_k)
-    X[C = 1] += s * delta,   X[C = 0] -= s * delta_prime,   then clip to [0, 1].
+      s = sgn(Q_{k-1} - Q_k)
+      X[C = 1] += s * delta,   X[C = 0] -= s * delta_prime,   then clip to [0, 1].
 
-Printed literally, eq. (1) multiplies X (not the step) by the sign, so X would turn negative
-whenever a path got better; the text's "increase (decrease) the probability" is what is built.
+  Printed literally, eq. (1) multiplies X (not the step) by the sign, so X would turn negative
+  whenever a path got better; the text's "increase (decrease) the probability" is what is built.
+- ``random``: the paper's baseline, X fixed at ``initial``.
+- ``cem``: the cross-entropy method (Rubinstein and Kroese, *The Cross-Entropy Method*, 2004)
+  over the Bernoulli profile: ``batch`` layouts drawn from X, the ``elite`` fraction of lowest
+  quality kept (failures, quality 0, first), X <- smoothing * mean(elite C) + (1 - smoothing) * X,
+  kept in [epsilon, 1 - epsilon]. VerifAI's cross-entropy sampler is the nearest peer.
+
+A quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
+(``no_path`` for a planner allowed to give up, say) leaves DRT as it was and is left out of CEM's
+ranking, so the search does not chase accepted outcomes.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Sequence
 from typing import Protocol
 
 import numpy as np
 
+from .scenario import Workspace
 from .settings import Settings
 
 
 class Strategy(Protocol):
     """What the campaign needs from a search strategy."""
 
+    name: str
+
     @property
-    def profile(self) -> np.ndarray:
-        """The current test profile X: probability of an obstacle per cell."""
+    def profile(self) -> np.ndarray | None:
+        """The current test profile X: probability of an obstacle per cell (None: no profile)."""
         ...
 
-    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
-        """Learn from one scenario: its obstacle matrix C and its quality Q (None: no signal)."""
+    def propose(self) -> list[np.ndarray]:
+        """The next batch of obstacle matrices (bool, rows x cols); an empty list ends the search."""
+        ...
+
+    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
+        """Learn from the batch: the matrices as planned and their qualities, in order."""
         ...
 
 
@@ -51,53 +71,127 @@ def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float
     return updated
 
 
-class DynamicRandomTesting:
+class ProfileSampler:
+    """A strategy's profile X and its draws: C ~ Bernoulli(X), cells that cannot hold an obstacle free."""
+
+    def __init__(self, workspace: Workspace, initial: float, rng: np.random.Generator) -> None:
+        self._profile = np.full(workspace.grid, initial, dtype=float)
+        self._can_hold = workspace.can_hold
+        self._rng = rng
+
+    @property
+    def profile(self) -> np.ndarray:
+        return self._profile
+
+    def sample(self, count: int = 1) -> list[np.ndarray]:
+        """``count`` matrices, one ``rng.random(grid)`` draw each (the paper's loop draws one a scenario)."""
+        return [(self._rng.random(self._profile.shape) < self._profile) & self._can_hold for _ in range(count)]
+
+
+class DynamicRandomTesting(ProfileSampler):
     """The paper's strategy: move X towards layouts that made the path worse than the previous one."""
 
     name = "drt"
 
-    def __init__(self, shape: tuple[int, int], initial: float, delta: float, delta_prime: float) -> None:
-        self._profile = np.full(shape, initial, dtype=float)
+    def __init__(
+        self, workspace: Workspace, initial: float, delta: float, delta_prime: float, rng: np.random.Generator
+    ) -> None:
+        super().__init__(workspace, initial, rng)
         self._previous: float | None = None
         self.delta = delta
         self.delta_prime = delta_prime
 
-    @property
-    def profile(self) -> np.ndarray:
-        return self._profile
+    def propose(self) -> list[np.ndarray]:
+        return self.sample(1)
 
-    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
-        if quality is None:  # no signal: X and Q_{k-1} stay
+    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
+        for matrix, quality in zip(matrices, qualities):
+            self.update(matrix, quality)
+
+    def update(self, matrix: np.ndarray, quality: float | None) -> None:
+        """Eq. (1) for one scenario after the previous one (None: no signal, X and Q_{k-1} stay)."""
+        if quality is None:
             return
         if self._previous is not None:
             worse = sign(self._previous - quality)
-            self._profile = drt_update(self._profile, matrix, worse, self.delta, self.delta_prime)
+            if worse:
+                self._profile = drt_update(self._profile, matrix, worse, self.delta, self.delta_prime)
         self._previous = quality
 
 
-class RandomTesting:
+class RandomTesting(ProfileSampler):
     """The paper's baseline: pure random testing, X stays at its initial value."""
 
     name = "random"
 
-    def __init__(self, shape: tuple[int, int], initial: float) -> None:
-        self._profile = np.full(shape, initial, dtype=float)
+    def __init__(self, workspace: Workspace, initial: float, rng: np.random.Generator, batch: int = 1) -> None:
+        super().__init__(workspace, initial, rng)
+        self.batch = batch
 
-    @property
-    def profile(self) -> np.ndarray:
-        return self._profile
+    def propose(self) -> list[np.ndarray]:
+        return self.sample(self.batch)
 
-    def observe(self, matrix: np.ndarray, quality: float | None) -> None:
+    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
         pass
 
 
-STRATEGIES: dict[str, Callable[[Settings], Strategy]] = {
-    "drt": lambda s: DynamicRandomTesting(s.grid, s.initial, s.delta, s.delta_prime),
-    "random": lambda s: RandomTesting(s.grid, s.initial),
+class CrossEntropy(ProfileSampler):
+    """The cross-entropy method over the Bernoulli profile (see the module docstring)."""
+
+    name = "cem"
+
+    def __init__(
+        self,
+        workspace: Workspace,
+        initial: float,
+        rng: np.random.Generator,
+        batch: int,
+        elite: float,
+        smoothing: float,
+        epsilon: float,
+    ) -> None:
+        super().__init__(workspace, initial, rng)
+        self.batch = batch
+        self.elite = elite
+        self.smoothing = smoothing
+        self.epsilon = epsilon
+        self._profile = np.clip(self._profile, epsilon, 1.0 - epsilon)
+
+    def propose(self) -> list[np.ndarray]:
+        return self.sample(self.batch)
+
+    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
+        scored = [(quality, index) for index, quality in enumerate(qualities) if quality is not None]
+        if not scored:
+            return
+        scored.sort()  # lowest quality (longest path, failures at 0) first; ties by position
+        keep = max(1, math.ceil(self.elite * len(scored)))
+        elite = np.mean([matrices[index] for _, index in scored[:keep]], axis=0)
+        updated = self.smoothing * elite + (1.0 - self.smoothing) * self._profile
+        self._profile = np.clip(updated, self.epsilon, 1.0 - self.epsilon)
+
+
+StrategyFactory = Callable[[Settings, Workspace, np.random.Generator], Strategy]
+
+
+def _hypothesis(settings: Settings, workspace: Workspace, rng: np.random.Generator) -> Strategy:
+    from .hypothesis import TargetedSearch
+
+    return TargetedSearch(settings, workspace)
+
+
+STRATEGIES: dict[str, StrategyFactory] = {
+    "drt": lambda s, w, rng: DynamicRandomTesting(w, s.initial, s.delta, s.delta_prime, rng),
+    "random": lambda s, w, rng: RandomTesting(w, s.initial, rng, s.batch or 1),
+    "cem": lambda s, w, rng: CrossEntropy(w, s.initial, rng, s.batch or 20, s.elite, s.smoothing, s.epsilon),
+    "hypothesis": _hypothesis,
 }
-"""Strategy factories by the name ``settings.strategy`` gives."""
+"""Strategy factories by the name ``settings.strategy`` gives (the names: ``STRATEGY_NAMES``)."""
 
 
-def make_strategy(settings: Settings) -> Strategy:
-    """A fresh strategy for one campaign."""
-    return STRATEGIES[settings.strategy](settings)
+def make_strategy(settings: Settings, workspace: Workspace | None = None, seed: int | None = None) -> Strategy:
+    """A fresh strategy for one campaign, drawing from ``numpy.random.default_rng(seed)`` (the
+    campaign seed by default)."""
+    workspace = Workspace.from_settings(settings) if workspace is None else workspace
+    rng = np.random.default_rng(settings.seed if seed is None else seed)
+    return STRATEGIES[settings.strategy](settings, workspace, rng)

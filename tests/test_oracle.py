@@ -289,6 +289,8 @@ def test_first_collision_matches_the_reference(layout, chunks, monkeypatch):
             expected = every_collision(reference_first_collision, points, scenario)
             assert every_collision(first_collision, points, scenario) == expected, name
             assert first_collision(points, scenario) == reference_first_collision(points, scenario), name
+            small = oracle._small_first_collision(points.tolist(), scenario) if scenario.matrix.any() else None
+            assert small == reference_first_collision(points, scenario), name  # the short paths' check
             kinds.add((name, bool(expected)))
     # the paths did collide, and did not (borders never do)
     assert {"walk", "uniform", "mixed", "tangents"} <= {name for name, hit in kinds if hit}

@@ -134,6 +134,7 @@ def test_compare_runs_random_testing_beside_drt(project):
     for test in document["tests"]:
         drt, random = test["campaigns"]
         assert (drt["label"], random["label"], random["strategy"]) == ("drt", "random", "random")
+        assert (drt["role"], random["role"]) == ("main", "comparison")
         assert random["scenarios"] == drt["scenarios"] and random["seed"] != drt["seed"]
         assert random["minimal"] is None
     passes = document["tests"][1]
@@ -175,6 +176,7 @@ def test_summary_lines_align_numbers_right():
 def campaign(lengths, budget, label="drt"):
     return {
         "label": label,
+        "role": "main" if label == "drt" else "comparison",
         "scenarios": len(lengths),
         "lengths": lengths,
         "settings": {"budget": budget},

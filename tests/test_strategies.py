@@ -6,32 +6,40 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pytest_drt import make_settings
+from pytest_drt import Workspace, make_settings
 from pytest_drt.strategies import DynamicRandomTesting, RandomTesting, drt_update, make_strategy, sign
+
+
+def workspace(shape):
+    return Workspace.from_settings(make_settings(budget=1, grid=shape))
+
+
+def drt(shape, initial, delta, delta_prime):
+    return DynamicRandomTesting(workspace(shape), initial, delta, delta_prime, np.random.default_rng(0))
 
 
 def test_update_by_hand_when_the_path_got_worse():
     # Q fell from 1/100 to 1/150: s = sgn(Q_prev - Q) = +1
-    strategy = DynamicRandomTesting((2, 2), 0.5, 0.1, 0.05)
-    strategy.observe(np.array([[1, 0], [0, 0]], dtype=bool), 1 / 100)
+    strategy = drt((2, 2), 0.5, 0.1, 0.05)
+    strategy.observe([np.array([[1, 0], [0, 0]], dtype=bool)], [1 / 100])
     assert strategy.profile.tolist() == [[0.5, 0.5], [0.5, 0.5]]  # first scenario: nothing to compare
-    strategy.observe(np.array([[1, 1], [0, 0]], dtype=bool), 1 / 150)
+    strategy.observe([np.array([[1, 1], [0, 0]], dtype=bool)], [1 / 150])
     assert strategy.profile == pytest.approx(np.array([[0.6, 0.6], [0.45, 0.45]]))
 
 
 def test_update_by_hand_when_the_path_got_better():
-    strategy = DynamicRandomTesting((1, 3), 0.5, 0.1, 0.05)
-    strategy.observe(np.array([[0, 0, 0]], dtype=bool), 1 / 150)
-    strategy.observe(np.array([[1, 0, 1]], dtype=bool), 1 / 100)  # better: s = -1
+    strategy = drt((1, 3), 0.5, 0.1, 0.05)
+    strategy.update(np.array([[0, 0, 0]], dtype=bool), 1 / 150)
+    strategy.update(np.array([[1, 0, 1]], dtype=bool), 1 / 100)  # better: s = -1
     assert strategy.profile == pytest.approx(np.array([[0.4, 0.55, 0.4]]))
-    strategy.observe(np.array([[0, 1, 0]], dtype=bool), 1 / 100)  # equal: s = 0
+    strategy.update(np.array([[0, 1, 0]], dtype=bool), 1 / 100)  # equal: s = 0
     assert strategy.profile == pytest.approx(np.array([[0.4, 0.55, 0.4]]))
 
 
 def test_a_failure_has_quality_zero_and_pulls_towards_its_obstacles():
-    strategy = DynamicRandomTesting((1, 2), 0.5, 0.1, 0.05)
-    strategy.observe(np.array([[0, 0]], dtype=bool), 1 / 100)
-    strategy.observe(np.array([[1, 0]], dtype=bool), 0.0)
+    strategy = drt((1, 2), 0.5, 0.1, 0.05)
+    strategy.update(np.array([[0, 0]], dtype=bool), 1 / 100)
+    strategy.update(np.array([[1, 0]], dtype=bool), 0.0)
     assert strategy.profile == pytest.approx(np.array([[0.6, 0.45]]))
 
 
@@ -63,9 +71,9 @@ def test_update_stays_a_probability(profile, matrix, sign_, delta, delta_prime):
 
 
 def test_random_testing_keeps_the_profile():
-    strategy = RandomTesting((2, 2), 0.3)
+    strategy = RandomTesting(workspace((2, 2)), 0.3, np.random.default_rng(0))
     for quality in (0.01, 0.0, 0.02):
-        strategy.observe(np.ones((2, 2), dtype=bool), quality)
+        strategy.observe([np.ones((2, 2), dtype=bool)], [quality])
     assert strategy.profile.tolist() == [[0.3, 0.3], [0.3, 0.3]]
 
 
@@ -75,3 +83,70 @@ def test_make_strategy_reads_the_settings():
     assert drt.profile.shape == (2, 5) and (drt.profile == 0.25).all()
     assert (drt.delta, drt.delta_prime) == (0.2, 0.1)
     assert isinstance(make_strategy(make_settings(budget=1, strategy="random")), RandomTesting)
+
+
+def counted_detour(scenario):
+    """Along the lower edge, with a back-and-forth of length 2 for every obstacle: longer with more."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    path = [(x0, y0), (x0, 0.0), (x1, 0.0)]
+    for _ in range(int(scenario.matrix.sum())):
+        path += [(x1 - 1.0, 0.0), (x1, 0.0)]
+    return path + [(x1, y1)]
+
+
+def test_cem_learns_to_draw_longer_paths():
+    from pytest_drt import falsify
+
+    result = falsify(counted_detour, budget=math.inf, iterations=200, strategy="cem", explore=True, seed=1)
+    lengths = [record.length for record in result.history]
+    first, last = np.mean(lengths[:40]), np.mean(lengths[-40:])
+    assert last > first + 30  # 15 more obstacles, on a grid of 9 x 9 (79 cells can hold one)
+    random = falsify(counted_detour, budget=math.inf, iterations=200, strategy="random", explore=True, seed=1)
+    assert np.mean([r.length for r in random.history][-40:]) < last - 20
+
+
+def test_cem_update_by_hand():
+    from pytest_drt.strategies import CrossEntropy
+
+    strategy = CrossEntropy(workspace((1, 3)), 0.5, np.random.default_rng(0), 4, 0.5, 0.5, 0.1)
+    layouts = [np.array([[1, 0, 0]], dtype=bool), np.array([[1, 1, 0]], dtype=bool)]
+    layouts += [np.array([[0, 0, 0]], dtype=bool), np.array([[0, 0, 1]], dtype=bool)]
+    strategy.observe(layouts, [1 / 150, 0.0, 1 / 100, None])  # elite: the failure (0) and 1/150
+    # elite mean [1, 0.5, 0]; X = 0.5 * mean + 0.5 * 0.5, kept in [0.1, 0.9]
+    assert strategy.profile == pytest.approx(np.array([[0.75, 0.5, 0.25]]))
+    strategy.observe(layouts[3:], [None])  # no signal: X stays
+    assert strategy.profile == pytest.approx(np.array([[0.75, 0.5, 0.25]]))
+    assert len(strategy.propose()) == 4
+
+
+def test_drt_with_batch_1_is_the_papers_loop_bit_for_bit():
+    """The matrices of a DRT campaign are the draws of default_rng(campaign seed), one rng.random
+    per scenario, from the profile eq. (1) gives after the previous scenario."""
+    from pytest_drt import falsify
+
+    result = falsify(counted_detour, budget=math.inf, iterations=30, explore=True, seed=7)
+    space = workspace((9, 9))
+    rng = np.random.default_rng(7)
+    profile = np.full((9, 9), 0.5)
+    previous = None
+    for record in result.history:
+        assert (record.matrix == ((rng.random((9, 9)) < profile) & space.can_hold)).all()
+        if previous is not None:
+            profile = drt_update(profile, record.matrix, sign(previous - record.quality), 0.1, 0.05)
+        previous = record.quality
+    assert (profile == result.profile).all()
+
+
+def test_one_registry_of_strategies():
+    import json
+    from pathlib import Path
+
+    from pytest_drt.settings import STRATEGY_NAMES, STRATEGY_PARAMETERS
+    from pytest_drt.strategies import STRATEGIES
+
+    root = Path(__file__).resolve().parent.parent
+    schema = json.loads((root / "pytest_drt" / "report" / "schema.json").read_text())
+    assert tuple(STRATEGIES) == STRATEGY_NAMES == tuple(STRATEGY_PARAMETERS)
+    assert schema["$defs"]["campaign"]["properties"]["label"]["enum"] == list(STRATEGY_NAMES)
+    readme = (root / "README.md").read_text()
+    assert all(f"`strategy=\"{name}\"`" in readme for name in STRATEGY_NAMES)

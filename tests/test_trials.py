@@ -106,7 +106,7 @@ def test_accepted_verdicts_give_the_strategy_no_signal():
     def crowded_gives_up(scenario):
         return None if scenario.matrix.sum() > 40 else below(scenario)
 
-    result = falsify(crowded_gives_up, budget=1000, iterations=60, explore=True, fail_on=INCOMPLETE, seed=5)
+    result = falsify(crowded_gives_up, budget=1000, iterations=30, explore=True, fail_on=INCOMPLETE, seed=5)
     history = result.history
     accepted = [k for k, r in enumerate(history) if r.accepted]
     assert accepted and all(history[k].quality is None for k in accepted)

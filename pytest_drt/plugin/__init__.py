@@ -44,10 +44,14 @@ INI_SETTINGS = {
     "region": "default region as WIDTH,HEIGHT or XMIN,YMIN,XMAX,YMAX (100,100)",
     "start": "default start as X,Y (mid-height of the left edge)",
     "goal": "default goal as X,Y (mid-height of the right edge)",
-    "strategy": "default search strategy: drt or random (drt)",
+    "strategy": "default search strategy: drt, random, cem or hypothesis (drt)",
     "delta": "default profile step towards an obstacle (0.1)",
     "delta_prime": "default profile step away from a free cell (0.05)",
     "initial": "default initial obstacle probability per cell (0.5)",
+    "batch": "layouts a batch strategy proposes at once (random 1, cem 20)",
+    "elite": "cem: the fraction of a batch, of lowest quality, the profile learns from (0.2)",
+    "smoothing": "cem: how far the profile moves towards the elite's mean each batch (0.7)",
+    "epsilon": "cem: every cell's probability stays in [epsilon, 1 - epsilon] (0.02)",
     "explore": "run every iteration instead of stopping at the first failure: true/false (false)",
     "fail_on": "verdict kinds that fail a test, e.g. 'collision, error, invalid, endpoints, bounds' (all)",
     "repeats": "trial seeds per scenario (1)",
@@ -66,7 +70,8 @@ INI_SETTINGS = {
 }
 MARKER_HELP = (
     "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
-    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, explore=False, fail_on=(every failing kind), "
+    "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, batch=None, elite=0.2, smoothing=0.7, "
+    "epsilon=0.02, explore=False, fail_on=(every failing kind), "
     "repeats=1, aggregate='max', seed_globals=True, shrink=True, shrink_calls=500, shrink_time=300, "
     "shrink_seeds=1, confirm=20, min_fail_rate=0, isolate=False, timeout=inf, max_time=inf, max_saved=20): run a "
     "Dynamic Random Testing campaign through the "

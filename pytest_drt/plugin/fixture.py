@@ -150,17 +150,17 @@ class DrtScenarios:
                 finish()
         self._keep(result)
         if self._compare == "random" and result.history:
-            self._keep(compare_with_random(runner, result), "random")
+            self._keep(compare_with_random(runner, result), "comparison")
         if not result.passed:
             pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
         return result
 
-    def _keep(self, result: Result, label: str = "drt") -> None:
+    def _keep(self, result: Result, role: str = "main") -> None:
         from ..report.data import campaign_data, longest
 
         self.results.append(result)
-        self.campaigns.append(campaign_data(result, label))
-        if label != "drt":
+        self.campaigns.append(campaign_data(result, role))
+        if role != "main":
             return
         if self.saved is not None:
             self.saved.record(result)

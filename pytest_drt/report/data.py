@@ -133,11 +133,16 @@ def longest(records: tuple[ScenarioRecord, ...]) -> ScenarioRecord | None:
 
 
 def profile_snapshots(result: Result) -> list[dict[str, Any]]:
-    history = result.history
+    """X at a few points of the campaign (the kept profile at or before each fraction of its
+    scenarios) and at its end; none for a strategy without a profile."""
+    if result.profile is None:
+        return []
+    kept = [record for record in result.history if record.profile is not None]
     picked: dict[int, Any] = {}
     for fraction in PROFILE_SNAPSHOTS:
-        if history:
-            record = history[min(int(fraction * len(history)), len(history) - 1)]
+        if kept:
+            at = result.history[min(int(fraction * len(result.history)), len(result.history) - 1)].iteration
+            record = max((record for record in kept if record.iteration <= at), key=lambda r: r.iteration)
             if record.profile is not None:
                 picked[record.iteration] = record.profile.tolist()
     snapshots = [{"iteration": iteration, "profile": profile} for iteration, profile in sorted(picked.items())]
@@ -145,15 +150,17 @@ def profile_snapshots(result: Result) -> list[dict[str, Any]]:
     return snapshots
 
 
-def campaign_data(result: Result, label: str) -> dict[str, Any]:
-    """A campaign as the report needs it. ``label`` names it (``"drt"``, ``"random"``)."""
+def campaign_data(result: Result, role: str = "main") -> dict[str, Any]:
+    """A campaign as the report needs it, labelled by its strategy's name. ``role`` is ``"main"``
+    (the test's own campaign) or ``"comparison"`` (the ``--drt-compare=random`` campaign beside it)."""
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     failure = result.failure
     minimal = result.minimal
     worst = longest(result.history)
     return {
-        "label": label,
+        "label": settings.strategy,
+        "role": role,
         "strategy": settings.strategy,
         "seed": result.seed,
         "settings": {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()},
@@ -198,8 +205,8 @@ def worst_length(campaign: dict[str, Any]) -> float | None:
 def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     """A12 of DRT's path lengths over random testing's, when both ran (``--drt-compare=random``);
     also of the worst lengths when several campaign pairs ran."""
-    drt = [c for c in campaigns if c["label"] == "drt"]
-    random = [c for c in campaigns if c["label"] == "random"]
+    drt = [c for c in campaigns if c["role"] == "main"]
+    random = [c for c in campaigns if c["role"] == "comparison"]
     drt_lengths = [length for c in drt for length in lengths_of(c)]
     random_lengths = [length for c in random for length in lengths_of(c)]
     if not drt_lengths or not random_lengths:

@@ -153,7 +153,7 @@ def _test_section(test: dict[str, Any]) -> str:
         f'<section class="test" id="{anchor(test["nodeid"])}" data-nodeid="{escape(test["nodeid"])}">',
         f'<h2>{escape(test["nodeid"])}<span class="badge {escape(outcome)}">{escape(outcome)}</span></h2>',
     ]
-    drt = [c for c in campaigns if c["label"] == "drt"]
+    drt = [c for c in campaigns if c["role"] == "main"]
     main = drt[0] if drt else campaigns[0]
     budget = main["settings"]["budget"]
     parts.append("<h3>Path length per scenario</h3>")
@@ -179,7 +179,7 @@ def _test_section(test: dict[str, Any]) -> str:
             parts.append('<div class="plots">' + "".join(drawings) + "</div>")
         if campaign["strategy"] == "random":
             parts.append(f"<p>Pure random testing: X stays at {campaign['settings']['initial']:g} in every cell.</p>")
-        elif campaign["scenarios"]:
+        elif campaign["scenarios"] and campaign["profiles"]:
             profile = plots.profile_plot(campaign["profiles"], campaign["scenarios"])
             parts.append('<div class="plots">' + _figure(profile, "test profile X") + "</div>")
     parts.append("</section>")

@@ -25,7 +25,7 @@ def lengths_plot(campaigns: list[dict[str, Any]], budget: float | None) -> str:
     figure = Figure(figsize=(7.5, 3.4))
     axes = figure.add_subplot()
     for campaign in campaigns:
-        drt = campaign["label"] == "drt"
+        drt = campaign["role"] == "main"
         colour = DRT_COLOUR if drt else RANDOM_COLOUR
         style = "-" if drt else "--"
         points = [(k + 1, length) for k, length in enumerate(campaign["lengths"]) if length is not None]

@@ -13,7 +13,7 @@ HEADER = ("test", "scenarios", "worst / budget", "verdict", "obstacles", "time")
 
 
 def _row(test: dict[str, Any]) -> tuple[str, ...]:
-    drt = [c for c in test["campaigns"] if c["label"] == "drt"] or test["campaigns"]
+    drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
     lengths = [length for c in drt for length in c["lengths"] if length is not None]
     budget = drt[0]["settings"]["budget"]
