@@ -156,8 +156,13 @@ class Campaign:
     def run(self) -> Result:
         try:
             with self.runner:
-                if not self.replay():
-                    self.search()
+                try:
+                    if not self.replay():
+                        self.search()
+                finally:
+                    close = getattr(self.strategy, "close", None)  # a strategy with a thread of its own
+                    if close is not None:
+                        close()
         except KeyboardInterrupt as interrupt:
             raise CampaignInterrupted(self.result(interrupted=True)) from interrupt
         except BaseException as stopped:  # a test harness stopping the test (pytest-timeout, say)

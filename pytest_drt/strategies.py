@@ -3,7 +3,8 @@
 The interface (:class:`Strategy`) is three members: ``propose()`` (the next batch of obstacle
 matrices C, cells that cannot hold an obstacle left free; an empty batch ends the search),
 ``observe(matrices, qualities)`` (their qualities Q, in order; None is no signal, see below) and
-``profile`` (the current X, rows x cols in [0, 1], or None for a strategy without one). The
+``profile`` (the current X, rows x cols in [0, 1], or None for a strategy without one); a strategy
+with a thread of its own may add ``close()``, which the campaign calls when it ends. The
 registry :data:`STRATEGIES` builds them by the name ``settings.strategy`` gives; the names and
 their parameters are :data:`pytest_drt.settings.STRATEGY_NAMES` (the settings check, the JSON
 schema and the README read the same list).

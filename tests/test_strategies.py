@@ -149,4 +149,4 @@ def test_one_registry_of_strategies():
     assert tuple(STRATEGIES) == STRATEGY_NAMES == tuple(STRATEGY_PARAMETERS)
     assert schema["$defs"]["campaign"]["properties"]["label"]["enum"] == list(STRATEGY_NAMES)
     readme = (root / "README.md").read_text()
-    assert all(f"`strategy=\"{name}\"`" in readme for name in STRATEGY_NAMES)
+    assert all(f'`strategy="{name}"`' in readme for name in STRATEGY_NAMES)
