@@ -9,6 +9,7 @@ import math
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -20,7 +21,7 @@ from .result import Result
 from .runner import Call, InProcessRunner, Planner, Runner
 from .scenario import Example, Workspace
 from .seeds import comparison_seed, confirmation_seed, scenario_seed, trial_seed
-from .settings import DrtVacuousWarning, Settings, make_settings, vacuous_reasons
+from .settings import DrtVacuousWarning, Settings, make_settings, vacuous_reasons, worker_count
 from .shrink import Shrinker, plan_layout
 from .strategies import make_strategy
 from .verdicts import Judge
@@ -49,15 +50,34 @@ class CampaignInterrupted(KeyboardInterrupt):
         self.result = result
 
 
-def make_runner(planner: Planner, settings: Settings) -> Runner:
-    """The runner ``settings`` ask for, around ``planner``: a worker process with ``isolate``
-    (raises :class:`pytest_drt.worker.PlannerNotPicklable` for a planner it cannot send), else this
-    process."""
-    if settings.isolate:
+def make_runner(
+    planner: Planner, settings: Settings, executor: Executor | None = None, parallelism: int | None = None
+) -> Runner:
+    """The runner ``settings`` ask for, around ``planner``: tasks of ``executor`` when one is given
+    (``parallelism`` of them at once: default ``workers``); a pool of worker processes with
+    ``workers`` > 1; one worker process with ``isolate``; else this process. Raises
+    :class:`pytest_drt.worker.PlannerNotPicklable` for a planner that cannot leave this process."""
+    workers = worker_count(settings.workers)
+    if executor is not None:
+        from .executors import ExecutorRunner
+
+        return ExecutorRunner(
+            planner,
+            executor,
+            seed_globals=settings.seed_globals,
+            timeout=settings.timeout,
+            parallelism=parallelism or max(workers, 2),
+        )
+    if settings.isolate or workers > 1:
         from .worker import WorkerRunner
 
-        return WorkerRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout)
+        return WorkerRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout, workers=workers)
     return InProcessRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout)
+
+
+def parallelism_of(runner: Runner) -> int:
+    """How many calls ``runner`` makes at once (1 for runners that do not say)."""
+    return int(getattr(runner, "parallelism", 1))
 
 
 @dataclass(frozen=True)
@@ -322,10 +342,11 @@ class Campaign:
         own = [layout.lead_seed] if recheck else []
         calls = [Call(scenario, seed) for seed in own + seeds]
         trials = []
-        for start in range(0, len(calls), CONFIRM_BATCH):
+        width = max(CONFIRM_BATCH, parallelism_of(self.runner))
+        for start in range(0, len(calls), width):
             if start and self.out_of_time():
                 break
-            trials += self.runner.run(calls[start : start + CONFIRM_BATCH])
+            trials += self.runner.run(calls[start : start + width])
         kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
         return Confirmation(
             kind,
@@ -409,18 +430,21 @@ def falsify(
     *,
     examples: Sequence[Example] = (),
     runner: Runner | None = None,
+    executor: Executor | None = None,
     **settings: Any,
 ) -> Result:
     """Run a DRT campaign against ``planner`` and return what it found.
 
     ``budget`` is the longest acceptable path; ``settings`` takes the names of
     :class:`pytest_drt.Settings` (``iterations``, ``grid``, ``region``, ``start``, ``goal``,
-    ``seed`` (default 0), ``strategy``, ``delta``, ``delta_prime``, ``initial``, ``explore``,
-    ``fail_on``, ``repeats``, ``aggregate``, ``seed_globals``, ``shrink``, ``shrink_calls``,
-    ``shrink_time``, ``shrink_seeds``, ``confirm``, ``min_fail_rate``). ``examples`` are layouts
-    replayed before the search, as :class:`pytest_drt.Example`. ``runner`` makes the planner calls
-    (default: :class:`pytest_drt.InProcessRunner` around ``planner``). Raises
+    ``seed`` (default 0), ``strategy``, ``explore``, ``fail_on``, ``repeats``, ``confirm``,
+    ``workers``, ... : the README's settings table). ``examples`` are layouts replayed before the
+    search, as :class:`pytest_drt.Example`. The planner calls go to ``runner`` when given, else
+    to ``executor`` (any ``concurrent.futures.Executor``: a ``ProcessPoolExecutor``, a Dask
+    client's ``get_executor()``), else to what ``settings`` ask for (:func:`make_runner`). Raises
     :class:`pytest_drt.SettingsError` for a bad setting.
     """
     chosen = make_settings(budget=budget, **settings)
-    return run_campaign(make_runner(planner, chosen) if runner is None else runner, chosen, examples)
+    if runner is None:
+        runner = make_runner(planner, chosen, executor)
+    return run_campaign(runner, chosen, examples)

@@ -76,6 +76,8 @@ class Settings:
     confirm: int = 20
     min_fail_rate: float = 0.0
     isolate: bool = False
+    workers: int | str = 1
+    chains: int = 1
     timeout: float = math.inf
     max_time: float = math.inf
     max_saved: int = 20
@@ -201,6 +203,28 @@ def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
     return check
 
 
+def _workers(value: Any) -> int | str:
+    if value == "auto":
+        return "auto"
+    if not _is_whole(value) or value < 1:
+        raise SettingsError(
+            "workers", value, "a whole number >= 1 or 'auto' (worker processes making planner calls at once)"
+        )
+    return int(value)
+
+
+def worker_count(workers: int | str) -> int:
+    """How many worker processes ``workers`` means here: ``"auto"`` is this machine's cores,
+    shared among the pytest-xdist workers when there are some (PYTEST_XDIST_WORKER_COUNT)."""
+    if workers != "auto":
+        return int(workers)
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    sharing = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
+    return max(1, cores // max(1, sharing))
+
+
 def _fraction(name: str, meaning: str) -> Callable[[Any], float]:
     def check(value: Any) -> float:
         if not _is_number(value) or not 0 < value <= 1:
@@ -273,6 +297,8 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
     "min_fail_rate": _unit("min_fail_rate"),
     "isolate": _flag("isolate"),
+    "workers": _workers,
+    "chains": _count("chains", 1, "independent campaigns from derived seeds, merged"),
     "batch": _count("batch", 1, "layouts a batch strategy proposes at once; default random 1, cem 20"),
     "elite": _fraction("elite", "the fraction of a cem batch, of lowest quality, that the profile learns from"),
     "smoothing": _fraction("smoothing", "how far cem moves the profile towards its elite's mean each batch"),
@@ -359,6 +385,8 @@ def parse_ini(name: str, text: str) -> Any:
             return False
         return text
     if name in ("strategy", "aggregate") and text in (*STRATEGY_NAMES, *AGGREGATES):
+        return text
+    if name == "workers" and text == "auto":
         return text
     return _parse_number(text)
 

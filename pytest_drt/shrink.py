@@ -42,9 +42,34 @@ def plan_layout(
     ``scenario.seed``; it fails when at least ``needed`` of them give ``kind`` (None: any kind in
     ``fail_on``). Replayed layouts are planned this way too, so a regression line replays what
     shrinking saw. Returns the record and how many trials failed that way."""
-    calls = [Call(scenario, shrink_seed(scenario.seed, index)) for index in range(seeds)]
+    return plan_layouts(runner, judge, [scenario], iteration, origin, seeds, kind, needed)[0]
+
+
+def plan_layouts(
+    runner: Runner,
+    judge: Judge,
+    scenarios: Sequence[Scenario],
+    iteration: int,
+    origin: str,
+    seeds: int,
+    kind: str | None,
+    needed: int,
+) -> list[tuple[ScenarioRecord, int]]:
+    """:func:`plan_layout` for several layouts, as one batch of runner calls."""
+    calls = [Call(scenario, shrink_seed(scenario.seed, index)) for scenario in scenarios for index in range(seeds)]
     trials = runner.run(calls)
-    return judge.layout(scenario, trials, iteration, origin, base_seed=scenario.seed, kind=kind, needed=needed)
+    return [
+        judge.layout(
+            scenario,
+            trials[k * seeds : (k + 1) * seeds],
+            iteration,
+            origin,
+            base_seed=scenario.seed,
+            kind=kind,
+            needed=needed,
+        )
+        for k, scenario in enumerate(scenarios)
+    ]
 
 
 class ShrinkBound(Exception):
@@ -89,12 +114,17 @@ class Shrinker:
         self.calls = 0
         self.planner_seconds = 0.0
         self._verdicts: dict[frozenset[Cell], bool] = {frozenset(failure.cells): True}
+        self._records: dict[frozenset[Cell], ScenarioRecord] = {frozenset(failure.cells): failure}
+        self._charged: set[frozenset[Cell]] = {frozenset(failure.cells)}
+        """Layouts the serial order has asked about: only those count as calls spent."""
+        self.parallelism = int(getattr(runner, "parallelism", 1))
         self._started = time.perf_counter()
 
     def fails(self, layout: Layout) -> bool:
-        """Whether ``layout`` still fails like the original (cached; ``len(seeds)`` planner calls when new)."""
+        """Whether ``layout`` still fails like the original: ``len(seeds)`` planner calls the first
+        time it is asked (cached after; planned ahead by :meth:`first_failing` with a pool)."""
         key = frozenset(layout)
-        if key in self._verdicts:
+        if key in self._charged:
             return self._verdicts[key]
         if self.calls + len(self.seeds) > self.max_calls:
             raise ShrinkBound("shrink_calls")
@@ -103,29 +133,49 @@ class Shrinker:
             raise ShrinkBound("max_time")
         if now - self._started >= self.max_seconds:
             raise ShrinkBound("shrink_time")
-        scenario = self.workspace.scenario(self.workspace.matrix(layout), self.failure.seed)
-        record, _ = plan_layout(
-            self.runner,
-            self.judge,
-            scenario,
-            self.failure.iteration,
-            "shrink",
-            len(self.seeds),
-            self.failure.kind,
-            self.needed,
-        )
+        if key not in self._records:
+            self._plan([layout])
+        record = self._records[key]
+        self._charged.add(key)
         self.calls += len(record.trials)
-        self.planner_seconds += record.planner_seconds
-        still = record.failed
-        self._verdicts[key] = still
+        still = self._verdicts[key]
         if still and record.obstacle_count < self.best.obstacle_count:
             self.best = record
         if self.tick is not None:
             self.tick()
         return still
 
+    def _plan(self, layouts: Sequence[Layout]) -> None:
+        scenarios = [self.workspace.scenario(self.workspace.matrix(layout), self.failure.seed) for layout in layouts]
+        planned = plan_layouts(
+            self.runner,
+            self.judge,
+            scenarios,
+            self.failure.iteration,
+            "shrink",
+            len(self.seeds),
+            self.failure.kind,
+            self.needed,
+        )
+        for layout, (record, _) in zip(layouts, planned):
+            key = frozenset(layout)
+            self._records[key] = record
+            self._verdicts[key] = record.failed
+            self.planner_seconds += record.planner_seconds
+
     def first_failing(self, candidates: Sequence[Layout]) -> int | None:
-        """The index of the first candidate that still fails, trying them in order."""
+        """The index of the first candidate that still fails, in order. With a runner that makes
+        several calls at once, the round's new candidates are planned together first (as many as
+        ``shrink_calls`` leaves room for); the answer, the calls counted and the bounds are those
+        of the serial order, so the minimal layout is the same."""
+        if self.parallelism > 1:
+            fresh = list(
+                dict.fromkeys(frozenset(layout) for layout in candidates if frozenset(layout) not in self._records)
+            )
+            room = max(0, (self.max_calls - self.calls) // max(1, len(self.seeds)))
+            ahead = [tuple(sorted(key)) for key in fresh[:room]]
+            if len(ahead) > 1:
+                self._plan(ahead)
         return next((index for index, layout in enumerate(candidates) if self.fails(layout)), None)
 
     def shrink(self) -> Minimal:

@@ -18,6 +18,7 @@ import contextlib
 import math
 import os
 import pickle
+import queue
 import signal
 import socket
 import subprocess
@@ -25,6 +26,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from multiprocessing.connection import Connection
 from types import TracebackType
@@ -143,51 +145,29 @@ class _Worker:
             os.unlink(self.output)
 
 
-class WorkerRunner:
-    """Calls the planner in a worker process (``isolate=True``); see the module docstring.
+class _Slot:
+    """One place in the pool: a worker process, started on demand and again after a death."""
 
-    Raises :class:`PlannerNotPicklable` at once for a planner that cannot be pickled. Costs one
-    process start (an interpreter, numpy and the planner's module) when the first call is made
-    and after every crash or timeout, and a pickled round trip per call.
-    """
-
-    def __init__(self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf) -> None:
-        if not callable(planner):
-            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
-        self.planner = planner
-        self.payload = check_picklable(planner)
+    def __init__(self, payload: bytes, seed_globals: bool, timeout: float) -> None:
+        self.payload = payload
         self.seed_globals = seed_globals
         self.timeout = timeout
+        self.worker: _Worker | None = None
         self.starts = 0
-        """Worker processes started so far."""
-        self._worker: _Worker | None = None
 
-    def __repr__(self) -> str:
-        return f"WorkerRunner({self.planner!r}, seed_globals={self.seed_globals}, timeout={self.timeout:g})"
+    def stop(self) -> None:
+        if self.worker is not None:
+            self.worker.stop()
+            self.worker = None
 
-    def __enter__(self) -> WorkerRunner:
-        return self
-
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
-    ) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Stop the worker, if one runs."""
-        if self._worker is not None:
-            self._worker.stop()
-            self._worker = None
-
-    def run(self, calls: Sequence[Call]) -> list[Trial]:
-        return [self._call(call) for call in calls]
-
-    def _call(self, call: Call) -> Trial:
-        if self._worker is None or not self._worker.alive():
-            self.close()
-            self._worker = _Worker(self.payload, self.seed_globals)
+    def call(self, call: Call) -> Trial:
+        """One call in this slot's worker: a trial, ``crashed`` when the worker died, ``timeout``
+        (and the worker killed) when it ran past the timeout."""
+        if self.worker is None or not self.worker.alive():
+            self.stop()
+            self.worker = _Worker(self.payload, self.seed_globals)
             self.starts += 1
-        worker = self._worker
+        worker = self.worker
         scenario = call.scenario
         started = time.perf_counter()
         try:
@@ -203,12 +183,89 @@ class WorkerRunner:
             code = worker.exit_code()
             seconds = time.perf_counter() - started
             output = _read_tail(worker.output)
-            self.close()
+            self.stop()
             return Trial(call.seed, None, "crashed", seconds, None, output, describe_exit(code))
         output = _read_tail(worker.output)
-        self.close()
+        self.stop()
         detail = f"the planner call ran past timeout={self.timeout:g}s; its worker process was killed"
         return Trial(call.seed, None, "timeout", time.perf_counter() - started, None, output, detail)
+
+
+class WorkerRunner:
+    """Calls the planner in worker processes: one (``isolate=True``) or a pool of ``workers``
+    (``workers=N``), each loading the planner once; see the module docstring.
+
+    A batch of calls is spread over the pool, one call per worker at a time, and the trials come
+    back in the order of the calls: which worker made a call changes nothing, as long as the
+    planner keeps no state between calls (the global generators are seeded per call). A death or
+    a timeout costs only its own worker, which restarts on its next call.
+
+    Raises :class:`PlannerNotPicklable` at once for a planner that cannot be pickled. Costs one
+    process start (an interpreter, numpy and the planner's module) per worker when it makes its
+    first call and after every crash or timeout, and a pickled round trip per call.
+    """
+
+    def __init__(
+        self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf, workers: int = 1
+    ) -> None:
+        if not callable(planner):
+            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        self.planner = planner
+        self.payload = check_picklable(planner)
+        self.seed_globals = seed_globals
+        self.timeout = timeout
+        self.parallelism = workers
+        """How many calls run at once: the engine hands batches this wide to the pool."""
+        self._slots = [_Slot(self.payload, seed_globals, timeout) for _ in range(workers)]
+        self._idle: queue.SimpleQueue[_Slot] = queue.SimpleQueue()
+        for slot in self._slots:
+            self._idle.put(slot)
+        self._threads: ThreadPoolExecutor | None = None
+
+    @property
+    def starts(self) -> int:
+        """Worker processes started so far."""
+        return sum(slot.starts for slot in self._slots)
+
+    @property
+    def _worker(self) -> _Worker | None:  # the first worker, for tests of a single one
+        return self._slots[0].worker
+
+    def __repr__(self) -> str:
+        return (
+            f"WorkerRunner({self.planner!r}, seed_globals={self.seed_globals}, timeout={self.timeout:g}, "
+            f"workers={self.parallelism})"
+        )
+
+    def __enter__(self) -> WorkerRunner:
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
+    ) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Stop every worker and the threads that wait on them."""
+        for slot in self._slots:
+            slot.stop()
+        if self._threads is not None:
+            self._threads.shutdown(wait=True, cancel_futures=True)
+            self._threads = None
+
+    def run(self, calls: Sequence[Call]) -> list[Trial]:
+        if self.parallelism == 1 or len(calls) < 2:
+            return [self._one(call) for call in calls]
+        if self._threads is None:
+            self._threads = ThreadPoolExecutor(self.parallelism, thread_name_prefix="pytest-drt-pool")
+        return list(self._threads.map(self._one, calls))
+
+    def _one(self, call: Call) -> Trial:
+        slot = self._idle.get()
+        try:
+            return slot.call(call)
+        finally:
+            self._idle.put(slot)
 
 
 def serve(descriptor: int) -> None:

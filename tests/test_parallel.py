@@ -1,0 +1,97 @@
+"""Campaigns that spread: a pool of worker processes, any executor, Dask; the same results as serial."""
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import faulty_planners as faulty
+import pytest
+
+from pytest_drt import failure_message, falsify
+from pytest_drt.campaign import make_runner
+from pytest_drt.settings import make_settings, worker_count
+
+EXPLORE = dict(budget=250, iterations=40, explore=True, repeats=4, confirm=8, seed=3)
+
+
+def signature(result):
+    """Everything a campaign found, timings aside."""
+    return (
+        [(r.iteration, r.verdict, [t.seed for t in r.trials], r.matrix.tolist()) for r in result.history],
+        [(r.kind, r.layout.cells, r.layout.seed, r.minimal.calls, r.confirmation.kinds) for r in result.reproductions],
+        failure_message(result),
+    )
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return signature(falsify(faulty.chatters, **EXPLORE))
+
+
+def test_a_pool_of_two_workers_gives_the_serial_result(serial):
+    assert signature(falsify(faulty.chatters, workers=2, **EXPLORE)) == serial
+
+
+def test_a_process_pool_executor_gives_the_serial_result(serial):
+    with ProcessPoolExecutor(2) as executor:
+        assert signature(falsify(faulty.chatters, executor=executor, **EXPLORE)) == serial
+
+
+def test_a_dask_local_cluster_gives_the_serial_result(serial):
+    pytest.importorskip("distributed")
+    from pytest_drt.executors import DaskSession
+
+    session = DaskSession("local")
+    try:
+        runner = session.runner(faulty.chatters)
+        assert runner.parallelism == 2
+        assert signature(falsify(faulty.chatters, runner=runner, **EXPLORE)) == serial
+    finally:
+        session.close()
+
+
+def test_shrinking_with_a_pool_reaches_the_serial_layout_with_the_serial_calls():
+    def both(**options):
+        result = falsify(faulty.segfaults, isolate=True, budget=250, iterations=30, confirm=4, seed=1, **options)
+        return result.minimal.cells, result.minimal.calls, result.minimal.bound
+
+    assert both(workers=2) == both()
+    assert both(workers=2, shrink_calls=3) == both(shrink_calls=3)  # the bound bites at the same candidate
+
+
+def test_a_segfault_under_a_pool_is_a_crash_not_a_hung_pool():
+    started = time.perf_counter()
+    result = falsify(faulty.segfaults, workers=2, budget=250, iterations=30, repeats=2, confirm=4, seed=1)
+    assert result.failure.kind == "crash" and "SIGSEGV" in result.failure.verdict.detail
+    assert result.reproduction.confirmation.failures == 4 and time.perf_counter() - started < 60
+
+
+def test_a_timeout_kills_only_its_worker():
+    runner = make_runner(faulty.sleeps_forever, make_settings(budget=250, workers=2, timeout=0.5))
+    from pytest_drt import Workspace
+    from pytest_drt.runner import Call
+
+    workspace = Workspace.from_settings(make_settings(budget=250))
+    hang = workspace.scenario(workspace.matrix([(4, 4)]), 1)
+    free = workspace.scenario(workspace.matrix([]), 1)
+    with runner:
+        trials = runner.run([Call(hang, 1), Call(free, 2), Call(free, 3)])
+    assert [t.status for t in trials] == ["timeout", "returned", "returned"]
+    assert runner.starts <= 3  # the hung worker was replaced, the other kept its process
+
+
+def test_a_lost_executor_call_is_a_crash():
+    with ProcessPoolExecutor(1) as executor:
+        result = falsify(faulty.exits_0, executor=executor, budget=250, iterations=30, seed=1, shrink=False, confirm=0)
+    assert result.failure.kind == "crash" and "the executor lost the call: BrokenProcessPool" in (
+        result.failure.verdict.detail
+    )
+
+
+def test_auto_workers_share_the_cores_with_xdist(monkeypatch):
+    monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", "2")
+    import os
+
+    cores = len(os.sched_getaffinity(0))
+    assert worker_count("auto") == max(1, cores // 2) and worker_count(3) == 3
+    monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT")
+    assert worker_count("auto") == cores
