@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import contextlib
 import math
+import threading
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import Executor
+from concurrent.futures import Executor, ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -18,9 +19,9 @@ import numpy as np
 from .kinds import FAILING_KINDS
 from .records import Confirmation, Minimal, Reproduction, ScenarioRecord
 from .result import Result
-from .runner import Call, InProcessRunner, Planner, Runner
+from .runner import Call, InProcessRunner, Planner, Runner, Trial
 from .scenario import Example, Workspace
-from .seeds import comparison_seed, confirmation_seed, scenario_seed, trial_seed
+from .seeds import chain_seed, comparison_seed, confirmation_seed, scenario_seed, trial_seed
 from .settings import DrtVacuousWarning, Settings, make_settings, vacuous_reasons, worker_count
 from .shrink import Shrinker, plan_layout
 from .strategies import make_strategy
@@ -124,12 +125,17 @@ class Campaign:
         settings: Settings,
         examples: Sequence[Example] = (),
         progress: ProgressListener | None = None,
+        chain: int = 0,
+        stop: threading.Event | None = None,
     ) -> None:
         self.runner = runner
         self.progress = progress
+        self.chain = chain
+        self.stop = stop
+        """Set from another thread to stop the campaign as Ctrl-C would (chains side by side)."""
         self.settings = settings
         self.workspace = Workspace.from_settings(settings)
-        self.judge = Judge(settings)
+        self.judge = Judge(settings, chain)
         self.examples = tuple(examples)
         self.matrices = [self.workspace.matrix(example.obstacles) for example in self.examples]
         self.strategy = make_strategy(settings, self.workspace)
@@ -148,13 +154,18 @@ class Campaign:
         """Failing search scenarios so far (counted as they come, for the progress line)."""
 
     def out_of_time(self) -> bool:
-        """True (and the campaign marked stopped) once ``max_time`` is spent."""
+        """True (and the campaign marked stopped) once ``max_time`` is spent; KeyboardInterrupt
+        once another thread asked this campaign to stop."""
+        if self.stop is not None and self.stop.is_set():
+            raise KeyboardInterrupt("stopped with the other chains")
         if self.stopped is None and time.perf_counter() >= self.deadline:
             self.stopped = "max_time"
         return self.stopped is not None
 
     def report(self, phase: str) -> None:
-        """Tell the progress listener where the campaign is."""
+        """Tell the progress listener where the campaign is (and stop when asked to)."""
+        if self.stop is not None and self.stop.is_set():
+            raise KeyboardInterrupt("stopped with the other chains")
         if self.progress is None:
             return
         now = time.perf_counter()
@@ -405,7 +416,100 @@ def run_campaign(
     if warn:
         for reason in vacuous_reasons(settings):
             warnings.warn(DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}"), stacklevel=2)
+    if settings.chains > 1:
+        return run_chains(runner, settings, examples, progress)
     return Campaign(runner, settings, examples, progress).run()
+
+
+class _Shared:
+    """A runner entered once for several campaigns: theirs enter and leave it without effect."""
+
+    def __init__(self, runner: Runner) -> None:
+        self.runner = runner
+        self.parallelism = parallelism_of(runner)
+
+    def run(self, calls: Sequence[Call]) -> list[Trial]:
+        return self.runner.run(calls)
+
+    def __enter__(self) -> _Shared:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def run_chains(
+    runner: Runner, settings: Settings, examples: Sequence[Example] = (), progress: ProgressListener | None = None
+) -> Result:
+    """``chains`` independent campaigns, chain k from :func:`pytest_drt.seeds.chain_seed`, merged
+    into one result (see :func:`merge_chains`). Chain 0 replays the examples first; when one of them
+    fails, the other chains do not run. With a runner that makes several calls at once, the chains
+    run side by side (their calls share it); otherwise one after the other. The result is the same
+    either way."""
+    seeds = [chain_seed(settings.seed, index) for index in range(settings.chains)]
+    each = [replace(settings, seed=seed, chains=1) for seed in seeds]
+    started = time.perf_counter()
+    results: list[Result] = []
+    with runner:
+        shared = _Shared(runner)
+        try:
+            first = Campaign(shared, each[0], examples, progress, 0).run()
+            results.append(first)
+            if first.history or not first.replays:  # a failing replay: the search, and the chains, did not run
+                if shared.parallelism > 1:
+                    results += _side_by_side(shared, each[1:])
+                else:
+                    results += [Campaign(shared, each[k], (), progress, k).run() for k in range(1, len(each))]
+        except CampaignInterrupted as interrupt:
+            partial = [*results, *interrupt.chains] if isinstance(interrupt, _ChainsInterrupted) else [*results]
+            if not isinstance(interrupt, _ChainsInterrupted):
+                partial.append(interrupt.result)
+            raise CampaignInterrupted(merge_chains(settings, partial, started, interrupted=True)) from interrupt
+    return merge_chains(settings, results, started)
+
+
+class _ChainsInterrupted(CampaignInterrupted):
+    """Chains running side by side were stopped: what each had found, in chain order."""
+
+    def __init__(self, chains: list[Result]) -> None:
+        super().__init__(chains[0])
+        self.chains = chains
+
+
+def _side_by_side(shared: _Shared, each: Sequence[Settings]) -> list[Result]:
+    """Chains 1.. as threads that share the runner; Ctrl-C (in this thread) stops them all."""
+    stop = threading.Event()
+    campaigns = [Campaign(shared, settings, (), None, index, stop) for index, settings in enumerate(each, start=1)]
+    with ThreadPoolExecutor(len(campaigns), thread_name_prefix="pytest-drt-chain") as pool:
+        futures = [pool.submit(campaign.run) for campaign in campaigns]
+        try:
+            return [future.result() for future in futures]
+        except BaseException:
+            stop.set()
+            found = []
+            for future in futures:
+                try:
+                    found.append(future.result())
+                except CampaignInterrupted as stopped:
+                    found.append(stopped.result)
+            raise _ChainsInterrupted(found) from None
+
+
+def merge_chains(settings: Settings, results: Sequence[Result], started: float, interrupted: bool = False) -> Result:
+    """The chains' results as one, in chain order: their scenarios and reproductions one chain after
+    the other (each record knows its ``chain``), chain 0's replays and final profile. The failure
+    it reports is the first one, in chain order, that is not waived."""
+    return Result(
+        settings=settings,
+        history=tuple(record for result in results for record in result.history),
+        profile=results[0].profile if results else None,
+        seconds=time.perf_counter() - started,
+        planner_seconds=sum(result.planner_seconds for result in results),
+        interrupted=interrupted or any(result.interrupted for result in results),
+        replays=results[0].replays if results else (),
+        reproductions=tuple(reproduction for result in results for reproduction in result.reproductions),
+        stopped=next((result.stopped for result in results if result.stopped), None),
+    )
 
 
 def compare_with_random(runner: Runner, result: Result) -> Result:

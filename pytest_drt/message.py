@@ -7,6 +7,7 @@ import numpy as np
 from .records import Confirmation, Reproduction, ScenarioRecord
 from .result import Result
 from .runner import cut_line
+from .seeds import chain_seed
 from .scenario import Workspace
 from .stats import clopper_pearson
 
@@ -60,7 +61,8 @@ def where(record: ScenarioRecord, result: Result) -> str:
     """Where the scenario came from, for the verdict line."""
     if record.origin == "search":
         settings = result.settings
-        return f"iteration {record.iteration} of {settings.iterations} (strategy {settings.strategy})"
+        chain = f" of chain {record.chain} of {settings.chains}" if settings.chains > 1 else ""
+        return f"iteration {record.iteration} of {settings.iterations}{chain} (strategy {settings.strategy})"
     name = ORIGINS.get(record.origin, record.origin)
     return f"{name} #{record.iteration} (replayed before the search)"
 
@@ -72,9 +74,12 @@ def regression_line(cells: tuple[tuple[int, int], ...], seed: int) -> str:
 
 
 def seeds_line(record: ScenarioRecord, result: Result) -> str:
+    campaign = f"campaign {result.seed}"
+    if result.settings.chains > 1:
+        campaign += f", chain {record.chain} {chain_seed(result.seed, record.chain)}"
     if len(record.trials) == 1:
-        return f"seeds: campaign {result.seed}, scenario (planner) {record.seed}"
-    return f"seeds: campaign {result.seed}, scenario {record.scenario_seed}, failing trial (planner) {record.seed}"
+        return f"seeds: {campaign}, scenario (planner) {record.seed}"
+    return f"seeds: {campaign}, scenario {record.scenario_seed}, failing trial (planner) {record.seed}"
 
 
 def describe(record: ScenarioRecord, result: Result, rerun: str) -> str:

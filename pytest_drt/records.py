@@ -84,6 +84,8 @@ class ScenarioRecord:
     base_seed: int | None = None
     """For layouts planned with the shrink seeds (shrink candidates, replays): the seed they derive
     from, which replays the layout the same way. None for search scenarios."""
+    chain: int = 0
+    """With ``chains``: the chain (0-based) whose campaign planned this scenario."""
 
     @property
     def kind(self) -> str:
@@ -153,6 +155,7 @@ class ScenarioRecord:
             "path": None if self.path is None else self.path.tolist(),
             "planner_seconds": self.planner_seconds,
             "origin": self.origin,
+            "chain": self.chain,
             "trials": [trial.to_dict() for trial in self.trials],
             "failing_trials": self.failing_trials,
         }

@@ -63,9 +63,9 @@ class Result:
 
     def _waived_failures(self) -> list[ScenarioRecord]:
         waived = self.waived
-        if self.settings.explore:  # the worst failure of each kind stands for its kind
-            kinds = {reproduction.kind for reproduction in waived}
-            return [record for record in self.failures if record.kind in kinds]
+        if self.settings.explore:  # the worst failure of each kind (of each chain) stands for its kind
+            kinds = {(reproduction.failure.chain, reproduction.kind) for reproduction in waived}
+            return [record for record in self.failures if (record.chain, record.kind) in kinds]
         return [reproduction.failure for reproduction in waived]
 
     @property

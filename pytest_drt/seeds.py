@@ -47,6 +47,12 @@ def trial_seed(scenario: int, trial: int) -> int:
     return scenario if trial == 0 else derive_seed("trial", scenario, trial)
 
 
+def chain_seed(campaign: int, chain: int) -> int:
+    """The campaign seed of chain ``chain`` (0-based) of a campaign with ``chains``; chain 0 is the
+    campaign itself."""
+    return campaign if chain == 0 else derive_seed("chain", campaign, chain)
+
+
 def example_seed(campaign: int, index: int) -> int:
     """The planner seed of the ``index``-th ``drt_example`` (1-based) written without ``seed=``."""
     return derive_seed("example", campaign, index)

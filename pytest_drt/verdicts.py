@@ -48,10 +48,12 @@ def aggregate_name(aggregate: str | float, trials: int) -> str:
 class Judge:
     """Judges trials and scenarios for one campaign."""
 
-    def __init__(self, settings: Settings) -> None:
+    def __init__(self, settings: Settings, chain: int = 0) -> None:
         self.budget = settings.budget
         self.fail_on = frozenset(settings.fail_on)
         self.aggregate = settings.aggregate
+        self.chain = chain
+        """The chain the records belong to (``chains``)."""
 
     def trial(self, trial: Trial, scenario: Scenario) -> TrialRecord:
         """The verdict on one trial: ``crash`` or ``timeout`` from how the call ended, else the oracle's."""
@@ -87,7 +89,9 @@ class Judge:
         verdict, lead = self.aggregated(judged)
         failed = self.counts(verdict)
         accepted = verdict.failed and not failed
-        return ScenarioRecord(iteration, scenario.matrix, profile, judged, verdict, failed, lead, origin, accepted)
+        return ScenarioRecord(
+            iteration, scenario.matrix, profile, judged, verdict, failed, lead, origin, accepted, None, self.chain
+        )
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
         """The scenario's verdict and the index of the trial that stands for it."""
@@ -134,6 +138,6 @@ class Judge:
             failed = False
         accepted = verdict.failed and not self.counts(verdict)
         record = ScenarioRecord(
-            iteration, scenario.matrix, None, judged, verdict, failed, lead, origin, accepted, base_seed
+            iteration, scenario.matrix, None, judged, verdict, failed, lead, origin, accepted, base_seed, self.chain
         )
         return record, len(wanted)

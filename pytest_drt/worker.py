@@ -58,9 +58,10 @@ def check_picklable(planner: Planner) -> bytes:
         return pickle.dumps(planner)
     except Exception as exc:
         raise PlannerNotPicklable(
-            f"isolate=True runs the planner in a worker process, which receives it pickled, and {planner!r} "
-            f"cannot be pickled ({type(exc).__name__}: {exc}): define the planner at module level, not as a "
-            "lambda or a function inside a function (functools.partial of a module-level function works)"
+            f"isolate=True runs the planner in a worker process (so do workers= and executors), which receives it "
+            f"pickled, and {planner!r} cannot be pickled ({type(exc).__name__}: {exc}): define the planner at "
+            "module level, not as a lambda or a function inside a function (functools.partial of a module-level "
+            "function works)"
         ) from None
 
 

@@ -88,3 +88,8 @@ def a_million_points(scenario):
 def prints_and_returns_garbage(scenario):
     print("hello from the planner")
     return [threading.Lock()] if scenario.matrix[4, 4] else below(scenario)  # a lock does not pickle
+
+
+def pair(scenario):
+    """No path when (4, 4) and (4, 5) both hold obstacles: a layout failure, the same on every seed."""
+    return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else below(scenario)

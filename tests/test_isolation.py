@@ -87,7 +87,10 @@ def test_isolated_and_in_process_campaigns_agree():
 
 
 def test_a_planner_that_cannot_be_pickled_is_a_clear_error():
-    with pytest.raises(PlannerNotPicklable, match="isolate=True runs the planner in a worker process, which"):
+    with pytest.raises(
+        PlannerNotPicklable,
+        match=r"isolate=True runs the planner in a worker process \(so do workers= and executors\), which",
+    ):
         falsify(lambda scenario: None, isolate=True, **FAST)
 
     def local(scenario):

@@ -95,3 +95,25 @@ def test_auto_workers_share_the_cores_with_xdist(monkeypatch):
     assert worker_count("auto") == max(1, cores // 2) and worker_count(3) == 3
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT")
     assert worker_count("auto") == cores
+
+
+def test_chains_run_independent_campaigns_from_derived_seeds_and_merge_them():
+    from pytest_drt.seeds import chain_seed
+
+    pair = faulty.pair
+    options = dict(budget=1000, iterations=20, explore=True, seed=5, confirm=2)
+    merged = falsify(pair, chains=3, **options)
+    alone = [falsify(pair, **{**options, "seed": chain_seed(5, k)}) for k in range(3)]
+    assert [r.matrix.tolist() for r in merged.history] == [r.matrix.tolist() for a in alone for r in a.history]
+    assert [r.chain for r in merged.history] == [k for k in range(3) for _ in range(20)]
+    assert [r.layout.cells for r in merged.reproductions] == [r.layout.cells for a in alone for r in a.reproductions]
+    first = next(a for a in alone if a.failure is not None)
+    assert merged.failure.matrix.tolist() == first.failure.matrix.tolist()  # the first failure, in chain order
+    assert merged.passed == all(a.passed for a in alone)
+    message = failure_message(merged)
+    assert (
+        f"chain {merged.failure.chain} of 3" in message
+        and f"chain {merged.failure.chain} {chain_seed(5, merged.failure.chain)}" in message
+    )
+    pooled = falsify(pair, chains=3, workers=2, **options)  # side by side on a pool: the same
+    assert signature(pooled)[:2] == signature(merged)[:2]

@@ -220,7 +220,9 @@ def test_a_lambda_under_isolation_is_a_usage_error_not_a_pickling_traceback(pyte
     result = pytester.runpytest()
     result.assert_outcomes(failed=1)
     text = result.stdout.str()
-    assert "usage error: isolate=True runs the planner in a worker process, which receives it pickled" in text
+    assert (
+        "usage error: isolate=True runs the planner in a worker process (so do workers= and executors), which" in text
+    )
     assert "Traceback (most recent call last)" not in text and "pickle" in text.lower()
 
 

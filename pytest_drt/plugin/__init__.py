@@ -31,7 +31,10 @@ OPTION_REPORT_JSON = "--drt-report-json"
 OPTION_COMPARE = "--drt-compare"
 OPTION_ISOLATE = "--drt-isolate"
 OPTION_TIMEOUT = "--drt-timeout"
+OPTION_WORKERS = "--drt-workers"
+OPTION_DASK = "--drt-dask"
 INI_SEED = "drt_seed"
+INI_DASK = "drt_dask"
 SPOOL = "drt_spool"
 """workerinput key: the directory where pytest-xdist workers leave an interrupted test's campaigns."""
 DEFAULT_REPORT = "drt-report.html"
@@ -67,15 +70,17 @@ INI_SETTINGS = {
     "timeout": "seconds a planner call may take before its verdict is timeout (inf: no limit)",
     "max_time": "seconds a whole campaign may take: search, shrinking and confirmation (inf: no limit)",
     "max_saved": "at most this many saved failures replayed per test, newest first (20)",
+    "workers": "worker processes making a campaign's planner calls at once, or auto (1)",
+    "chains": "independent campaigns from derived seeds, merged (1)",
 }
 MARKER_HELP = (
     "drt(budget=..., iterations=200, grid=(9, 9), region=(100, 100), start=..., goal=..., seed=..., "
     "strategy='drt', delta=0.1, delta_prime=0.05, initial=0.5, batch=None, elite=0.2, smoothing=0.7, "
     "epsilon=0.02, explore=False, fail_on=(every failing kind), "
     "repeats=1, aggregate='max', seed_globals=True, shrink=True, shrink_calls=500, shrink_time=300, "
-    "shrink_seeds=1, confirm=20, min_fail_rate=0, isolate=False, timeout=inf, max_time=inf, max_saved=20): run a "
-    "Dynamic Random Testing campaign through the "
-    "drt_scenarios fixture (pytest-drt)"
+    "shrink_seeds=1, confirm=20, min_fail_rate=0, isolate=False, workers=1, chains=1, timeout=inf, "
+    "max_time=inf, max_saved=20): run a Dynamic Random Testing campaign through the drt_scenarios fixture "
+    "(pytest-drt)"
 )
 EXAMPLE_MARKER_HELP = (
     "drt_example(obstacles=[(row, col), ...], seed=N): replay this obstacle layout with planner seed N "
@@ -96,7 +101,10 @@ class DrtConfig:
     compare: str | None = None
     """``"random"`` with --drt-compare=random: a random-testing campaign runs beside each DRT one."""
     command_line: dict[str, Any] = field(default_factory=dict)
-    """Setting defaults from the command line (``--drt-isolate``, ``--drt-timeout``): above ini, below markers."""
+    """Setting defaults from the command line (``--drt-isolate``, ``--drt-timeout``, ``--drt-workers``):
+    above ini, below markers."""
+    dask: str | None = None
+    """``--drt-dask`` (or ini ``drt_dask``): the Dask scheduler's address, or ``local``."""
 
 
 CONFIG_KEY = pytest.StashKey[DrtConfig]()
@@ -104,6 +112,7 @@ SETTINGS_KEY = pytest.StashKey[Settings]()
 EXAMPLES_KEY: pytest.StashKey[list[Example]] = pytest.StashKey()
 CAMPAIGNS_KEY: pytest.StashKey[list[dict[str, Any]]] = pytest.StashKey()
 REPORTED_KEY: pytest.StashKey[set[str]] = pytest.StashKey()
+DASK_KEY: pytest.StashKey[Any] = pytest.StashKey()
 
 
 def _whole_number(option: str, low: int) -> Callable[[str], int]:
@@ -130,6 +139,18 @@ def _seconds(option: str) -> Callable[[str], float]:
         return value
 
     return parse
+
+
+def _workers_option(text: str) -> int | str:
+    if text == "auto":
+        return text
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{OPTION_WORKERS} must be a whole number >= 1 or auto, got {text!r}")
+    return value
 
 
 def _base_seed(config: pytest.Config) -> int:
@@ -207,7 +228,22 @@ def pytest_addoption(parser: pytest.Parser) -> None:
         metavar="SECONDS",
         help="a planner call past this many seconds is the verdict timeout (a marker's timeout= wins)",
     )
+    group.addoption(
+        OPTION_WORKERS,
+        type=_workers_option,
+        default=None,
+        metavar="N",
+        help="worker processes making a campaign's planner calls at once, or auto (the cores, shared with "
+        "pytest-xdist's workers); a marker's workers= wins",
+    )
+    group.addoption(
+        OPTION_DASK,
+        default=None,
+        metavar="ADDRESS",
+        help="make the planner calls on the Dask cluster at ADDRESS (local: start a 2-worker LocalCluster)",
+    )
     parser.addini(INI_SEED, help="drt: the base seed, when --drt-seed is not given (0)", default=None)
+    parser.addini(INI_DASK, help="drt: the Dask scheduler's address for the planner calls, or local", default=None)
     for name, text in INI_SETTINGS.items():
         parser.addini(INI_PREFIX + name, help="drt: " + text, default=None)
 
@@ -240,6 +276,7 @@ def pytest_configure(config: pytest.Config) -> None:
         for name, value in (
             ("isolate", config.getoption(OPTION_ISOLATE)),
             ("timeout", config.getoption(OPTION_TIMEOUT)),
+            ("workers", config.getoption(OPTION_WORKERS)),
         )
         if value is not None
     }
@@ -251,6 +288,7 @@ def pytest_configure(config: pytest.Config) -> None:
         cache=config.cache if use_database else None,
         compare=config.getoption(OPTION_COMPARE),
         command_line=command_line,
+        dask=config.getoption(OPTION_DASK) or (str(config.getini(INI_DASK) or "").strip() or None),
     )
     if not hasattr(config, "workerinput"):  # pytest-xdist workers only send their results
         config.pluginmanager.register(_reporter(config, drt), "drt-reporter")
@@ -329,6 +367,10 @@ def pytest_unconfigure(config: pytest.Config) -> None:
     from .stopping import restore_signals
 
     restore_signals(config)
+    dask = config.stash.get(DASK_KEY, None)
+    if dask is not None:
+        dask.close()
+        del config.stash[DASK_KEY]
     if "ompl" in sys.modules:  # a user's own OMPL planner may leave objects alive at exit
         from ..ompl import hide_exit_report
 
@@ -379,6 +421,8 @@ def _rerun_hint(item: pytest.Item, drt: DrtConfig) -> str:
         command += f" {OPTION_ISOLATE}"
     if "timeout" in drt.command_line:
         command += f" {OPTION_TIMEOUT}={drt.command_line['timeout']:g}"
+    if "workers" in drt.command_line:
+        command += f" {OPTION_WORKERS}={drt.command_line['workers']}"
     return command
 
 
@@ -402,4 +446,20 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     from .progress import ProgressDisplay
 
     progress = ProgressDisplay(request.config, item.nodeid)
-    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare, progress)
+    dask = _dask_session(request.config) if drt.dask else None
+    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare, progress, dask)
+
+
+def _dask_session(config: pytest.Config) -> Any:
+    """The session's Dask client, connected on the first drt test that needs it."""
+    session = config.stash.get(DASK_KEY, None)
+    if session is None:
+        from ..executors import DaskSession
+
+        drt = config.stash[CONFIG_KEY]
+        try:
+            session = DaskSession(str(drt.dask))
+        except (ImportError, OSError) as error:
+            raise pytest.UsageError(f"{OPTION_DASK}={drt.dask}: {error}") from None
+        config.stash[DASK_KEY] = session
+    return session

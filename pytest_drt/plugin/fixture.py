@@ -93,6 +93,7 @@ class DrtScenarios:
         properties: list[tuple[str, object]],
         compare: str | None = None,
         progress: Callable[[Any], None] | None = None,
+        dask: Any = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -109,6 +110,7 @@ class DrtScenarios:
         self._properties = properties
         self._compare = compare
         self._progress = progress
+        self._dask = dask
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -129,7 +131,10 @@ class DrtScenarios:
             )
         replays = self.examples + (self.saved.examples() if self.saved is not None else [])
         try:
-            runner = make_runner(planner, self.settings)
+            if self._dask is not None:
+                runner = make_runner(planner, self.settings, self._dask.executor, self._dask.parallelism)
+            else:
+                runner = make_runner(planner, self.settings)
         except PlannerNotPicklable as error:
             pytest.fail(f"usage error: {error}", pytrace=False)
         try:
