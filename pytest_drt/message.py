@@ -7,8 +7,8 @@ import numpy as np
 from .records import Confirmation, Reproduction, ScenarioRecord
 from .result import Result
 from .runner import cut_line
-from .seeds import chain_seed
 from .scenario import Workspace
+from .seeds import chain_seed
 from .stats import clopper_pearson
 
 FAILURE_LINES = 20
