@@ -138,7 +138,10 @@ class ExecutorRunner:
 
 class DaskSession:
     """A Dask client for ``address`` (``"local"``: a new 2-worker ``LocalCluster``, closed with it)
-    and its executor, which retries a call lost with a worker once."""
+    and its executor. A call that raises in Dask's own machinery is retried once (``retries=1``); a
+    call lost with its worker is rescheduled by the scheduler up to its ``allowed-failures`` times
+    (the LocalCluster's: once; a cluster of yours: its configuration, Dask's default 3), then it is
+    a ``crash``."""
 
     def __init__(self, address: str) -> None:
         try:
@@ -147,9 +150,11 @@ class DaskSession:
             raise ImportError(f"--drt-dask needs dask.distributed: {INSTALL_DASK} ({error})") from None
         self.cluster: Any = None
         if address == "local":
-            self.cluster = distributed.LocalCluster(
-                n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-            )
+            dask: Any = importlib.import_module("dask")
+            with dask.config.set({"distributed.scheduler.allowed-failures": 1}):  # a lost call: once more
+                self.cluster = distributed.LocalCluster(
+                    n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+                )
             self.client: Any = distributed.Client(self.cluster)
         else:
             self.client = distributed.Client(address)

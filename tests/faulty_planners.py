@@ -93,3 +93,12 @@ def prints_and_returns_garbage(scenario):
 def pair(scenario):
     """No path when (4, 4) and (4, 5) both hold obstacles: a layout failure, the same on every seed."""
     return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else below(scenario)
+
+
+def notes_and_exits(scenario):
+    """Notes each attempt in the file $DRT_ATTEMPTS, then takes its process down (with (4, 4))."""
+    if scenario.matrix[4, 4]:
+        with open(os.environ["DRT_ATTEMPTS"], "a") as attempts:
+            attempts.write("attempt\n")
+        os._exit(0)
+    return below(scenario)

@@ -117,3 +117,25 @@ def test_chains_run_independent_campaigns_from_derived_seeds_and_merge_them():
     )
     pooled = falsify(pair, chains=3, workers=2, **options)  # side by side on a pool: the same
     assert signature(pooled)[:2] == signature(merged)[:2]
+
+
+def test_a_call_lost_with_a_dask_worker_is_retried_once_then_a_crash(tmp_path, monkeypatch):
+    pytest.importorskip("distributed")
+    from pytest_drt import Workspace
+    from pytest_drt.executors import DaskSession
+    from pytest_drt.runner import Call
+
+    attempts = tmp_path / "attempts"
+    monkeypatch.setenv("DRT_ATTEMPTS", str(attempts))  # before the cluster's workers start
+    session = DaskSession("local")
+    try:
+        runner = session.runner(faulty.notes_and_exits)  # takes its Dask worker down
+        workspace = Workspace.from_settings(make_settings(budget=250))
+        with runner:
+            lost = runner.run([Call(workspace.scenario(workspace.matrix([(4, 4)]), 1), 1)])
+            fine = runner.run([Call(workspace.scenario(workspace.matrix([]), 1), 2)])
+        assert lost[0].status == "crashed" and "KilledWorker" in lost[0].detail
+        assert attempts.read_text().count("attempt") == 2  # the call, and one retry
+        assert fine[0].status == "returned"  # the cluster lives on
+    finally:
+        session.close()

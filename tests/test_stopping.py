@@ -324,3 +324,19 @@ def test_under_xdist_an_isolated_crash_is_a_verdict_in_the_report(pytester):
     result.assert_outcomes(failed=1)
     (test,) = json.loads((pytester.path / "r.json").read_text())["tests"]
     assert test["nodeid"] == "test_crash.py::test_exits" and test["campaigns"][0]["failure"]["kind"] == "crash"
+
+
+def test_sigterm_stops_a_pool_and_keeps_the_report(pytester):
+    process = start(pytester, "--drt-workers=2", "--drt-report-json=report.json", body=ONE_TEST)
+    wait_for(pytester.path / "found")
+    time.sleep(0.5)
+    process.send_signal(signal.SIGTERM)
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == pytest.ExitCode.INTERRUPTED, output
+    (test,) = json.loads((pytester.path / "report.json").read_text())["tests"]
+    assert test["outcome"] == "interrupted" and test["campaigns"][0]["failure"]["kind"] == "no_path"
+    time.sleep(1.0)  # the workers watch their parent too; the pool stops them at once
+    left = subprocess.run(["pgrep", "-f", "pytest_drt.worker import serve"], capture_output=True, text=True)
+    assert str(pytester.path) not in left.stdout and not [
+        pid for pid in left.stdout.split() if Path(f"/proc/{pid}/cwd").resolve() == pytester.path.resolve()
+    ]
