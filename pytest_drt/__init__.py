@@ -32,6 +32,7 @@ _EXPORTS = {
     "make_settings": "settings",
     "Scenario": "scenario",
     "Workspace": "scenario",
+    "Occupancy": "scenario",
     "Circle": "scenario",
     "Example": "scenario",
     "Minimal": "records",
@@ -56,6 +57,7 @@ __all__ = [
     "Example",
     "InProcessRunner",
     "Minimal",
+    "Occupancy",
     "PlannerNotPicklable",
     "Progress",
     "Reproduction",
@@ -86,7 +88,7 @@ if TYPE_CHECKING:
     from .records import Confirmation, Minimal, Reproduction, ScenarioRecord, TrialRecord
     from .result import Result
     from .runner import Call, InProcessRunner, Runner, Trial, call_planner
-    from .scenario import Circle, Example, Scenario, Workspace
+    from .scenario import Circle, Example, Occupancy, Scenario, Workspace
     from .settings import DrtVacuousWarning, Settings, SettingsError, make_settings
     from .worker import PlannerNotPicklable, WorkerRunner
 

@@ -46,8 +46,14 @@ CONFIRM_BATCH = 8
 class CampaignInterrupted(KeyboardInterrupt):
     """Ctrl-C during a campaign: still a KeyboardInterrupt, carrying the result found so far."""
 
+    __module__ = "builtins"  # pytest's banner then reads "CampaignInterrupted: ...", not a module path
+
     def __init__(self, result: Result) -> None:
-        super().__init__(f"campaign interrupted after {len(result.history)} scenarios")
+        scenarios = len(result.history)
+        super().__init__(
+            f"the drt campaign was stopped after {scenarios} scenario{'' if scenarios == 1 else 's'}; "
+            "what it had found is kept (report, failure database)"
+        )
         self.result = result
 
 

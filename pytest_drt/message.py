@@ -146,7 +146,9 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
     counts = f"{minimal.original_obstacles} -> {_count(record.obstacle_count, 'obstacle')}"
     calls = _count(minimal.calls, "planner call")
     seeds = f", each candidate tried with {settings.shrink_seeds} seeds" if settings.shrink_seeds > 1 else ""
-    if minimal.one_minimal:
+    if minimal.one_minimal and record.obstacle_count == 0:
+        how = f"it fails on the empty map: no obstacle is needed; {calls} spent shrinking{seeds}"
+    elif minimal.one_minimal:
         how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking{seeds}"
     else:
         stop = BOUNDS[minimal.bound or "interrupted"].format(
@@ -158,11 +160,14 @@ def describe_minimal(reproduction: Reproduction, result: Result) -> list[str]:
     lines = [f"minimal: {counts} ({how})"]
     if minimal.bound == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
-    lines += [
-        f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}" + shrink_trials(record),
-        f"minimal: {rows} x {cols} cells, {_count(record.obstacle_count, 'obstacle')} {LEGEND}:",
-        ascii_map(record.matrix, workspace),
-    ]
+    lines.append(f"minimal verdict: {record.kind}, {length_line(record, settings.budget)}" + shrink_trials(record))
+    if record.cells != reproduction.failure.cells:  # the map as found is printed above already
+        lines += [
+            f"minimal: {rows} x {cols} cells, {_count(record.obstacle_count, 'obstacle')} {LEGEND}:",
+            ascii_map(record.matrix, workspace),
+        ]
+    else:
+        lines.append("minimal: the layout as found (its map is above)")
     return lines
 
 

@@ -4,6 +4,10 @@ Cell (i, j) (row i counted from the lowest y, column j from the lowest x) has it
 ((j + 0.5) Bx, (i + 0.5) By) from the region's corner. Its circle has radius r = B/2 - b with
 B = min(Bx, By) and b = B/20, so every circle keeps a margin of at least b inside its own cell
 and a point can only lie in the circle of its own cell: point tests are O(1).
+
+A cell never holds an obstacle when its centre lies within r + ``clearance`` of the start or the
+goal (``clearance`` 0 is the paper's rule: only cells whose circle would cover them stay free).
+:meth:`Scenario.occupancy` turns a scenario into a conservative occupancy grid for grid planners.
 """
 
 from __future__ import annotations
@@ -12,11 +16,12 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
+from numbers import Real
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from .settings import Bounds, Point, Settings
+from .settings import Bounds, Point, Settings, SettingsError
 
 if TYPE_CHECKING:
     from shapely.geometry.base import BaseGeometry
@@ -25,6 +30,19 @@ Cell = tuple[int, int]
 
 CIRCLE_QUAD_SEGMENTS = 16
 """Segments per quarter circle of the polygons in :attr:`Scenario.geometry`."""
+
+CLEARANCE_ALLOWED = "a number >= 0: keep every obstacle at least this far from the start and the goal"
+"""What ``clearance`` may be (finite), in the words of the ``clearance`` setting's check."""
+
+MAX_OCCUPANCY_CELLS = 10**8
+"""The most fine cells :meth:`Scenario.occupancy` builds (a bool each)."""
+
+
+def check_clearance(value: Any) -> float:
+    """``value`` as a float when it is a finite number >= 0, else SettingsError naming ``clearance``."""
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value < 0:
+        raise SettingsError("clearance", value, CLEARANCE_ALLOWED)
+    return float(value)
 
 
 def cells_of(matrix: np.ndarray) -> tuple[Cell, ...]:
@@ -54,19 +72,28 @@ class Circle(NamedTuple):
 
 @dataclass(frozen=True)
 class Workspace:
-    """What stays fixed over a campaign: region, grid, start and goal."""
+    """What stays fixed over a campaign: region, grid, start, goal and the endpoints' clearance."""
 
     bounds: Bounds
     grid: tuple[int, int]
     start: Point
     goal: Point
+    clearance: float = 0.0
+    """A cell holds no obstacle when its centre lies within r + clearance of the start or the goal,
+    so every circle keeps more than ``clearance`` from both (0: the paper's rule). A finite number
+    >= 0, else :class:`SettingsError`."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "clearance", check_clearance(self.clearance))
 
     @classmethod
     def from_settings(cls, settings: Settings) -> Workspace:
-        return cls(settings.region, settings.grid, settings.start, settings.goal)
+        clearance = getattr(settings, "clearance", 0.0)
+        return cls(settings.region, settings.grid, settings.start, settings.goal, clearance)
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return Workspace, (self.bounds, self.grid, self.start, self.goal)  # without the cached arrays
+        # without the cached arrays
+        return Workspace, (self.bounds, self.grid, self.start, self.goal, self.clearance)
 
     @property
     def width(self) -> float:
@@ -128,11 +155,13 @@ class Workspace:
 
     @cached_property
     def can_hold(self) -> np.ndarray:
-        """Bool (rows, cols): False for cells whose circle would cover the start or the goal."""
+        """Bool (rows, cols): False for cells whose centre lies within r + clearance of the start or
+        the goal (with clearance 0: the cells whose circle would cover one of them)."""
         allowed = np.ones(self.grid, dtype=bool)
+        reach = self.radius + self.clearance
         for point in (self.start, self.goal):
             distance = np.hypot(self.centres[..., 0] - point[0], self.centres[..., 1] - point[1])
-            allowed &= distance > self.radius
+            allowed &= distance > reach
         allowed.flags.writeable = False
         return allowed
 
@@ -149,7 +178,10 @@ class Workspace:
                 limits = f"rows 0-{rows - 1}, cols 0-{cols - 1}"
                 raise ValueError(f"cell {cell} lies outside the {rows} x {cols} grid ({limits})")
             if not self.can_hold[i, j]:
-                raise ValueError(f"cell {cell} never holds an obstacle: its circle would cover the start or the goal")
+                why = "its circle would cover the start or the goal"
+                if self.clearance:
+                    why = f"its circle would come within clearance={self.clearance:g} of the start or the goal"
+                raise ValueError(f"cell {cell} never holds an obstacle: {why}")
             matrix[i, j] = True
         return matrix
 
@@ -302,6 +334,189 @@ class Scenario:
                     return False
         return True
 
+    def occupancy(self, resolution: float, inflate: float = 0.0) -> Occupancy:
+        """A conservative occupancy grid of this scenario for grid planners, at ``resolution``.
+
+        The region is cut into ny x nx fine cells, nx = ceil(width / resolution) and ny =
+        ceil(height / resolution): cells of side ``resolution`` when it divides the width and the
+        height, else slightly smaller, so the grid covers the region exactly and no cell lies partly
+        outside it. A fine cell is **blocked** when some point of it, the cell taken closed (edges
+        and corners included), lies within r + ``inflate`` of an obstacle's centre, that distance
+        included: the centre's distance to the cell's closest point is <= r + inflate. So every
+        point of a free cell is free (:meth:`is_free`) and lies further than r + inflate from every
+        centre, and a straight move between the centres of two free cells that share an edge or a
+        corner stays inside them. ``inflate`` (>= 0) is the robot's radius, or a safety margin.
+
+        Vectorised over the fine cells of each obstacle's bounding box: milliseconds at resolution
+        0.5 on the default 100 x 100 region. Raises ValueError for a resolution that is not a
+        finite number > 0 or that gives more than 10^8 cells, or an inflate that is not a finite
+        number >= 0.
+        """
+        if isinstance(resolution, bool) or not isinstance(resolution, Real) or not 0 < resolution < math.inf:
+            raise ValueError(
+                f"resolution={resolution!r} is not allowed: resolution must be a finite number > 0 (a fine cell's side)"
+            )
+        if isinstance(inflate, bool) or not isinstance(inflate, Real) or not 0 <= inflate < math.inf:
+            raise ValueError(
+                f"inflate={inflate!r} is not allowed: inflate must be a finite number >= 0 "
+                "(how far beyond r a fine cell counts as blocked: the robot's radius)"
+            )
+        xmin, ymin, xmax, ymax = self._bounds
+        counts = [max(1, math.ceil(extent / resolution * (1 - 1e-12))) for extent in (xmax - xmin, ymax - ymin)]
+        if counts[0] * counts[1] > MAX_OCCUPANCY_CELLS:
+            raise ValueError(
+                f"resolution={resolution!r} is not allowed: it gives {counts[1]} x {counts[0]} fine cells, "
+                f"more than {MAX_OCCUPANCY_CELLS:,}"
+            )
+        x_edges = _edges(xmin, xmax, counts[0])
+        y_edges = _edges(ymin, ymax, counts[1])
+        centres = self.workspace.centres[self.matrix]
+        blocked = _blocked(x_edges, y_edges, centres, self._r + float(inflate))
+        return Occupancy(blocked, x_edges, y_edges, float(inflate), self.start, self.goal)
+
     def __repr__(self) -> str:
         rows, cols = self.grid
         return f"Scenario({rows}x{cols} grid, {len(self.cells)} obstacles, seed={self.seed})"
+
+
+def _edges(low: float, high: float, count: int) -> np.ndarray:
+    """``count + 1`` increasing cell edges from ``low`` to exactly ``high``."""
+    edges = low + np.arange(count + 1) * ((high - low) / count)
+    edges[-1] = high
+    clipped: np.ndarray = np.minimum(edges, high)
+    return clipped
+
+
+_CHUNK = 1 << 20
+"""How many (obstacle, fine cell) distances :func:`_blocked` holds at once."""
+
+_SMALL_WINDOW = 400
+"""Windows of at most this many fine cells are marked by one scatter, larger ones by a slice each."""
+
+
+def _window(low: np.ndarray, size: float, count: int, reach: float) -> tuple[np.ndarray, int]:
+    """Per centre coordinate, the first index of a window of fine cells, and the window's width:
+    the window holds every cell within ``reach`` of the coordinate (one cell of slack each side)."""
+    width = min(count, math.ceil(2 * reach / size) + 4)
+    first = np.floor(low / size).astype(np.intp) - 1
+    return np.clip(first, 0, count - width), width
+
+
+def _blocked(x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, reach: float) -> np.ndarray:
+    """Bool (ny, nx): True for every closed fine cell whose closest point to some centre lies at
+    distance <= reach.
+
+    The closest point's offsets are computed as ``is_free`` computes a point's (a difference, then
+    squares summed), and rounding is monotone: a cell found free has every point free.
+    """
+    nx, ny = len(x_edges) - 1, len(y_edges) - 1
+    blocked = np.zeros((ny, nx), dtype=bool)
+    if len(centres) == 0:
+        return blocked
+    x_first, width = _window(centres[:, 0] - reach - x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
+    y_first, height = _window(centres[:, 1] - reach - y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
+    reach2 = reach * reach
+    step = max(1, _CHUNK // (width * height))
+    for begin in range(0, len(centres), step):
+        part = slice(begin, begin + step)
+        cx = centres[part, 0, None]
+        cy = centres[part, 1, None]
+        cols = x_first[part, None] + np.arange(width)  # (k, width)
+        rows = y_first[part, None] + np.arange(height)  # (k, height)
+        gx = np.maximum(np.maximum(x_edges[cols] - cx, cx - x_edges[cols + 1]), 0.0)
+        gy = np.maximum(np.maximum(y_edges[rows] - cy, cy - y_edges[rows + 1]), 0.0)
+        near = (gy * gy)[:, :, None] + (gx * gx)[:, None, :] <= reach2  # (k, height, width)
+        if width * height <= _SMALL_WINDOW:  # many small windows: one scatter
+            which, row, col = np.nonzero(near)
+            blocked[rows[which, row], cols[which, col]] = True
+        else:  # few large ones: one slice each
+            for k, (row, col) in enumerate(zip(y_first[part].tolist(), x_first[part].tolist())):
+                blocked[row : row + height, col : col + width] |= near[k]
+    return blocked
+
+
+def _index(edges: np.ndarray, value: float) -> int:
+    """The cell of ``edges`` holding ``value``: a shared edge belongs to the higher cell, values
+    beyond the first or last edge to the first or last cell."""
+    index = int(np.searchsorted(edges, value, side="right")) - 1
+    return min(max(index, 0), len(edges) - 2)
+
+
+class Occupancy:
+    """A conservative occupancy grid of one scenario, for grid planners: see :meth:`Scenario.occupancy`.
+
+    ``blocked`` (and its negation ``free``) is a read-only bool array of ``shape`` (ny, nx), row 0
+    at the lowest y as in the obstacle matrix: ``blocked[row, col]``. ``start`` and ``goal`` are the
+    (row, col) of the fine cells holding the scenario's start and goal; :meth:`path` turns a list of
+    (row, col) from the start's cell to the goal's into the points a planner returns.
+    """
+
+    def __init__(
+        self, blocked: np.ndarray, x_edges: np.ndarray, y_edges: np.ndarray, inflate: float, start: Point, goal: Point
+    ) -> None:
+        blocked.flags.writeable = False
+        free = ~blocked
+        free.flags.writeable = False
+        self.blocked = blocked
+        """Bool (ny, nx): True where some point of the fine cell lies within r + inflate of a centre."""
+        self.free = free
+        """Bool (ny, nx): ``~blocked``; every point of a free cell is further than r + inflate from every centre."""
+        self.inflate = inflate
+        """How far beyond r a cell counts as blocked."""
+        self._x_edges = x_edges
+        self._y_edges = y_edges
+        self._start_point = start
+        self._goal_point = goal
+        self.start: Cell = self.cell(*start)
+        """(row, col) of the fine cell holding the scenario's start."""
+        self.goal: Cell = self.cell(*goal)
+        """(row, col) of the fine cell holding the scenario's goal."""
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(ny, nx): rows and columns of fine cells."""
+        return self.blocked.shape[0], self.blocked.shape[1]
+
+    @property
+    def origin(self) -> Point:
+        """(xmin, ymin): the region's lower-left corner, the lower-left corner of cell (0, 0)."""
+        return float(self._x_edges[0]), float(self._y_edges[0])
+
+    @property
+    def cell_size(self) -> tuple[float, float]:
+        """(dx, dy): a fine cell's width and height (the resolution, or slightly less)."""
+        ny, nx = self.shape
+        return (
+            float(self._x_edges[-1] - self._x_edges[0]) / nx,
+            float(self._y_edges[-1] - self._y_edges[0]) / ny,
+        )
+
+    def cell(self, x: float, y: float) -> Cell:
+        """(row, col) of the fine cell holding (x, y): a point on a shared edge belongs to the higher
+        cell, a point outside the region to the nearest cell on its edge."""
+        return _index(self._y_edges, y), _index(self._x_edges, x)
+
+    def extent(self, row: int, col: int) -> Bounds:
+        """(x0, y0, x1, y1): the closed fine cell (row, col)."""
+        x = self._x_edges
+        y = self._y_edges
+        return float(x[col]), float(y[row]), float(x[col + 1]), float(y[row + 1])
+
+    def centre(self, row: int, col: int) -> Point:
+        """The centre (x, y) of fine cell (row, col)."""
+        x0, y0, x1, y1 = self.extent(row, col)
+        return (x0 + x1) / 2, (y0 + y1) / 2
+
+    def path(self, cells: Iterable[tuple[int, int]]) -> list[Point]:
+        """The points a planner returns for a path of fine cells: the start, the centre of each cell
+        of ``cells`` ((row, col), from the start's cell to the goal's), then the goal.
+
+        When every cell is free and each follows the one before it as one of its 8 neighbours,
+        every segment stays inside free cells (a diagonal move passes through the shared corner).
+        """
+        centres = [self.centre(int(row), int(col)) for row, col in cells]
+        return [self._start_point, *centres, self._goal_point]
+
+    def __repr__(self) -> str:
+        ny, nx = self.shape
+        return f"Occupancy({ny}x{nx} cells of {self.cell_size[0]:g} x {self.cell_size[1]:g}, inflate={self.inflate:g})"

@@ -55,6 +55,7 @@ class Settings:
     region: Bounds = (0.0, 0.0, 100.0, 100.0)
     start: Point = (0.0, 50.0)
     goal: Point = (100.0, 50.0)
+    clearance: float = 0.0
     seed: int = 0
     strategy: str = "drt"
     delta: float = 0.1
@@ -203,6 +204,14 @@ def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
     return check
 
 
+def _clearance(value: Any) -> float:
+    if not _is_number(value) or not math.isfinite(value) or value < 0:
+        raise SettingsError(
+            "clearance", value, "a number >= 0: keep every obstacle at least this far from the start and the goal"
+        )
+    return float(value)
+
+
 def _workers(value: Any) -> int | str:
     if value == "auto":
         return "auto"
@@ -297,6 +306,7 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
     "min_fail_rate": _unit("min_fail_rate"),
     "isolate": _flag("isolate"),
+    "clearance": _clearance,
     "workers": _workers,
     "chains": _count("chains", 1, "independent campaigns from derived seeds, merged"),
     "batch": _count("batch", 1, "layouts a batch strategy proposes at once; default random 1, cem 20"),

@@ -23,14 +23,14 @@ def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytest
     arguments = main_job_arguments()
     assert arguments[0] == str(EXAMPLES) and "--drt-report" in arguments
     result = pytester.runpytest_subprocess(*arguments, "-rf")
-    result.assert_outcomes(failed=1, passed=4)
+    result.assert_outcomes(failed=1, passed=7)
     result.stdout.fnmatch_lines(["FAILED *examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget*"])
     text = result.stdout.str()
     assert "rerun: pytest 'examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0" in text
     assert "verdict: budget at iteration" in text and "> budget 200" in text
     assert "nanobind" not in text + result.stderr.str()
     page = (pytester.path / "drt-report.html").read_text()
-    assert page.count('<section class="test"') == 3  # the comparison uses falsify() directly
+    assert page.count('<section class="test"') == 6  # the comparison uses falsify() directly
     assert "Vargha-Delaney A12" in page
 
 

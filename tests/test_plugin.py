@@ -355,4 +355,21 @@ def test_ctrl_c_in_a_campaign_interrupts_pytest_and_says_how_far_it_got(pytester
     )
     result = pytester.runpytest()
     assert result.ret == pytest.ExitCode.INTERRUPTED
-    result.stdout.fnmatch_lines(["*campaign interrupted after 2 scenarios*"])
+    result.stdout.fnmatch_lines(
+        ["*CampaignInterrupted: the drt campaign was stopped after 2 scenarios; what it had found is kept*"]
+    )
+
+
+def test_a_test_that_never_calls_check_fails_clearly(pytester):
+    write(
+        pytester,
+        """
+        @pytest.mark.drt(budget=250)
+        def test_forgot(drt_scenarios):
+            assert drt_scenarios.settings.budget == 250
+        """,
+    )
+    result = pytester.runpytest()
+    result.assert_outcomes(failed=1)
+    forgot = "test_planner.py::test_forgot requests the drt_scenarios fixture but never calls drt_scenarios.check"
+    result.stdout.fnmatch_lines([f"*{forgot}(planner)*"])

@@ -158,7 +158,8 @@ def test_the_new_settings_have_ini_twins(pytester):
         "budget=250, iterations=2",
         body="s = drt_scenarios.settings\n"
         "            assert (s.fail_on, s.repeats, s.aggregate) == (('error', 'collision'), 3, 0.9)\n"
-        "            assert (s.seed_globals, s.shrink_seeds, s.confirm, s.min_fail_rate) == (False, 2, 5, 0.1)",
+        "            assert (s.seed_globals, s.shrink_seeds, s.confirm, s.min_fail_rate) == (False, 2, 5, 0.1)\n"
+        "            drt_scenarios.check(wanders)",
     )
     pytester.runpytest().assert_outcomes(passed=1)
 
@@ -197,4 +198,4 @@ def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester):
     )
     result = pytester.runpytest("--drt-no-db")
     result.assert_outcomes(passed=1)
-    assert re.search(r"test_gives_up.py::test_gives_up +30 +200.0 / 250 +ok \(\d+ accepted\)", result.stdout.str())
+    assert re.search(r"test_gives_up +30 +200.0 / 250 +ok \(\d+ accepted\)", result.stdout.str())

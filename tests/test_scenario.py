@@ -1,4 +1,6 @@
 import math
+import pickle
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -6,7 +8,8 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pytest_drt import Circle, Workspace, make_settings
+from pytest_drt import Circle, SettingsError, Workspace, make_settings
+from pytest_drt.settings import SETTING_NAMES
 
 
 def workspace(**options):
@@ -141,3 +144,126 @@ def test_cell_of_clamps_edges():
     assert space.cell_of(0, 50) == (4, 0)
     assert space.cell_of(100, 100) == (8, 8)
     assert space.cell_of(-1, -1) == (0, 0)
+
+
+def old_can_hold(space):
+    """The paper's rule as it was before ``clearance``: free only the cells whose circle covers an end."""
+    allowed = np.ones(space.grid, dtype=bool)
+    for x, y in (space.start, space.goal):
+        allowed &= np.hypot(space.centres[..., 0] - x, space.centres[..., 1] - y) > space.radius
+    return allowed
+
+
+def circle_gaps(scenario, point):
+    """How far each obstacle's circle lies from ``point``."""
+    return [math.dist(point, (c.x, c.y)) - c.r for c in scenario.obstacles]
+
+
+ends = st.tuples(st.floats(0, 100, allow_nan=False), st.floats(0, 100, allow_nan=False))
+
+
+@settings(max_examples=200, deadline=None)
+@given(rows=st.integers(1, 15), cols=st.integers(1, 15), start=ends, goal=ends)
+def test_clearance_zero_is_the_papers_rule(rows, cols, start, goal):
+    space = workspace(grid=(rows, cols), start=start, goal=goal)
+    assert space.clearance == 0.0
+    assert np.array_equal(space.can_hold, old_can_hold(space))
+    assert space == Workspace(space.bounds, space.grid, space.start, space.goal, 0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    rows=st.integers(1, 15),
+    cols=st.integers(1, 15),
+    start=ends,
+    goal=ends,
+    clearance=st.one_of(st.just(0.0), st.floats(0, 30, allow_nan=False)),
+)
+def test_clearance_keeps_every_obstacle_that_far_from_start_and_goal(rows, cols, start, goal, clearance):
+    plain = workspace(grid=(rows, cols), start=start, goal=goal)
+    space = Workspace(plain.bounds, plain.grid, plain.start, plain.goal, clearance)
+    reach = space.radius + clearance
+    for point in (space.start, space.goal):
+        distance = np.hypot(space.centres[..., 0] - point[0], space.centres[..., 1] - point[1])
+        assert not space.can_hold[distance <= reach].any()  # every centre within r + clearance stays free
+    assert not (space.can_hold & ~plain.can_hold).any()  # clearance only frees cells
+    scenario = full_scenario(space)
+    assert scenario.matrix.tolist() == space.can_hold.tolist()
+    for point in (space.start, space.goal):
+        assert all(gap > clearance for gap in circle_gaps(scenario, point))
+    # the cells it keeps free are exactly those within r + clearance of an end
+    near = np.zeros(space.grid, dtype=bool)
+    for point in (space.start, space.goal):
+        near |= np.hypot(space.centres[..., 0] - point[0], space.centres[..., 1] - point[1]) <= reach
+    assert np.array_equal(space.can_hold, ~near)
+
+
+def test_clearance_frees_the_cells_beside_the_default_start_and_goal():
+    space = workspace()
+    b = space.margin
+    assert b == pytest.approx(0.5556, abs=1e-4)
+    # the paper's rule leaves only b between the ends and the circles of cells (4, 0) and (4, 8)
+    assert space.can_hold[4, 0] and space.can_hold[4, 8]
+    assert min(circle_gaps(full_scenario(space), space.start)) == pytest.approx(b)
+    for clearance in (0.5, b * 0.999):
+        assert Workspace(space.bounds, space.grid, space.start, space.goal, clearance).can_hold.all()
+    wider = Workspace(space.bounds, space.grid, space.start, space.goal, 1.0)
+    assert wider.can_hold.sum() == 81 - 2 and not wider.can_hold[4, 0] and not wider.can_hold[4, 8]
+    assert min(circle_gaps(full_scenario(wider), wider.start)) > 1.0
+    # a robot of radius 1 can now leave the start: a disc of radius 1 around it is clear
+    assert full_scenario(wider).segment_is_free(*wider.start, *wider.start, clearance=1.0)
+    assert not full_scenario(space).segment_is_free(*space.start, *space.start, clearance=1.0)
+    with pytest.raises(
+        ValueError, match=r"cell \(4, 0\) never holds an obstacle: its circle would come within clearance=1"
+    ):
+        wider.matrix([(4, 0)])
+
+
+@pytest.mark.parametrize("value", [-1, -1e-9, math.nan, math.inf, -math.inf, "1", None, True, (1,)])
+def test_a_bad_clearance_names_the_setting(value):
+    space = workspace()
+    with pytest.raises(SettingsError) as caught:
+        Workspace(space.bounds, space.grid, space.start, space.goal, value)
+    assert caught.value.name == "clearance"
+    assert str(caught.value) == (
+        f"clearance={value!r} is not allowed: clearance must be a number >= 0: keep every obstacle "
+        "at least this far from the start and the goal"
+    )
+
+
+def test_clearance_is_part_of_equality_hashing_and_pickling():
+    space = workspace()
+    wide = Workspace(space.bounds, space.grid, space.start, space.goal, 2)
+    assert wide.clearance == 2.0 and isinstance(wide.clearance, float)
+    assert wide != space and len({space, wide, Workspace(space.bounds, space.grid, space.start, space.goal)}) == 2
+    assert wide == Workspace(space.bounds, space.grid, space.start, space.goal, 2.0)
+    assert hash(wide) == hash(Workspace(space.bounds, space.grid, space.start, space.goal, 2.0))
+    wide.can_hold  # noqa: B018 - fills the cache, which must not travel
+    copy = pickle.loads(pickle.dumps(wide))
+    assert copy == wide and copy.clearance == 2.0 and "can_hold" not in copy.__dict__
+    assert np.array_equal(copy.can_hold, wide.can_hold)
+    scenario = pickle.loads(pickle.dumps(full_scenario(wide)))
+    assert scenario.workspace.clearance == 2.0 and scenario.matrix.tolist() == wide.can_hold.tolist()
+    assert "clearance=2.0" in repr(wide)
+
+
+def test_from_settings_reads_clearance_when_the_settings_have_it():
+    base = make_settings(budget=1000)
+    fields = {"region": base.region, "grid": base.grid, "start": base.start, "goal": base.goal}
+    assert Workspace.from_settings(SimpleNamespace(**fields)).clearance == 0.0
+    assert Workspace.from_settings(SimpleNamespace(**fields, clearance=1.5)).clearance == 1.5
+    with pytest.raises(SettingsError, match="clearance=-2 is not allowed"):
+        Workspace.from_settings(SimpleNamespace(**fields, clearance=-2))
+
+
+@pytest.mark.skipif("clearance" not in SETTING_NAMES, reason="the clearance setting is not in Settings yet")
+def test_the_clearance_setting_reaches_the_workspace():
+    assert make_settings(budget=1000).clearance == 0.0
+    assert Workspace.from_settings(make_settings(budget=1000, clearance=1.0)).clearance == 1.0
+    assert not Workspace.from_settings(make_settings(budget=1000, clearance=1.0)).can_hold[4, 0]
+    for value in (-1, math.nan, math.inf, "1", True):
+        with pytest.raises(SettingsError) as setting:
+            make_settings(budget=1000, clearance=value)
+        with pytest.raises(SettingsError) as direct:
+            Workspace((0.0, 0.0, 100.0, 100.0), (9, 9), (0.0, 50.0), (100.0, 50.0), value)
+        assert str(setting.value) == str(direct.value)

@@ -68,7 +68,7 @@ def test_sigterm_keeps_the_report_the_database_and_the_summary(pytester):
     process.send_signal(signal.SIGTERM)
     output, _ = process.communicate(timeout=60)
     assert process.returncode == pytest.ExitCode.INTERRUPTED, output
-    assert "drt summary" in output and "campaign interrupted after" in output
+    assert "drt summary" in output and "CampaignInterrupted: the drt campaign was stopped after" in output
     document = json.loads((pytester.path / "report.json").read_text())
     assert document["interrupted"]
     (test,) = document["tests"]

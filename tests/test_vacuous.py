@@ -120,10 +120,15 @@ def test_the_isolation_settings_have_ini_twins(pytester):
         test_ini="""
         import pytest
 
+        def below(scenario):
+            (x0, y0), (x1, y1) = scenario.start, scenario.goal
+            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
         @pytest.mark.drt(budget=250, iterations=2)
         def test_ini(drt_scenarios):
             s = drt_scenarios.settings
             assert (s.isolate, s.timeout, s.max_time, s.max_saved) == (True, 2.5, 60.0, 3)
+            drt_scenarios.check(below)
         """
     )
     pytester.runpytest().assert_outcomes(passed=1)

@@ -47,6 +47,7 @@ INI_SETTINGS = {
     "region": "default region as WIDTH,HEIGHT or XMIN,YMIN,XMAX,YMAX (100,100)",
     "start": "default start as X,Y (mid-height of the left edge)",
     "goal": "default goal as X,Y (mid-height of the right edge)",
+    "clearance": "keep every obstacle at least this far from the start and the goal (0: the paper's rule)",
     "strategy": "default search strategy: drt, random, cem or hypothesis (drt)",
     "delta": "default profile step towards an obstacle (0.1)",
     "delta_prime": "default profile step away from a free cell (0.05)",
@@ -311,6 +312,20 @@ def _reporter(config: pytest.Config, drt: DrtConfig) -> Any:
     if html is not None:
         check_matplotlib(OPTION_REPORT)
     return DrtReporter(drt.base_seed, paths.get(OPTION_REPORT), paths.get(OPTION_REPORT_JSON))
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item: pytest.Item) -> Any:
+    """A test that requests the fixture but never runs a campaign fails: it tested nothing."""
+    outcome = yield
+    scenarios = getattr(item, "funcargs", {}).get(FIXTURE)
+    if isinstance(scenarios, DrtScenarios) and not scenarios.checked:
+        pytest.fail(
+            f"{item.nodeid} requests the {FIXTURE} fixture but never calls {FIXTURE}.check(planner): "
+            "no campaign ran, so nothing was tested",
+            pytrace=False,
+        )
+    return outcome
 
 
 @pytest.hookimpl(wrapper=True)

@@ -111,6 +111,8 @@ class DrtScenarios:
         self._compare = compare
         self._progress = progress
         self._dask = dask
+        self.checked = False
+        """True once :meth:`check` was called (a test that never calls it fails)."""
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -121,6 +123,7 @@ class DrtScenarios:
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
+        self.checked = True
         from ..campaign import CampaignInterrupted, compare_with_random, make_runner, run_campaign
         from ..message import failure_message
         from ..worker import PlannerNotPicklable

@@ -182,7 +182,8 @@ class DrtReporter:
 
             document = self.document()
             terminalreporter.write_sep("-", "drt summary")
-            for line in summary_lines(document) + waived_lines(document):
+            width = getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
+            for line in summary_lines(document, width) + waived_lines(document):
                 terminalreporter.write_line(line)
         for path in self.written:
             terminalreporter.write_line(f"drt report: {path}")
