@@ -259,7 +259,7 @@ def headline(result: Result) -> str:
     shown = (
         "the worst of each kind is shown"
         if len(result.reported) > 1
-        else f"the worst, iteration {failure.iteration}, is shown"
+        else f"the worst {failure.kind} failure (iteration {failure.iteration}) is shown"
     )
     found = f"found {len(failures)} failing scenarios in {len(result.history)} ({counts})"
     return f"{campaign_name(result)} {found}; {shown}."

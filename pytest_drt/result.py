@@ -120,25 +120,13 @@ class Result:
         """Accepted verdicts by kind."""
         return dict(Counter(record.kind for record in self.accepted))
 
-    def to_dict(self) -> dict[str, Any]:
-        """The result as JSON-ready plain data."""
-        worst = self.worst
-        return {
-            "settings": self.settings.to_dict(),
-            "seed": self.seed,
-            "passed": self.passed,
-            "scenarios": len(self.history),
-            "failure_counts": self.failure_counts,
-            "accepted_counts": self.accepted_counts,
-            "worst_iteration": None if worst is None else worst.iteration,
-            "failure_iterations": [record.iteration for record in self.failures if record.origin == "search"],
-            "profile": None if self.profile is None else self.profile.tolist(),
-            "seconds": self.seconds,
-            "planner_seconds": self.planner_seconds,
-            "interrupted": self.interrupted,
-            "stopped": self.stopped,
-            "replays": [record.to_dict() for record in self.replays],
-            "history": [record.to_dict() for record in self.history],
-            "reproductions": [reproduction.to_dict() for reproduction in self.reproductions],
-            "minimal": None if self.minimal is None else self.minimal.to_dict(),
-        }
+    def to_dict(self, history: bool = True) -> dict[str, Any]:
+        """The result as JSON-ready plain data: the report's campaign format (``report/schema.json``,
+        ``$defs/campaign``), one format for both, with every scenario in full under ``history``
+        unless ``history=False`` (the report leaves it out to stay small)."""
+        from .report.data import campaign_data, scenario_data
+
+        data = campaign_data(self)
+        if history:
+            data["history"] = [scenario_data(record) for record in self.history]
+        return data

@@ -1,5 +1,6 @@
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -180,17 +181,24 @@ def test_settings_are_validated():
         falsify("rrt", budget=130)
 
 
-def test_to_dict_is_json_and_complete():
+def test_to_dict_is_the_reports_campaign_format_with_every_scenario():
+    import jsonschema
+
+    from pytest_drt.report.data import campaign_data
+
     result = falsify(straight, budget=130, iterations=6, explore=True, grid=(4, 3))
     data = json.loads(json.dumps(result.to_dict()))
-    assert data["scenarios"] == 6 and data["seed"] == 0
-    assert data["settings"]["grid"] == [4, 3]
+    schema = json.loads((Path(__file__).resolve().parent.parent / "pytest_drt" / "report" / "schema.json").read_text())
+    campaign_schema = {"$schema": schema["$schema"], "$defs": schema["$defs"], "$ref": "#/$defs/campaign"}
+    jsonschema.validate(data, campaign_schema, cls=jsonschema.Draft202012Validator)
+    assert data["scenarios"] == 6 and data["seed"] == 0 and data["settings"]["grid"] == [4, 3]
     first = data["history"][0]
-    assert np.array(first["matrix"]).shape == (4, 3) and np.array(first["profile"]).shape == (4, 3)
-    assert first["verdict"]["kind"] in ("ok", "collision")
-    assert first["path"] == [[0.0, 50.0], [100.0, 50.0]]
-    assert data["failure_iterations"] == [record.iteration for record in result.failures]
-    assert np.array(data["profile"]).shape == (4, 3)
+    assert first["kind"] in ("ok", "collision") and first["path"] == [[0.0, 50.0], [100.0, 50.0]]
+    assert [r["iteration"] for r in data["failures"]] == [record.iteration for record in result.failures]
+    assert np.array(data["profiles"][-1]["profile"]).shape == (4, 3)
+    assert {key: value for key, value in data.items() if key != "history"} == json.loads(
+        json.dumps(campaign_data(result))
+    )
 
 
 def test_failure_message_is_deterministic():

@@ -32,6 +32,7 @@ def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytest
     page = (pytester.path / "drt-report.html").read_text()
     assert page.count('<section class="test"') == 6  # the comparison uses falsify() directly
     assert "Vargha-Delaney A12" in page
+    assert len(page.encode()) <= 1_000_000  # the examples' report stays under 1 MB
 
 
 def test_the_readme_shows_the_real_failure_message(pytester):

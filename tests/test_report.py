@@ -87,6 +87,7 @@ def test_json_report_validates_and_holds_every_drt_test(project):
     assert collides["outcome"] == "failed" and passes["outcome"] == "passed"
     campaign = collides["campaigns"][0]
     assert campaign["label"] == "drt" and campaign["failure_counts"] == {"collision": 1}
+    assert campaign["rerun"] == "pytest 'test_drt.py::test_collides' --drt-seed=0"
     assert campaign["scenarios"] == 1 and campaign["failure"]["kind"] == "collision"
     assert campaign["minimal"]["one_minimal"] and len(campaign["minimal"]["obstacles"]) == 1
     assert passes["campaigns"][0]["scenarios"] == 20 and passes["campaigns"][0]["lengths"] == [200.0] * 20
@@ -116,9 +117,12 @@ def test_html_report_is_self_contained_with_a_section_per_test(project):
     for nodeid in NODES:
         assert f'data-nodeid="{nodeid}"' in page
     assert "test_plain" not in page
-    assert page.count('<img src="data:image/svg+xml;base64,') >= 3 * 2
+    assert page.count('<img src="data:image/svg+xml;charset=utf-8,') >= 3 * 2
     assert not re.search(r"""(src|href)=["']?(https?:|//)""", page)
-    assert "<script" not in page and "<link" not in page
+    assert "<link" not in page and "<iframe" not in page
+    assert re.findall(r"<script[^>]*>", page) == ["<script>"]  # one inline script, nothing it loads
+    script = page[page.index("<script>") : page.index("</script>")]
+    assert not re.search(r"fetch|XMLHttpRequest|import|https?:|src\s*=|WebSocket|eval", script)
     assert "Path length per scenario" in page and "minimal reproduction" in page
     assert "fails in 20 of 20 fresh seeds (100 %, 95 % CI 83-100 %)" in page
     assert "flaky: it failed with its own seed only" in page and "waived: below min_fail_rate" in page
@@ -139,17 +143,18 @@ def test_compare_runs_random_testing_beside_drt(project):
         assert random["minimal"] is None
     passes = document["tests"][1]
     assert passes["comparison"]["a12_lengths"] == 0.5  # both always 200
-    assert document["comparison"]["a12_worst"] is not None
+    assert document["comparison"]["a12_longest"] is not None
     page = (project.path / "r.html").read_text()
     assert "Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>0.50</b>" in page
 
 
-def test_terminal_summary_has_one_aligned_row_per_drt_test(project):
+def test_terminal_summary_has_one_aligned_row_per_drt_test(project, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # wide enough for whole node ids
     result = project.runpytest("--drt-no-db")
     lines = result.stdout.lines
     top = next(i for i, line in enumerate(lines) if "drt summary" in line)
     header, *rows = lines[top + 1 : top + 6]
-    assert header.split() == ["test", "scenarios", "worst", "/", "budget", "verdict", "obstacles", "time"]
+    assert header.split() == ["test", "scenarios", "longest", "/", "budget", "verdict", "obstacles", "time"]
     assert [row.split()[0] for row in rows] == list(NODES)
     assert rows[0].split()[1:6] == ["1", "100.0", "/", "130", "collision"]
     assert rows[1].split()[1:6] == ["20", "200.0", "/", "250", "ok"]
@@ -174,11 +179,14 @@ def test_summary_lines_align_numbers_right():
 
 
 def campaign(lengths, budget, label="drt"):
+    measured = [length for length in lengths if length is not None]
+    longest = {"length": max(measured), "origin": "search", "iteration": 1} if measured else None
     return {
         "label": label,
         "role": "main" if label == "drt" else "comparison",
         "scenarios": len(lengths),
         "lengths": lengths,
+        "longest": longest,
         "settings": {"budget": budget},
         "failure": None,
         "minimal": None,
@@ -196,8 +204,13 @@ def test_comparison_statistics():
     found = comparison(drt + random)
     # lengths 3, 4, 5 against 1, 2, 4 (no length dropped): 2 + 2.5 + 3 of 9 pairs
     assert found["a12_lengths"] == pytest.approx(7.5 / 9)
-    # worst 4, 5 against 2, 4: 1.5 + 2 of 4 pairs
-    assert found["a12_worst"] == pytest.approx(3.5 / 4) and found["campaigns"] == [2, 2]
+    assert (found["longer"], found["ties"], found["samples"]) == (pytest.approx(7 / 9), pytest.approx(1 / 9), [3, 3])
+    low, high = found["a12_lengths_interval"]
+    assert 0 <= low <= found["a12_lengths"] <= high <= 1 and found["resamples"] == 2000
+    assert comparison(drt + random) == found  # seeded: the same lengths give the same interval
+    # longest 4, 5 against 2, 4: 1.5 + 2 of 4 pairs
+    assert found["a12_longest"] == pytest.approx(3.5 / 4) and found["campaigns"] == [2, 2]
+    assert found["longest_samples"] == [2, 2] and len(found["a12_longest_interval"]) == 2
     assert comparison(drt) is None
     assert finite(float("inf")) is None and finite(2.5) == 2.5
 
@@ -331,7 +344,7 @@ def test_the_report_renders_in_headless_chromium(project, tmp_path):
     low, high = image.getextrema()
     assert high - low > 100  # not blank
     assert len(image.resize((60, 80)).getcolors(maxcolors=4800)) > 10  # text and plots, not one flat colour
-    console = [line for line in screenshot.stderr.splitlines() if "CONSOLE" in line]
+    console = [line for line in screenshot.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
     assert console == []
     dom = subprocess.run([*common, "--dump-dom", page], capture_output=True, text=True, timeout=120).stdout
     for nodeid in NODES:

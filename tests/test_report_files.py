@@ -287,15 +287,15 @@ def test_a_long_path_is_thinned_out_in_the_report_data_only(pytester):
     result = pytester.runpytest("--drt-report-json=report.json", "--drt-report=report.html", "--drt-no-db")
     result.assert_outcomes(passed=1)
     document = json.loads((pytester.path / "report.json").read_text())
-    worst = document["tests"][0]["campaigns"][0]["worst"]
-    assert worst["path_points"] == 10**6 + 2 and worst["length"] == pytest.approx(200.0)
-    assert 2 < len(worst["path"]) <= PATH_POINTS
-    assert worst["path"][0] == [0.0, 50.0] and worst["path"][1] == pytest.approx([0.0, 0.0], abs=0.1)
-    assert worst["path"][-1] == [100.0, 50.0] and worst["path"][-2] == pytest.approx([100.0, 0.0], abs=0.1)
+    longest = document["tests"][0]["campaigns"][0]["longest"]
+    assert longest["path_points"] == 10**6 + 2 and longest["length"] == pytest.approx(200.0)
+    assert 2 < len(longest["path"]) <= PATH_POINTS
+    assert longest["path"][0] == [0.0, 50.0] and longest["path"][1] == pytest.approx([0.0, 0.0], abs=0.1)
+    assert longest["path"][-1] == [100.0, 50.0] and longest["path"][-2] == pytest.approx([100.0, 0.0], abs=0.1)
     assert (pytester.path / "report.json").stat().st_size < 1_000_000
     assert (pytester.path / "report.html").stat().st_size < 2_000_000
     assert (
-        f"(path drawn with {len(worst['path'])} of its {10**6 + 2} points)"
+        f"(path drawn with {len(longest['path'])} of its {10**6 + 2} points)"
         in (pytester.path / "report.html").read_text()
     )
 

@@ -162,7 +162,7 @@ def test_ctrl_c_while_shrinking_keeps_the_smallest_failure_so_far():
 def test_minimal_is_plain_data():
     data = json.loads(json.dumps(falsify(Recording(pair), budget=1000, iterations=500, seed=4).to_dict()))
     assert data["minimal"]["obstacles"] == [[4, 4], [4, 5]] and data["minimal"]["one_minimal"]
-    assert data["minimal"]["record"]["origin"] == "shrink"
+    assert data["minimal"]["origin"] == "shrink"
 
 
 CELL = st.tuples(st.integers(0, 8), st.integers(0, 8))
@@ -216,3 +216,36 @@ def test_ddmin_on_a_20x20_grid():
     first_failing = predicate_of(fails)
     assert set(one_by_one(ddmin(layout, first_failing), first_failing)) == target
     assert len(tried) < 150
+
+
+def test_a_failure_on_the_empty_map_says_so_without_a_1_minimality_claim():
+    result = falsify(below, budget=150)
+    message = failure_message(result)
+    assert "it fails on the empty map: no obstacle is needed" in message
+    assert "1-minimal: removing any one obstacle" not in message
+    assert "minimal: 9 x 9 cells, 0 obstacles" in message  # the empty map, drawn once
+
+
+def test_a_replayed_layout_is_drawn_once():
+    from pytest_drt import Example
+
+    layout = Example(((4, 4), (4, 5)), 5, "drt_example")
+    message = failure_message(falsify(Recording(pair), budget=1000, examples=[layout]))
+    assert message.count("cells, 2 obstacles") == 1 and "minimal: the layout as found (its map is above)" in message
+
+
+def test_worst_means_lowest_quality_in_the_result_the_message_and_the_report():
+    from pytest_drt.report.data import campaign_data
+
+    def sometimes(scenario):  # long paths, and no path with (4, 4)
+        if scenario.matrix[4, 4]:
+            return None
+        (x0, y0), (x1, y1) = scenario.start, scenario.goal
+        return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, 100.0), (x1, y1)]
+
+    result = falsify(sometimes, budget=1000, iterations=30, explore=True, seed=2)
+    data = campaign_data(result)
+    assert result.worst.kind == "no_path" and data["worst"]["iteration"] == result.worst.iteration
+    assert data["longest"]["length"] == max(r.length for r in result.history if r.length is not None)
+    assert f"the worst no_path failure (iteration {result.failure.iteration}) is shown" in failure_message(result)
+    assert result.failure is result.worst  # the earliest of the lowest quality

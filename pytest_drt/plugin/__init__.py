@@ -462,7 +462,12 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
 
     progress = ProgressDisplay(request.config, item.nodeid)
     dask = _dask_session(request.config) if drt.dask else None
-    return DrtScenarios(settings, rerun, examples, saved, campaigns, item.user_properties, drt.compare, progress, dask)
+    from .sinks import DatabaseSink, JUnitSink, ReportSink, Sink
+
+    sinks: list[Sink] = [ReportSink(campaigns, rerun), JUnitSink(item.user_properties)]
+    if saved is not None:
+        sinks.insert(1, DatabaseSink(saved))
+    return DrtScenarios(settings, rerun, examples, saved, sinks, drt.compare, progress, dask)
 
 
 def _dask_session(config: pytest.Config) -> Any:

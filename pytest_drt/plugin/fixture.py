@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from ..database import FailureDatabase, SavedFailure
     from ..result import Result
     from ..scenario import Example
+    from .sinks import Sink
 
 
 class DrtDatabaseWarning(pytest.PytestWarning):
@@ -89,8 +90,7 @@ class DrtScenarios:
         rerun: str,
         examples: list[Example],
         saved: SavedFailures | None,
-        campaigns: list[dict[str, Any]],
-        properties: list[tuple[str, object]],
+        sinks: list[Sink],
         compare: str | None = None,
         progress: Callable[[Any], None] | None = None,
         dask: Any = None,
@@ -105,9 +105,8 @@ class DrtScenarios:
         """The ``drt_example`` layouts, replayed first."""
         self.saved = saved
         """This test's saved failures, replayed after the examples (None without the database)."""
-        self.campaigns = campaigns
-        """The campaigns as report data, for the reports."""
-        self._properties = properties
+        self.sinks = sinks
+        """Where each finished campaign goes (:mod:`pytest_drt.plugin.sinks`)."""
         self._compare = compare
         self._progress = progress
         self._dask = dask
@@ -164,26 +163,7 @@ class DrtScenarios:
         return result
 
     def _keep(self, result: Result, role: str = "main") -> None:
-        from ..report.data import campaign_data, longest
-
+        """Hand a finished (or stopped) campaign to the sinks: report, database, JUnit."""
         self.results.append(result)
-        self.campaigns.append(campaign_data(result, role))
-        if role != "main":
-            return
-        if self.saved is not None:
-            self.saved.record(result)
-        worst = longest(result.history)
-        failure = result.failure
-        properties = [
-            ("drt_scenarios", len(result.history)),
-            ("drt_worst_length", "" if worst is None else f"{worst.length:.6g}"),
-            ("drt_budget", f"{result.settings.budget:g}"),
-            ("drt_verdict", "ok" if failure is None else failure.kind),
-        ]
-        reproduction = result.reproduction
-        if reproduction is not None and reproduction.confirmation is not None:
-            confirmation = reproduction.confirmation
-            properties.append(("drt_confirmed", f"{confirmation.failures}/{confirmation.runs}"))
-        if result.waived:
-            properties.append(("drt_waived", len(result.waived)))
-        self._properties.extend(properties)
+        for sink in self.sinks:
+            sink.receive(result, role)

@@ -18,14 +18,16 @@ from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from ..result import Result
 from ..runner import TEXT_CHARACTERS, cap_text
 from ..scenario import Workspace
-from ..stats import vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 """Version 2 added trials and failure rates per scenario, the campaign's reproductions with their
 confirmation, flaky and waived labels, accepted verdict counts, and their settings; version 3 adds
-the verdict kinds ``crash`` and ``timeout``, ``path_points``, ``stopped`` and the isolation settings
-(the schema's description lists it all)."""
+the verdict kinds ``crash`` and ``timeout``, ``path_points``, ``stopped`` and the isolation settings;
+version 4 says ``worst`` for the lowest-quality scenario and ``longest`` for the longest path (until
+then ``worst`` was the longest path), and adds every failure of the campaign (``failures``), the
+rerun command, a scenario's traceback, output and collision, and the A12's bootstrap interval (the
+schema's description lists it all)."""
 PROFILE_SNAPSHOTS = (0.0, 0.25, 0.5, 0.75)
 """Fractions of the campaign at which the profile is kept, besides the final one."""
 TEXT_CAP = TEXT_CHARACTERS
@@ -37,6 +39,15 @@ PATH_POINTS = 2_000
 longer path keeps its first and last points, the points the verdict names (a collision's segment,
 a point out of bounds) and evenly spaced points between (:func:`drawn_path`). The engine's records,
 and every verdict, use the whole path."""
+FAILURE_DETAIL = 1_000
+"""At most this many characters of a verdict's detail in the list of every failure (``failures``),
+which may hold thousands of entries; the drawn scenarios keep :data:`TEXT_CAP`."""
+RESAMPLES = 2_000
+"""Bootstrap resamples behind the A12's 95 % interval."""
+BOOTSTRAP_SEED = 0
+"""The bootstrap's seed: the same lengths give the same interval, so the page is deterministic."""
+_COLLISION = re.compile(r"segment (\d+) .* of cell \((\d+), (\d+)\)")
+"""The oracle's wording of a collision: ``segment N (x, y) -> (x, y) enters the obstacle of cell (i, j) ...``."""
 _NAMED_POINTS = {
     "collision": (re.compile(r"segment (\d+) "), (0, 1)),
     "bounds": (re.compile(r"point (\d+) "), (0,)),
@@ -72,19 +83,41 @@ def drawn_path(path: np.ndarray, kind: str, detail: str, limit: int = PATH_POINT
     return thinned
 
 
+def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
+    """For a collision: the offending segment's index and its two points (of the whole path, as the
+    oracle judged it) and the cell whose circle it enters; None for any other verdict."""
+    path = record.path
+    if record.kind != "collision" or path is None:
+        return None
+    found = _COLLISION.match(record.verdict.detail)
+    if found is None:
+        return None
+    segment, i, j = (int(group) for group in found.groups())
+    if not 0 <= segment < len(path) - 1:
+        return None
+    return {"segment": segment, "cell": [i, j], "points": path[segment : segment + 2].tolist()}
+
+
 def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
     """One scenario in full, for drawing it: obstacle cells and the planner's path. The verdict's
-    detail is capped (:data:`TEXT_CAP`) and a long path thinned out (:data:`PATH_POINTS`);
-    ``path_points`` is the path's own number of points (null without a path)."""
+    detail, the planner's traceback and output are capped (:data:`TEXT_CAP`) and a long path
+    thinned out (:data:`PATH_POINTS`); ``path_points`` is the path's own number of points (null
+    without a path)."""
     path = record.path
-    detail = record.verdict.detail
+    verdict = record.verdict
+    detail = verdict.detail
+    output = record.trials[record.lead].output
     return {
         "iteration": record.iteration,
         "origin": record.origin,
+        "chain": record.chain,
         "seed": record.seed,
         "kind": record.kind,
         "length": record.length,
         "detail": cap_text(detail),
+        "traceback": None if not verdict.traceback else cap_text(verdict.traceback),
+        "output": cap_text(output) if output else None,
+        "collision": collision_data(record),
         "obstacles": [list(cell) for cell in record.cells],
         "path": None if path is None else drawn_path(path, record.kind, detail).tolist(),
         "path_points": None if path is None else len(path),
@@ -93,7 +126,24 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
             {"seed": trial.seed, "status": trial.status, "kind": trial.kind, "length": trial.length}
             for trial in record.trials
         ],
-        "rate": rate_dict(record.failing_trials, len(record.trials)) if record.verdict.failed else None,
+        "rate": rate_dict(record.failing_trials, len(record.trials)) if verdict.failed else None,
+    }
+
+
+def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
+    """One failing scenario in the list of every failure: where, what, its layout and seed, why
+    (cut to :data:`FAILURE_DETAIL`), its failing trials, and whether ``min_fail_rate`` waived it."""
+    return {
+        "iteration": record.iteration,
+        "origin": record.origin,
+        "chain": record.chain,
+        "kind": record.kind,
+        "length": record.length,
+        "obstacles": [list(cell) for cell in record.cells],
+        "seed": record.seed,
+        "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),
+        "rate": rate_dict(record.failing_trials, len(record.trials)),
+        "waived": waived,
     }
 
 
@@ -127,7 +177,8 @@ def reproduction_data(reproduction: Reproduction) -> dict[str, Any]:
 
 
 def longest(records: tuple[ScenarioRecord, ...]) -> ScenarioRecord | None:
-    """The scenario with the longest path (the paper's worst case); the earliest among equals."""
+    """The scenario with the longest path (the paper's worst case, measured by length only); the
+    earliest among equals. The campaign's ``worst`` is :attr:`Result.worst`, of lowest quality."""
     measured = [record for record in records if record.length is not None]
     return max(measured, key=lambda record: (record.length, -record.iteration)) if measured else None
 
@@ -150,19 +201,37 @@ def profile_snapshots(result: Result) -> list[dict[str, Any]]:
     return snapshots
 
 
-def campaign_data(result: Result, role: str = "main") -> dict[str, Any]:
+def waived_failures(result: Result) -> set[int]:
+    """``id`` of each failure that ``min_fail_rate`` waived (with ``explore``, each failure of a waived kind)."""
+    waived = result.waived
+    if result.settings.explore:
+        kinds = {(reproduction.failure.chain, reproduction.kind) for reproduction in waived}
+        return {id(record) for record in result.failures if (record.chain, record.kind) in kinds}
+    return {id(reproduction.failure) for reproduction in waived}
+
+
+def campaign_data(result: Result, role: str = "main", rerun: str | None = None) -> dict[str, Any]:
     """A campaign as the report needs it, labelled by its strategy's name. ``role`` is ``"main"``
-    (the test's own campaign) or ``"comparison"`` (the ``--drt-compare=random`` campaign beside it)."""
+    (the test's own campaign) or ``"comparison"`` (the ``--drt-compare=random`` campaign beside it).
+    ``rerun`` is the command that repeats the campaign, when the caller knows it (the pytest
+    fixture does; for :func:`pytest_drt.falsify` it stays None).
+
+    ``worst`` is the scenario of lowest quality (:attr:`Result.worst`: a failure without a length
+    score counts worst), ``longest`` the one with the longest path; ``failures`` lists every failing
+    scenario, replays included, in the order they ran."""
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     failure = result.failure
     minimal = result.minimal
-    worst = longest(result.history)
+    long = longest(result.history)
+    worst = result.worst
+    waived = waived_failures(result)
     return {
         "label": settings.strategy,
         "role": role,
         "strategy": settings.strategy,
         "seed": result.seed,
+        "rerun": rerun,
         "settings": {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()},
         "geometry": {
             "region": list(settings.region),
@@ -170,6 +239,7 @@ def campaign_data(result: Result, role: str = "main") -> dict[str, Any]:
             "radius": workspace.radius,
             "start": list(settings.start),
             "goal": list(settings.goal),
+            "straight_line": math.dist(settings.start, settings.goal),
         },
         "passed": result.passed,
         "interrupted": result.interrupted,
@@ -184,10 +254,12 @@ def campaign_data(result: Result, role: str = "main") -> dict[str, Any]:
         "kinds": [record.kind for record in result.history],
         "obstacle_counts": [record.obstacle_count for record in result.history],
         "replays": [scenario_data(record) for record in result.replays],
+        "longest": None if long is None else scenario_data(long),
         "worst": None if worst is None else scenario_data(worst),
         "failure": None if failure is None else scenario_data(failure),
         "first_failure": None if result.first_failure is None else scenario_data(result.first_failure),
         "minimal": None if minimal is None else minimal_data(minimal),
+        "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
         "reproductions": [reproduction_data(reproduction) for reproduction in result.reproductions],
         "profiles": profile_snapshots(result),
     }
@@ -197,26 +269,87 @@ def lengths_of(campaign: dict[str, Any]) -> list[float]:
     return [length for length in campaign["lengths"] if length is not None]
 
 
-def worst_length(campaign: dict[str, Any]) -> float | None:
+def longest_length(campaign: dict[str, Any]) -> float | None:
     lengths = lengths_of(campaign)
     return max(lengths) if lengths else None
 
 
+def pair_counts(first: list[float], second: list[float]) -> tuple[int, int, int]:
+    """Of every (first, second) pair: how many have first > second, how many are ties, and how many
+    there are. A12 is (greater + ties / 2) / pairs (:func:`pytest_drt.stats.vargha_delaney_a12`,
+    in O((m + n) log n) instead of O(m n))."""
+    ordered = np.sort(np.asarray(second, dtype=float))
+    values = np.asarray(first, dtype=float)
+    below = np.searchsorted(ordered, values, side="left")
+    ties = np.searchsorted(ordered, values, side="right") - below
+    return int(below.sum()), int(ties.sum()), len(first) * len(second)
+
+
+def a12(first: list[float], second: list[float]) -> float:
+    """Vargha-Delaney A12 of ``first`` over ``second``: the same number as
+    :func:`pytest_drt.stats.vargha_delaney_a12` (sums of halves are exact), faster."""
+    greater, ties, pairs = pair_counts(first, second)
+    return (greater + ties / 2) / pairs
+
+
+def a12_interval(first: list[float], second: list[float]) -> list[float]:
+    """The bootstrap 95 % percentile interval of A12(first, second): each side resampled with
+    replacement (:data:`RESAMPLES` times, from :data:`BOOTSTRAP_SEED`, so it is deterministic).
+
+    A resample is a count per value, so A12 of a resample is sum_i w_i (less_i + ties_i / 2) / (m n)
+    with less_i and ties_i the resampled ``second`` values below and equal to first_i: cumulative
+    sums over ``second`` sorted, O(m + n) per resample."""
+    x = np.asarray(first, dtype=float)
+    y = np.sort(np.asarray(second, dtype=float))
+    m, n = len(x), len(y)
+    low = np.searchsorted(y, x, side="left")
+    high = np.searchsorted(y, x, side="right")
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    values = []
+    chunk = max(1, 2**20 // (m + n))
+    for begin in range(0, RESAMPLES, chunk):
+        size = min(chunk, RESAMPLES - begin)
+        weights_x = _counts(rng.integers(0, m, (size, m)), m)
+        weights_y = _counts(rng.integers(0, n, (size, n)), n)
+        cumulative = np.concatenate([np.zeros((size, 1)), np.cumsum(weights_y, axis=1)], axis=1)
+        less, upto = cumulative[:, low], cumulative[:, high]
+        values.append((weights_x * (less + (upto - less) / 2)).sum(axis=1) / (m * n))
+    lower, upper = np.quantile(np.concatenate(values), [0.025, 0.975])
+    return [float(lower), float(upper)]
+
+
+def _counts(draws: np.ndarray, size: int) -> np.ndarray:
+    """How often each of ``size`` indices was drawn, per row of ``draws``."""
+    rows = len(draws)
+    flat = (draws + np.arange(rows)[:, None] * size).ravel()
+    counts: np.ndarray = np.bincount(flat, minlength=rows * size).reshape(rows, size)
+    return counts
+
+
 def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
-    """A12 of DRT's path lengths over random testing's, when both ran (``--drt-compare=random``);
-    also of the worst lengths when several campaign pairs ran."""
+    """A12 of DRT's path lengths over random testing's, when both ran (``--drt-compare=random``),
+    with the fractions of pairs where DRT's path was longer and equal, the sample sizes and a
+    bootstrap interval; also of the campaigns' longest lengths when several campaign pairs ran."""
     drt = [c for c in campaigns if c["role"] == "main"]
     random = [c for c in campaigns if c["role"] == "comparison"]
     drt_lengths = [length for c in drt for length in lengths_of(c)]
     random_lengths = [length for c in random for length in lengths_of(c)]
     if not drt_lengths or not random_lengths:
         return None
-    drt_worst = [w for w in map(worst_length, drt) if w is not None]
-    random_worst = [w for w in map(worst_length, random) if w is not None]
-    several = len(drt_worst) > 1 and len(random_worst) > 1
+    drt_longest = [w for w in map(longest_length, drt) if w is not None]
+    random_longest = [w for w in map(longest_length, random) if w is not None]
+    several = len(drt_longest) > 1 and len(random_longest) > 1
+    longer, ties, pairs = pair_counts(drt_lengths, random_lengths)
     return {
-        "a12_lengths": vargha_delaney_a12(drt_lengths, random_lengths),
-        "a12_worst": vargha_delaney_a12(drt_worst, random_worst) if several else None,
+        "a12_lengths": a12(drt_lengths, random_lengths),
+        "a12_lengths_interval": a12_interval(drt_lengths, random_lengths),
+        "longer": longer / pairs,
+        "ties": ties / pairs,
+        "samples": [len(drt_lengths), len(random_lengths)],
+        "a12_longest": a12(drt_longest, random_longest) if several else None,
+        "a12_longest_interval": a12_interval(drt_longest, random_longest) if several else None,
+        "longest_samples": [len(drt_longest), len(random_longest)],
+        "resamples": RESAMPLES,
         "campaigns": [len(drt), len(random)],
     }
 

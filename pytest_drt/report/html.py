@@ -1,4 +1,9 @@
-"""The HTML report: one self-contained page (inline CSS, plots as data: URIs, no scripts, no fetches)."""
+"""The HTML report: one self-contained page (inline CSS, plots as data: URIs, no fetches).
+
+A small inline script adds copy buttons, a verdict filter for the failure tables and unfolds a
+folded section the address points at; the page reads the same without it. Passed tests are folded
+(``<details>``), every section links back to the summary table.
+"""
 
 from __future__ import annotations
 
@@ -6,29 +11,120 @@ import re
 from html import escape
 from typing import Any
 
-from ..message import MACHINE_SPEED, rate_text
+from ..message import MACHINE_SPEED, rate_text, regression_line
 from . import plots
 from .summary import summary_rows
 
+FAILURE_ROWS = 500
+"""At most this many rows in a campaign's table of every failure (the JSON has them all)."""
+OPEN_ROWS = 10
+"""A table of every failure with at most this many rows is unfolded."""
+REPLAY_CELLS = 100
+"""The table of every failure gives the replay line of a layout with at most this many obstacles."""
+REGRESSION_CELLS = 1_000
+"""A failure's regression line is on the page for a layout of at most this many obstacles (a longer
+one, tens of kB, is in the JSON report)."""
+SHOWN_DETAIL = 300
+"""Characters of a verdict's detail in the table of every failure (the failure's own block has it whole)."""
+
 STYLE = """
-body { font: 14px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto; max-width: 1100px;
+body { font: 14px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto; max-width: 1200px;
        padding: 1.5em; color: #1d232a; background: #fbfbfc; }
-h1 { font-size: 1.6em; margin: 0 0 .2em; } h2 { font-size: 1.15em; margin: 0; word-break: break-all; }
+h1 { font-size: 1.6em; margin: 0 0 .2em; }
+h2 { font-size: 1.15em; margin: 0; word-break: break-all; display: inline; }
 h3 { font-size: 1em; margin: 1.2em 0 .4em; color: #444; }
+h4 { font-size: .95em; margin: .2em 0 .4em; }
 table { border-collapse: collapse; margin: .4em 0; font-size: .92em; }
 th, td { border-bottom: 1px solid #e1e4e8; padding: .25em .7em; text-align: left; vertical-align: top; }
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
 section.test { background: #fff; border: 1px solid #e1e4e8; border-radius: 8px; padding: 1em 1.2em; margin: 1.2em 0; }
+section.test > details > summary { list-style-position: outside; margin-left: 1em; }
+a.back { float: right; font-size: .85em; }
 .badge { display: inline-block; padding: .05em .6em; border-radius: 1em; font-size: .85em; font-weight: 600;
          color: #fff; margin-left: .5em; vertical-align: middle; }
 .passed { background: #2e7d32; } .failed { background: #c62828; } .error, .interrupted { background: #ef6c00; }
+.skipped { background: #757575; }
 .plots { display: flex; flex-wrap: wrap; gap: .8em; align-items: flex-start; }
 .plots figure { margin: 0; } .plots img { max-width: 100%; }
 details { margin: .4em 0; } summary { cursor: pointer; color: #444; }
-figcaption { font-size: .85em; color: #555; }
+figure { display: table; }
+figcaption { display: table-caption; caption-side: top; font-size: .85em; color: #444; padding-bottom: .2em; }
 code, pre { font-family: ui-monospace, "SFMono-Regular", Menlo, monospace; font-size: .88em; }
-pre { background: #f4f5f7; padding: .6em; border-radius: 4px; overflow-x: auto; }
+pre { background: #f4f5f7; padding: .6em; border-radius: 4px; overflow-x: auto; white-space: pre-wrap;
+      word-break: break-all; margin: .2em 0 .6em; }
+pre.log { max-height: 24em; overflow-y: auto; }
+.copyable { position: relative; } .copyable pre { padding-right: 4.5em; }
+button.copy { position: absolute; right: .3em; top: .3em; font-size: .8em; cursor: pointer; }
+div.failure { border-left: 4px solid #c62828; padding: .2em 0 .2em 1em; margin: 1em 0; }
+div.failure.waived { border-left-color: #9e9e9e; }
 p.meta { color: #555; margin: .2em 0 1em; }
+p.label { margin: .5em 0 0; font-size: .9em; color: #444; }
+table.failures td { font-size: .9em; } table.failures code { word-break: break-all; }
+label.filter { font-size: .9em; color: #444; }
+"""
+
+SCRIPT = """
+(function () {
+  "use strict";
+  function unfold() {
+    var id = decodeURIComponent(window.location.hash.slice(1));
+    var node = id ? document.getElementById(id) : null;
+    if (node && node.matches("section.test")) { node.querySelector("details").open = true; }
+    for (; node; node = node.parentElement) { if (node.tagName === "DETAILS") { node.open = true; } }
+  }
+  function select(node) {
+    var range = document.createRange();
+    range.selectNodeContents(node);
+    var chosen = window.getSelection();
+    chosen.removeAllRanges();
+    chosen.addRange(range);
+  }
+  document.querySelectorAll(".copyable").forEach(function (box) {
+    var pre = box.querySelector("pre");
+    var button = document.createElement("button");
+    button.type = "button";
+    button.className = "copy";
+    button.textContent = "copy";
+    function said(text) {
+      button.textContent = text;
+      window.setTimeout(function () { button.textContent = "copy"; }, 1500);
+    }
+    button.addEventListener("click", function () {
+      var text = pre.textContent;
+      if (navigator.clipboard && window.isSecureContext) {
+        navigator.clipboard.writeText(text).then(function () { said("copied"); },
+          function () { select(pre); said("Ctrl+C"); });
+      } else {
+        select(pre);
+        said("Ctrl+C");
+      }
+    });
+    box.appendChild(button);
+  });
+  document.querySelectorAll("table.failures").forEach(function (table) {
+    var rows = Array.prototype.slice.call(table.querySelectorAll("tr[data-kind]"));
+    var kinds = [];
+    rows.forEach(function (row) { if (kinds.indexOf(row.dataset.kind) < 0) { kinds.push(row.dataset.kind); } });
+    if (kinds.length < 2) { return; }
+    var menu = document.createElement("select");
+    ["every verdict"].concat(kinds).forEach(function (kind, index) {
+      var option = document.createElement("option");
+      option.value = index ? kind : "";
+      option.textContent = kind;
+      menu.appendChild(option);
+    });
+    menu.addEventListener("change", function () {
+      rows.forEach(function (row) { row.hidden = menu.value !== "" && row.dataset.kind !== menu.value; });
+    });
+    var label = document.createElement("label");
+    label.className = "filter";
+    label.textContent = "show: ";
+    label.appendChild(menu);
+    table.parentNode.insertBefore(label, table);
+  });
+  window.addEventListener("hashchange", unfold);
+  unfold();
+})();
 """
 
 
@@ -49,7 +145,7 @@ def _summary_table(document: dict[str, Any]) -> str:
         link = f'<a href="#{anchor(test["nodeid"])}">{escape(row[0])}</a>'
         cells = [cell("td", 0, link)] + [cell("td", k, escape(v)) for k, v in enumerate(row[1:], start=1)]
         body.append("<tr>" + "".join(cells) + "</tr>")
-    return f"<table><tr>{header}</tr>{''.join(body)}</table>"
+    return f"<table id=summary><tr>{header}</tr>{''.join(body)}</table>"
 
 
 def _settings_table(campaign: dict[str, Any]) -> str:
@@ -59,6 +155,15 @@ def _settings_table(campaign: dict[str, Any]) -> str:
         f"<tr><th>{escape(key)}</th><td><code>{escape(str(value))}</code></td></tr>" for key, value in shown.items()
     ]
     return f"<table>{''.join(cells)}</table>"
+
+
+def _rows(facts: list[tuple[str, str]]) -> str:
+    """A two-column table of already escaped HTML."""
+    return "<table>" + "".join(f"<tr><th>{name}</th><td>{value}</td></tr>" for name, value in facts) + "</table>"
+
+
+def _length_text(scenario: dict[str, Any]) -> str:
+    return "no path" if scenario["length"] is None else f"length {scenario['length']:.1f}"
 
 
 def _campaign_facts(campaign: dict[str, Any]) -> str:
@@ -71,28 +176,38 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
         ("planner time", f"{campaign['planner_seconds']:.3f} s"),
         ("plugin time", f"{campaign['plugin_seconds']:.3f} s (sampling, oracle, profile updates, bookkeeping)"),
     ]
+    longest, worst = campaign["longest"], campaign["worst"]
+    if longest is not None:
+        facts.append(("longest path", f"{longest['length']:.1f} at {_where(longest)}"))
+    if worst is not None:
+        facts.append(("worst scenario (lowest quality)", f"{_where(worst)}: {worst['kind']}, {_length_text(worst)}"))
     accepted = campaign["accepted_counts"]
     if accepted:
         facts.append(("accepted (not in fail_on)", ", ".join(f"{k}: {n}" for k, n in sorted(accepted.items()))))
-    for reproduction in campaign["reproductions"]:
-        facts.append((f"reproduction: {reproduction['kind']}", _reproduction_text(reproduction)))
-    rows = [f"<tr><th>{escape(name)}</th><td>{escape(value)}</td></tr>" for name, value in facts]
-    return f"<table>{''.join(rows)}</table>"
+    return _rows([(escape(name), escape(value)) for name, value in facts])
 
 
 def _reproduction_text(reproduction: dict[str, Any]) -> str:
     """How a failure was shrunk and confirmed, its labels and the line that replays it."""
+    return "; ".join([*_shrinking_parts(reproduction), *_confirmation_parts(reproduction), reproduction["regression"]])
+
+
+def _shrinking_parts(reproduction: dict[str, Any]) -> list[str]:
     minimal = reproduction["minimal"]
     found = len(reproduction["failure"]["obstacles"])
     if minimal is None:
-        parts = [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
-    elif minimal["inherited"]:
-        parts = [f"{found} obstacles, saved 1-minimal: not shrunk again"]
-    else:
-        how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
-        parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
-        if minimal["bound"] == "shrink_time":
-            parts.append(MACHINE_SPEED)
+        return [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
+    if minimal["inherited"]:
+        return [f"{found} obstacles, saved 1-minimal: not shrunk again"]
+    how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
+    parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
+    if minimal["bound"] == "shrink_time":
+        parts.append(MACHINE_SPEED)
+    return parts
+
+
+def _confirmation_parts(reproduction: dict[str, Any]) -> list[str]:
+    parts = []
     for prefix, confirmation in (("as found, ", reproduction["screening"]), ("", reproduction["confirmation"])):
         if confirmation is None:
             continue
@@ -103,55 +218,305 @@ def _reproduction_text(reproduction: dict[str, Any]) -> str:
             parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
     if reproduction["waived"]:
         parts.append("waived: below min_fail_rate")
-    return "; ".join([*parts, str(reproduction["regression"])])
+    return parts
+
+
+def _where(scenario: dict[str, Any]) -> str:
+    origin = scenario["origin"]
+    if origin in ("search", "shrink"):
+        return f"iteration {scenario['iteration']}"
+    name = "saved failure" if origin == "database" else origin
+    return f"{name} #{scenario['iteration']}"
 
 
 def _scenario_title(name: str, scenario: dict[str, Any]) -> str:
-    origin = scenario["origin"]
-    where = (
-        f"iteration {scenario['iteration']}" if origin in ("search", "shrink") else f"{origin} #{scenario['iteration']}"
-    )
-    length = "no path" if scenario["length"] is None else f"length {scenario['length']:.1f}"
-    title = f"{name}: {where}, {scenario['kind']}, {length}, {len(scenario['obstacles'])} obstacles"
+    title = f"{name}: {_where(scenario)}, {scenario['kind']}, {_length_text(scenario)}, "
+    title += f"{len(scenario['obstacles'])} obstacles"
     points = scenario.get("path_points")
     if scenario["path"] and points is not None and points > len(scenario["path"]):
         title += f"\n(path drawn with {len(scenario['path'])} of its {points} points)"
     return title
 
 
-def _drawn(campaign: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
-    """The scenarios to draw: the worst (longest path), the first failure, its minimal
-    reproduction; one drawing when the worst and the first failure are the same scenario."""
-    worst, first = campaign["worst"], campaign["first_failure"]
-    same = (
-        worst is not None
-        and first is not None
-        and (worst["origin"], worst["iteration"])
-        == (
-            first["origin"],
-            first["iteration"],
+def _key(scenario: dict[str, Any] | None) -> tuple[Any, ...] | None:
+    """What tells scenarios of a campaign apart (a shrunk layout is never one of the search's)."""
+    if scenario is None:
+        return None
+    return (scenario["origin"], scenario.get("chain", 0), scenario["iteration"], len(scenario["obstacles"]))
+
+
+def _figure(uri: str, alt: str, caption: str = "") -> str:
+    text = f"<figcaption>{escape(caption)}</figcaption>" if caption else ""
+    return f'<figure><img src="{uri}" alt="{escape(alt)}">{text}</figure>'
+
+
+def _copyable(text: str) -> str:
+    return f'<div class="copyable"><pre><code>{escape(text)}</code></pre></div>'
+
+
+def _rerun(campaign: dict[str, Any]) -> str:
+    """The campaign's rerun command; for falsify() (no command known), how to call it again."""
+    if campaign.get("rerun"):
+        return str(campaign["rerun"])
+    budget = campaign["settings"]["budget"]
+    shown = "math.inf" if budget is None else f"{budget:g}"
+    return f"falsify(planner, budget={shown}, seed={campaign['seed']}, ...) with the same settings"
+
+
+class Drawer:
+    """Draws a campaign's scenarios, each once: a scenario that is also the longest path or the
+    worst scenario says so in its drawing's name."""
+
+    def __init__(self, campaign: dict[str, Any]) -> None:
+        self.campaign = campaign
+        self.budget = campaign["settings"]["budget"]
+        self.also: dict[tuple[Any, ...], list[str]] = {}
+        worst, longest = campaign["worst"], campaign["longest"]
+        for name, scenario in (("the worst scenario", worst), ("the longest path", longest)):
+            key = _key(scenario)
+            if key is not None:
+                self.also.setdefault(key, []).append(name)
+        self.drawn: set[tuple[Any, ...] | None] = set()
+
+    def draw(self, name: str, scenario: dict[str, Any], note: str = "") -> str:
+        key = _key(scenario)
+        also = self.also.get(key, []) if key is not None and scenario["origin"] != "shrink" else []
+        if also:
+            name += " (also " + " and ".join(also) + ")"
+        self.drawn.add(key)
+        return self._plain(name, scenario, note)
+
+    def rest(self) -> list[str]:
+        """The longest path and the worst scenario, unless a failure's drawing showed them."""
+        campaign = self.campaign
+        longest, worst = campaign["longest"], campaign["worst"]
+        figures = []
+        if worst is not None and _key(worst) not in self.drawn:
+            name = "worst scenario (lowest quality)"
+            if _key(longest) == _key(worst):
+                name = "longest path and worst scenario"
+            self.drawn.add(_key(worst))
+            figures.append(self._plain(name, worst))
+        if longest is not None and _key(longest) not in self.drawn:
+            self.drawn.add(_key(longest))
+            figures.append(self._plain("longest path", longest))
+        return figures
+
+    def _plain(self, name: str, scenario: dict[str, Any], note: str = "") -> str:
+        title = _scenario_title(name, scenario)
+        caption = title + (f" ({note})" if note else "")
+        return _figure(plots.scenario_plot(scenario, self.campaign["geometry"], self.budget), caption, caption)
+
+
+def _failure_block(
+    campaign: dict[str, Any], reproduction: dict[str, Any] | None, failure: dict[str, Any], title: str, drawer: Drawer
+) -> str:
+    """One failure: why, its length against the budget, its rates, how it was shrunk, the
+    regression line and the rerun command (with copy buttons), the planner's traceback and output,
+    the map as found and the map of the layout the regression line replays."""
+    budget = campaign["settings"]["budget"]
+    facts = [("where", escape(_where(failure)) + f", planner seed {failure['seed']}, campaign seed {campaign['seed']}")]
+    facts.append(("why", escape(failure["detail"]) or "-"))
+    if failure["length"] is not None:
+        straight = campaign["geometry"]["straight_line"]
+        shown = "none" if budget is None else f"{budget:g}"
+        facts.append(("length", escape(f"{failure['length']:.4f} (budget {shown}, straight line {straight:.1f})")))
+    rate = failure["rate"]
+    if rate is not None and rate["runs"] > 1:
+        facts.append(
+            ("trials", escape(f"{failure['kind']} in " + rate_text(rate["failures"], rate["runs"], "trial seeds")))
+        )
+    minimal = None if reproduction is None else reproduction["minimal"]
+    if reproduction is not None:
+        facts.append(("shrinking", escape("; ".join(_shrinking_parts(reproduction)))))
+        confirmed = _confirmation_parts(reproduction)
+        unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
+        facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
+    parts = [
+        f'<div class="failure{" waived" if reproduction and reproduction["waived"] else ""}">',
+        f"<h4>{escape(title)}</h4>",
+    ]
+    parts.append(_rows(facts))
+    if reproduction is not None:
+        cells, label = len(reproduction["obstacles"]), "regression line (paste above the test):"
+        regression = str(reproduction["regression"])
+    else:
+        cells, label = len(failure["obstacles"]), "replays it (not shrunk yet):"
+        regression = regression_line(tuple((i, j) for i, j in failure["obstacles"]), failure["seed"])
+    if cells <= REGRESSION_CELLS:
+        parts.append(f'<p class="label">{label}</p>' + _copyable(regression))
+    else:
+        parts.append(f'<p class="label">{label} {cells} obstacles: too long for the page, in the JSON report.</p>')
+    parts.append('<p class="label">rerun:</p>' + _copyable(_rerun(campaign)))
+    texts = [("", failure)]
+    if minimal is not None:  # only what differs from the failure's
+        texts.append(
+            (
+                " (minimal layout)",
+                {
+                    "seed": minimal["seed"],
+                    **{key: None if minimal[key] == failure[key] else minimal[key] for key in ("traceback", "output")},
+                },
+            )
+        )
+    for which, scenario in texts:
+        if scenario["traceback"]:
+            parts.append(
+                f"<details open><summary>planner traceback{which}</summary>"
+                f'<pre class="log">{escape(scenario["traceback"])}</pre></details>'
+            )
+        if scenario["output"]:
+            parts.append(
+                f"<details><summary>planner output{which} (the last lines, trial seed {scenario['seed']})</summary>"
+                f'<pre class="log">{escape(scenario["output"])}</pre></details>'
+            )
+    replayed = (
+        minimal is not None
+        and reproduction is not None
+        and [list(cell) for cell in reproduction["obstacles"]] == minimal["obstacles"]
+    )
+    found_note = "" if replayed or reproduction is None else "the layout the regression line replays"
+    figures = [drawer.draw(f"{title.split(':')[0].lower()} as found", failure, found_note)]
+    if minimal is not None:
+        note = "the layout the regression line replays" if replayed else "not replayed: it fails less often"
+        figures.append(drawer.draw("minimal reproduction", minimal, note))
+    parts.append('<div class="plots">' + "".join(figures) + "</div></div>")
+    return "\n".join(parts)
+
+
+def _failures_table(campaign: dict[str, Any]) -> str:
+    """Every failing scenario of the campaign, one row each, with a replay line for small layouts."""
+    failures = campaign.get("failures") or []
+    if not failures:
+        return ""
+    header = "".join(
+        f"<th{' class=num' if numeric else ''}>{name}</th>"
+        for name, numeric in (
+            ("scenario", False),
+            ("kind", False),
+            ("length", True),
+            ("obstacles", True),
+            ("seed", True),
+            ("failing trials", True),
+            ("why", False),
+            ("replay", False),
         )
     )
-    drawn = []
-    if worst is not None:
-        drawn.append(("worst (longest path) and first failure" if same else "worst (longest path)", worst))
-    if first is not None and not same:
-        drawn.append(("first failure", first))
-    if campaign["minimal"] is not None:
-        drawn.append(("minimal reproduction", campaign["minimal"]))
-    return drawn
+    rows = []
+    for entry in failures[:FAILURE_ROWS]:
+        length = "-" if entry["length"] is None else f"{entry['length']:.1f}"
+        rate = entry["rate"]
+        detail = entry["detail"]
+        detail = detail if len(detail) <= SHOWN_DETAIL else detail[:SHOWN_DETAIL] + " ..."
+        obstacles = entry["obstacles"]
+        if len(obstacles) <= REPLAY_CELLS:
+            replay = f"<code>{escape(regression_line(tuple((i, j) for i, j in obstacles), entry['seed']))}</code>"
+        else:
+            replay = "in the JSON report"
+        where = _where(entry) + (" (waived)" if entry["waived"] else "")
+        cells = [
+            f"<td>{escape(where)}</td>",
+            f"<td>{escape(entry['kind'])}</td>",
+            f"<td class=num>{length}</td>",
+            f"<td class=num>{len(obstacles)}</td>",
+            f"<td class=num>{entry['seed']}</td>",
+            f"<td class=num>{rate['failures']}/{rate['runs']}</td>",
+            f"<td>{escape(detail)}</td>",
+            f"<td>{replay}</td>",
+        ]
+        rows.append(f'<tr data-kind="{escape(entry["kind"])}">' + "".join(cells) + "</tr>")
+    more = len(failures) - FAILURE_ROWS
+    tail = f"<p>... and {more} more failures (in the JSON report).</p>" if more > 0 else ""
+    opened = " open" if len(failures) <= OPEN_ROWS else ""
+    counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(campaign["failure_counts"].items()))
+    summary = f"every failure: {len(failures)} ({counts})"
+    return (
+        f"<details{opened}><summary>{escape(summary)}</summary>"
+        f'<table class="failures"><tr>{header}</tr>{"".join(rows)}</table>{tail}</details>'
+    )
 
 
-def _figure(uri: str, caption: str) -> str:
-    return f'<figure><img src="{uri}" alt="{escape(caption)}"></figure>'
+def _waived_table(waived: list[dict[str, Any]]) -> str:
+    rows = [
+        f"<tr><td>{escape(r['kind'])}</td><td>{escape('; '.join(_shrinking_parts(r) + _confirmation_parts(r)))}</td>"
+        f"<td><code>{escape(r['regression'])}</code></td></tr>"
+        for r in waived
+    ]
+    summary = f"{len(waived)} layout{'s' if len(waived) != 1 else ''} waived by min_fail_rate"
+    return (
+        f"<details><summary>{summary}</summary><table><tr><th>kind</th><th>rate</th><th>replay</th></tr>"
+        f"{''.join(rows)}</table></details>"
+    )
+
+
+def _campaign_section(campaign: dict[str, Any]) -> str:
+    parts = [f"<h3>Campaign {escape(campaign['label'])}</h3>", _campaign_facts(campaign)]
+    parts.append(f"<details><summary>settings</summary>{_settings_table(campaign)}</details>")
+    drawer = Drawer(campaign)
+    reported = [r for r in campaign["reproductions"] if not r["waived"]]
+    waived = [r for r in campaign["reproductions"] if r["waived"]]
+    if reported:
+        for index, reproduction in enumerate(reported):
+            failure = reproduction["failure"]
+            count = f" {index + 1} of {len(reported)}" if len(reported) > 1 else ""
+            title = f"Failure{count}: {failure['kind']} at {_where(failure)}"
+            parts.append(_failure_block(campaign, reproduction, failure, title, drawer))
+    elif campaign["failure"] is not None:  # still being shrunk when the run stopped
+        failure = campaign["failure"]
+        parts.append(
+            _failure_block(campaign, None, failure, f"Failure: {failure['kind']} at {_where(failure)}", drawer)
+        )
+    else:
+        parts.append('<p class="label">rerun:</p>' + _copyable(_rerun(campaign)))
+    if waived:
+        parts.append(_waived_table(waived))
+    parts.append(_failures_table(campaign))
+    rest = drawer.rest()
+    if rest:
+        parts.append('<div class="plots">' + "".join(rest) + "</div>")
+    if campaign["strategy"] == "random":
+        parts.append(f"<p>Pure random testing: X stays at {campaign['settings']['initial']:g} in every cell.</p>")
+    elif campaign["scenarios"] and campaign["profiles"]:
+        profile = plots.profile_plot(campaign["profiles"], campaign["scenarios"], campaign["geometry"])
+        parts.append('<div class="plots">' + _figure(profile, "test profile X") + "</div>")
+    return "\n".join(part for part in parts if part)
+
+
+def _percent(fraction: float) -> str:
+    return f"{fraction * 100:.0f} %"
+
+
+def _a12_text(comparison: dict[str, Any]) -> str:
+    """A12 of the lengths in plain words, with its bootstrap interval and what it rests on."""
+    a12 = comparison["a12_lengths"]
+    low, high = comparison["a12_lengths_interval"]
+    m, n = comparison["samples"]
+    longer, ties = comparison["longer"], comparison["ties"]
+    if ties:
+        plain = (
+            f"DRT's path was longer in {_percent(longer)} of the pairs and as long in {_percent(ties)}: counting "
+            f"ties as half, DRT's paths were longer than random testing's in {_percent(a12)} of pairs"
+        )
+    else:
+        plain = f"DRT's paths were longer than random testing's in {_percent(a12)} of pairs"
+    return (
+        f"<p>Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>{a12:.2f}</b> "
+        f"(95 % bootstrap interval {low:.2f}-{high:.2f}). {plain} (each of DRT's {m} path lengths against each "
+        f"of random testing's {n}; 0.5 means no difference, above 0.5 DRT's paths are longer). The interval "
+        f"comes from resampling each side's scenarios {comparison['resamples']} times.</p>"
+    )
 
 
 def _test_section(test: dict[str, Any]) -> str:
     campaigns = test["campaigns"]
     outcome = test["outcome"]
+    folded = outcome == "passed"
     parts = [
-        f'<section class="test" id="{anchor(test["nodeid"])}" data-nodeid="{escape(test["nodeid"])}">',
-        f'<h2>{escape(test["nodeid"])}<span class="badge {escape(outcome)}">{escape(outcome)}</span></h2>',
+        f'<section class="test" id="{anchor(test["nodeid"])}" data-nodeid="{escape(test["nodeid"])}"'
+        f' data-outcome="{escape(outcome)}">',
+        '<a class="back" href="#summary">back to summary</a>',
+        f"<details{'' if folded else ' open'}><summary><h2>{escape(test['nodeid'])}</h2>"
+        f'<span class="badge {escape(outcome)}">{escape(outcome)}</span></summary>',
     ]
     drt = [c for c in campaigns if c["role"] == "main"]
     main = drt[0] if drt else campaigns[0]
@@ -162,28 +527,28 @@ def _test_section(test: dict[str, Any]) -> str:
     else:
         parts.append("<p>The search did not run: a replayed layout failed first.</p>")
     if test["comparison"]:
-        a12 = test["comparison"]["a12_lengths"]
-        meaning = "0.5: no difference; above 0.5: DRT's paths are longer"
-        parts.append(
-            f"<p>Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>{a12:.2f}</b> ({meaning}).</p>"
-        )
+        parts.append(_a12_text(test["comparison"]))
+    elif any(campaign["role"] == "comparison" for campaign in campaigns):
+        parts.append("<p>No A12: one of the campaigns measured no path length.</p>")
     for campaign in campaigns:
-        parts.append(f"<h3>Campaign {escape(campaign['label'])}</h3>")
-        parts.append(_campaign_facts(campaign))
-        parts.append(f"<details><summary>settings</summary>{_settings_table(campaign)}</details>")
-        drawings = []
-        for name, scenario in _drawn(campaign):
-            title = _scenario_title(name, scenario)
-            drawings.append(_figure(plots.scenario_plot(scenario, campaign["geometry"], title), title))
-        if drawings:
-            parts.append('<div class="plots">' + "".join(drawings) + "</div>")
-        if campaign["strategy"] == "random":
-            parts.append(f"<p>Pure random testing: X stays at {campaign['settings']['initial']:g} in every cell.</p>")
-        elif campaign["scenarios"] and campaign["profiles"]:
-            profile = plots.profile_plot(campaign["profiles"], campaign["scenarios"])
-            parts.append('<div class="plots">' + _figure(profile, "test profile X") + "</div>")
-    parts.append("</section>")
+        parts.append(_campaign_section(campaign))
+    parts.append("</details></section>")
     return "\n".join(parts)
+
+
+def _session_comparison(document: dict[str, Any]) -> str:
+    comparison = document["comparison"]
+    if not comparison or comparison.get("a12_longest") is None:
+        return ""
+    pairs = comparison["campaigns"][0]
+    low, high = comparison["a12_longest_interval"]
+    m, n = comparison["longest_samples"]
+    return (
+        f"<p>Across {pairs} campaign pairs, A12 of DRT's longest paths over random testing's: "
+        f"<b>{comparison['a12_longest']:.2f}</b> (95 % bootstrap interval {low:.2f}-{high:.2f}, over {m} and {n} "
+        f"campaigns): in {_percent(comparison['a12_longest'])} of campaign pairs DRT's longest path was the longer, "
+        "ties counting half.</p>"
+    )
 
 
 def render(document: dict[str, Any]) -> str:
@@ -197,18 +562,14 @@ def render(document: dict[str, Any]) -> str:
             if document["interrupted"]
             else ""
         )
+        + (" (passed tests are folded: click to unfold)" if any(t["outcome"] == "passed" for t in tests) else "")
     )
-    comparison = document["comparison"]
-    compared = ""
-    if comparison and comparison["a12_worst"] is not None:
-        pairs = comparison["campaigns"][0]
-        compared = f"<p>Across {pairs} campaign pairs, A12 of DRT's worst lengths over random testing's: "
-        compared += f"<b>{comparison['a12_worst']:.2f}</b>.</p>"
-    body = "\n".join(_test_section(test) for test in tests) if tests else "<p>No drt test ran.</p>"
+    body = "\n".join(_test_section(test) for test in tests) if tests else "<p id=summary>No drt test ran.</p>"
     return (
         "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8>"
         "<meta name=viewport content='width=device-width, initial-scale=1'>"
         f"<title>pytest-drt report</title><style>{STYLE}</style></head><body>"
         f"<h1>pytest-drt report</h1><p class=meta>{head}</p>"
-        f"{_summary_table(document) if tests else ''}{compared}\n{body}\n</body></html>\n"
+        f"{_summary_table(document) if tests else ''}{_session_comparison(document)}\n{body}\n"
+        f"<script>{SCRIPT}</script>\n</body></html>\n"
     )

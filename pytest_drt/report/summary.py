@@ -9,15 +9,17 @@ from ..message import rate_text
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
 
-HEADER = ("test", "scenarios", "worst / budget", "verdict", "obstacles", "time")
+HEADER = ("test", "scenarios", "longest / budget", "verdict", "obstacles", "time")
+"""``longest`` is the longest path; ``verdict`` is the failure reported (a failure counts worst)."""
 
 
 def _row(test: dict[str, Any]) -> tuple[str, ...]:
     drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
     lengths = [length for c in drt for length in c["lengths"] if length is not None]
+    lengths += [replay["length"] for c in drt for replay in c["replays"] if replay["length"] is not None]
     budget = drt[0]["settings"]["budget"]
-    worst = f"{max(lengths):.1f}" if lengths else "-"
+    longest = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
     judged = scenarios + sum(len(c["replays"]) for c in drt)
     verdict = ("ok" if judged else "-") if failing is None else failing["failure"]["kind"]
@@ -37,7 +39,9 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
     seconds = sum(c["seconds"] for c in test["campaigns"])
     budget_text = "none" if budget is None else f"{budget:g}"
-    return (test["nodeid"], str(scenarios), f"{worst} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
+    replays = sum(len(c["replays"]) for c in drt)
+    count = f"{scenarios} + {replays} replayed" if replays and not scenarios else str(scenarios)
+    return (test["nodeid"], count, f"{longest} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
 
 
 def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
@@ -45,16 +49,27 @@ def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
     return [HEADER] + [_row(test) for test in document["tests"]]
 
 
-def summary_lines(document: dict[str, Any]) -> list[str]:
-    """The table as aligned lines: text left, numbers right."""
+def summary_lines(document: dict[str, Any], width: int | None = None) -> list[str]:
+    """The table as aligned lines: text left, numbers right. Given the terminal's ``width``, node
+    ids too long for it are cut from the left (``...t_nav.py::test_voyage``)."""
     rows = summary_rows(document)
     widths = [max(len(row[k]) for row in rows) for k in range(len(HEADER))]
+    if width is not None:
+        others = sum(widths[1:]) + 2 * (len(HEADER) - 1)
+        room = max(len(HEADER[0]), 40, width - others)  # a node id stays readable
+        if widths[0] > room:
+            rows = [rows[0]] + [(_cut_left(row[0], room), *row[1:]) for row in rows[1:]]
+            widths[0] = max(len(row[0]) for row in rows)
     right = {1, 2, 5}
     lines = []
     for row in rows:
         cells = [cell.rjust(widths[k]) if k in right else cell.ljust(widths[k]) for k, cell in enumerate(row)]
         lines.append("  ".join(cells).rstrip())
     return lines
+
+
+def _cut_left(text: str, width: int) -> str:
+    return text if len(text) <= width else "..." + text[len(text) - width + 3 :]
 
 
 def waived_lines(document: dict[str, Any]) -> list[str]:
