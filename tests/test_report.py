@@ -350,3 +350,19 @@ def test_the_report_renders_in_headless_chromium(project, tmp_path):
     for nodeid in NODES:
         assert f'data-nodeid="{nodeid}"' in dom
     assert dom.count("<section") == len(NODES)
+
+
+def test_a_failed_replay_shows_its_verdict_and_length_in_the_summary():
+    from pytest_drt import Example, falsify
+    from pytest_drt.report.data import campaign_data, report_entry
+    from pytest_drt.report.summary import summary_rows
+
+    def long_way(scenario):
+        (x0, y0), (x1, y1) = scenario.start, scenario.goal
+        return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+    result = falsify(long_way, budget=130, examples=[Example(((4, 4),), 3, "drt_example")], confirm=0)
+    assert not result.history and result.failure.origin == "drt_example"
+    test = report_entry("t.py::test_replay", "failed", 0.1, [campaign_data(result)])
+    (row,) = summary_rows({"tests": [test]})[1:]
+    assert row[1:4] == ("0 + 1 replayed", "200.0 / 130", "budget")

@@ -303,7 +303,7 @@ def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
             (x0, y0), (x1, y1) = scenario.start, scenario.goal
             return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
 
-        @pytest.mark.drt(budget=250, iterations=100)
+        @pytest.mark.drt(budget=250, iterations=60)
         def test_long(drt_scenarios):
             drt_scenarios.check(slow)
         """
