@@ -366,6 +366,7 @@ def make_settings(**options: Any) -> Settings:
     values["region"] = region
     values["start"] = _point("start", options.get("start", (xmin, middle)), region)
     values["goal"] = _point("goal", options.get("goal", (xmax, middle)), region)
+    _check_strategy_parameters(options, values.get("strategy", Settings.strategy))
     if values.get("min_fail_rate", 0.0) > 0 and values.get("confirm", Settings.confirm) == 0:
         raise SettingsError(
             "min_fail_rate",
@@ -373,6 +374,35 @@ def make_settings(**options: Any) -> Settings:
             "0 when confirm=0: the failure rate it is compared with is measured by confirmation (set confirm >= 1)",
         )
     return Settings(**values)
+
+
+STRATEGY_SETTINGS = frozenset(name for names in STRATEGY_PARAMETERS.values() for name in names)
+"""The settings that only some strategies read."""
+
+
+def strategy_defaults(defaults: dict[str, Any], strategy: Any) -> dict[str, Any]:
+    """Defaults shared by campaigns of every strategy (the ini file's) for one of ``strategy``:
+    without the strategy parameters it does not read."""
+    if strategy not in STRATEGY_PARAMETERS:
+        return dict(defaults)  # make_settings names the bad strategy
+    unread = STRATEGY_SETTINGS - set(STRATEGY_PARAMETERS[strategy])
+    return {name: value for name, value in defaults.items() if name not in unread}
+
+
+def check_value(name: str, value: Any) -> Any:
+    """Setting ``name``'s ``value``, validated on its own (:class:`SettingsError` if not allowed)."""
+    return _CHECKS[name](value)
+
+
+def _check_strategy_parameters(options: dict[str, Any], strategy: str) -> None:
+    """A strategy parameter the chosen strategy does not read is an error, not silently ignored."""
+    for name in options:
+        if name in STRATEGY_SETTINGS and name not in STRATEGY_PARAMETERS[strategy]:
+            readers = " or ".join(repr(other) for other, names in STRATEGY_PARAMETERS.items() if name in names)
+            reads = ", ".join(STRATEGY_PARAMETERS[strategy]) or "none of them"
+            raise SettingsError(
+                name, options[name], f"given only with strategy={readers} (strategy={strategy!r} reads {reads})"
+            )
 
 
 def parse_ini(name: str, text: str) -> Any:

@@ -126,6 +126,10 @@ def test_the_failure_message_is_the_same_in_two_processes(pytester):
         ("budget=130, iterations=0", "iterations must be a whole number >= 1"),
         ("budget=130, strategy='hill'", "strategy must be one of 'drt', 'random'"),
         ("budget=130, explore=1", "explore must be True or False"),
+        (
+            "budget=130, elite=0.1",
+            "@pytest.mark.drt(elite=0.1) is not allowed: elite must be given only with strategy='cem'",
+        ),
         ("budget=130, budgt=1", "@pytest.mark.drt(budgt=1) is not a setting: did you mean 'budget'?"),
         ("iterations=5", "@pytest.mark.drt needs budget=<the longest acceptable path length>"),
         ("130", "@pytest.mark.drt takes keywords only (e.g. budget=130), got (130,)"),
@@ -253,6 +257,46 @@ def test_ini_gives_defaults_and_the_marker_wins(pytester):
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     result = pytester.runpytest("test_planner.py::test_ini", "test_planner.py::test_marker")
     result.assert_outcomes(passed=2)
+
+
+def test_an_ini_strategy_parameter_applies_to_the_tests_whose_strategy_reads_it(pytester):
+    pytester.makeini(
+        """
+        [pytest]
+        drt_budget = 250
+        drt_iterations = 3
+        drt_batch = 4
+        drt_delta = 0.2
+        """
+    )
+    write(
+        pytester,
+        """
+        @pytest.mark.drt()
+        def test_drt(drt_scenarios):
+            settings = drt_scenarios.check(below).settings
+            assert (settings.batch, settings.delta) == (None, 0.2)
+
+        @pytest.mark.drt(strategy="cem")
+        def test_cem(drt_scenarios):
+            settings = drt_scenarios.check(below).settings
+            assert (settings.batch, settings.delta) == (4, 0.1)
+        """,
+    )
+    pytester.runpytest().assert_outcomes(passed=2)
+    write(
+        pytester,
+        """
+        @pytest.mark.drt(strategy="cem", delta=0.3)
+        def test_marked(drt_scenarios):
+            drt_scenarios.check(below)
+        """,
+    )
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert "@pytest.mark.drt(delta=0.3) is not allowed: delta must be given only with strategy='drt'" in str(
+        result.stderr
+    )
 
 
 def test_a_bad_ini_value_names_the_ini_option(pytester):

@@ -71,6 +71,27 @@ def test_a_bad_value_names_the_setting_the_value_and_what_is_allowed(name, value
     assert f"{name}={value!r} is not allowed" in str(error)
 
 
+@pytest.mark.parametrize(
+    "options, expected",
+    [
+        ({"batch": 20}, "batch must be given only with strategy='random' or 'cem' (strategy='drt' reads initial,"),
+        ({"elite": 0.1}, "elite must be given only with strategy='cem' (strategy='drt' reads"),
+        ({"strategy": "cem", "delta": 0.2}, "delta must be given only with strategy='drt' (strategy='cem' reads"),
+        ({"strategy": "hypothesis", "initial": 0.3}, "(strategy='hypothesis' reads none of them)"),
+    ],
+)
+def test_a_parameter_the_strategy_does_not_read_is_an_error(options, expected):
+    with pytest.raises(SettingsError) as caught:
+        make_settings(budget=130, **options)
+    assert expected in str(caught.value)
+
+
+def test_each_strategy_takes_its_own_parameters():
+    assert make_settings(budget=130, strategy="random", initial=0.2, batch=3).batch == 3
+    assert make_settings(budget=130, strategy="cem", batch=10, elite=0.1, smoothing=0.5, epsilon=0.1).elite == 0.1
+    assert make_settings(budget=130, initial=0.3, delta=0.2, delta_prime=0.1).delta == 0.2
+
+
 def test_an_unknown_setting_suggests_the_closest():
     with pytest.raises(SettingsError, match=r"budgt=130 is not a setting: did you mean 'budget'\?") as caught:
         make_settings(budgt=130)

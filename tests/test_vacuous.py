@@ -1,11 +1,13 @@
 """Campaigns that cannot find anything say so, and the new settings reject bad values clearly."""
 
 import math
+from dataclasses import replace
 
 import pytest
 from helpers import below, straight
 
-from pytest_drt import DrtVacuousWarning, falsify
+from pytest_drt import DrtVacuousWarning, falsify, make_settings
+from pytest_drt.settings import vacuous_reasons
 
 
 @pytest.mark.parametrize(
@@ -28,8 +30,9 @@ def test_a_vacuous_campaign_warns_why(settings, reason):
 def test_a_sound_campaign_does_not_warn(recwarn):
     falsify(below, budget=250, iterations=3)
     falsify(below, budget=80, iterations=3, fail_on=("collision",))  # the budget is not judged
-    falsify(below, budget=250, iterations=3, strategy="random", delta=0.0, delta_prime=0.0)
     assert not [w for w in recwarn if issubclass(w.category, DrtVacuousWarning)]
+    # zero steps are DRT's only (as in a random comparison beside a zero-step DRT campaign)
+    assert not vacuous_reasons(replace(make_settings(budget=250, delta=0.0, delta_prime=0.0), strategy="random"))
 
 
 def test_a_vacuous_pytest_test_warns_in_the_session(pytester):

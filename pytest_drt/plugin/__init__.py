@@ -15,7 +15,15 @@ from typing import TYPE_CHECKING, Any
 
 import pytest
 
-from ..settings import Settings, SettingsError, make_settings, parse_ini
+from ..settings import (
+    STRATEGY_SETTINGS,
+    Settings,
+    SettingsError,
+    check_value,
+    make_settings,
+    parse_ini,
+    strategy_defaults,
+)
 from .fixture import DrtScenarios, SavedFailures
 from .markers import EXAMPLE_MARKER, INI_PREFIX, MARKER, examples_for, marker_options, settings_for
 
@@ -259,7 +267,9 @@ def _read_ini(config: pytest.Config) -> tuple[dict[str, Any], dict[str, str]]:
         texts[name] = str(text)
         values[name] = parse_ini(name, str(text))
     try:
-        make_settings(**{"budget": 1.0, **values})
+        for name in STRATEGY_SETTINGS & set(values):  # each alone: it serves the tests whose strategy reads it
+            check_value(name, values[name])
+        make_settings(**{"budget": 1.0, **strategy_defaults(values, values.get("strategy", Settings.strategy))})
     except SettingsError as error:
         raise pytest.UsageError(
             f"ini option {INI_PREFIX}{error.name} = {texts.get(error.name, '')!r} is not allowed: {error.explanation}"

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 from ..seeds import campaign_seed, example_seed
-from ..settings import Settings, SettingsError, check_names, make_settings
+from ..settings import Settings, SettingsError, check_names, make_settings, strategy_defaults
 
 if TYPE_CHECKING:
     from ..scenario import Example
@@ -51,7 +51,9 @@ def settings_for(
     except SettingsError as error:
         written = f"@pytest.mark.drt({error.name}={error.value!r})"
         raise usage(item, f"{written} is not a setting: {error.explanation}") from None
-    options = {**ini, **(command_line or {}), **marked}
+    defaults = {**ini, **(command_line or {})}
+    strategy = marked.get("strategy", defaults.get("strategy", Settings.strategy))
+    options = {**strategy_defaults(defaults, strategy), **marked}
     if "budget" not in options:
         raise usage(
             item,
