@@ -19,7 +19,7 @@ import numpy as np
 from .kinds import FAILING_KINDS
 from .records import Confirmation, Minimal, Reproduction, ScenarioRecord
 from .result import Result
-from .runner import Call, InProcessRunner, Planner, Runner, Trial
+from .runner import Call, InProcessRunner, Planner, Runner, Trial, parallelism_of
 from .scenario import Example, Workspace
 from .seeds import chain_seed, comparison_seed, confirmation_seed, scenario_seed, trial_seed
 from .settings import DrtVacuousWarning, Settings, make_settings, vacuous_reasons, worker_count
@@ -44,7 +44,8 @@ CONFIRM_BATCH = 8
 
 
 class CampaignInterrupted(KeyboardInterrupt):
-    """Ctrl-C during a campaign: still a KeyboardInterrupt, carrying the result found so far."""
+    """Ctrl-C during a campaign: still a KeyboardInterrupt, carrying the result found so far as
+    ``drt_result`` (also :attr:`result`), where any other exception that stops a campaign carries it."""
 
     __module__ = "builtins"  # pytest's banner then reads "CampaignInterrupted: ...", not a module path
 
@@ -54,7 +55,26 @@ class CampaignInterrupted(KeyboardInterrupt):
             f"the drt campaign was stopped after {scenarios} scenario{'' if scenarios == 1 else 's'}; "
             "what it had found is kept (report, failure database)"
         )
-        self.result = result
+        self.drt_result = result
+        """The result found so far (see :func:`partial_result`)."""
+
+    @property
+    def result(self) -> Result:
+        """The result found so far: :attr:`drt_result`."""
+        return self.drt_result
+
+
+def partial_result(stopped: BaseException) -> Result | None:
+    """The result found so far that ``stopped``, an exception that ended a campaign early (Ctrl-C,
+    SIGTERM, a test harness such as pytest-timeout), carries as ``drt_result``; None when it has none."""
+    partial = getattr(stopped, "drt_result", None)
+    return partial if isinstance(partial, Result) else None
+
+
+def _attach(stopped: BaseException, result: Result) -> None:
+    """Let ``stopped`` carry ``result`` as its ``drt_result`` (when it takes attributes)."""
+    with contextlib.suppress(AttributeError):
+        stopped.drt_result = result  # type: ignore[attr-defined]
 
 
 def make_runner(
@@ -80,11 +100,6 @@ def make_runner(
 
         return WorkerRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout, workers=workers)
     return InProcessRunner(planner, seed_globals=settings.seed_globals, timeout=settings.timeout)
-
-
-def parallelism_of(runner: Runner) -> int:
-    """How many calls ``runner`` makes at once (1 for runners that do not say)."""
-    return int(getattr(runner, "parallelism", 1))
 
 
 @dataclass(frozen=True)
@@ -136,7 +151,6 @@ class Campaign:
     ) -> None:
         self.runner = runner
         self.progress = progress
-        self.chain = chain
         self.stop = stop
         """Set from another thread to stop the campaign as Ctrl-C would (chains side by side)."""
         self.settings = settings
@@ -203,8 +217,7 @@ class Campaign:
         except KeyboardInterrupt as interrupt:
             raise CampaignInterrupted(self.result(interrupted=True)) from interrupt
         except BaseException as stopped:  # a test harness stopping the test (pytest-timeout, say)
-            with contextlib.suppress(AttributeError):
-                stopped.drt_result = self.result(interrupted=True)  # type: ignore[attr-defined]
+            _attach(stopped, self.result(interrupted=True))
             raise
         return self.result()
 
@@ -218,7 +231,7 @@ class Campaign:
                 return True
             self.report("replay")
             scenario = self.workspace.scenario(matrix, example.seed)
-            record, _ = plan_layout(
+            record = plan_layout(
                 self.runner,
                 self.judge,
                 scenario,
@@ -401,8 +414,9 @@ class Campaign:
 
 
 def _quality(record: ScenarioRecord) -> tuple[float, int]:
-    quality = record.quality
-    return (0.0 if quality is None else quality, record.iteration)
+    """How bad a failing search scenario is, lowest first: its quality (a failing record is never
+    accepted, so its quality is its verdict's, never None), then its iteration."""
+    return record.verdict.quality, record.iteration
 
 
 def run_campaign(
@@ -466,11 +480,19 @@ def run_chains(
                     results += _side_by_side(shared, each[1:])
                 else:
                     results += [Campaign(shared, each[k], (), progress, k).run() for k in range(1, len(each))]
-        except CampaignInterrupted as interrupt:
-            partial = [*results, *interrupt.chains] if isinstance(interrupt, _ChainsInterrupted) else [*results]
-            if not isinstance(interrupt, _ChainsInterrupted):
-                partial.append(interrupt.result)
-            raise CampaignInterrupted(merge_chains(settings, partial, started, interrupted=True)) from interrupt
+        except BaseException as stopped:  # Ctrl-C, or a harness stopping the test: keep the finished chains
+            if isinstance(stopped, _ChainsInterrupted):
+                found = [*results, *stopped.chains]
+            else:
+                partial = partial_result(stopped)
+                if partial is None:
+                    raise
+                found = [*results, partial]
+            merged = merge_chains(settings, found, started, interrupted=True)
+            if isinstance(stopped, CampaignInterrupted):
+                raise CampaignInterrupted(merged) from stopped
+            _attach(stopped, merged)
+            raise
     return merge_chains(settings, results, started)
 
 
@@ -497,7 +519,7 @@ def _side_by_side(shared: _Shared, each: Sequence[Settings]) -> list[Result]:
                 try:
                     found.append(future.result())
                 except CampaignInterrupted as stopped:
-                    found.append(stopped.result)
+                    found.append(stopped.drt_result)
             raise _ChainsInterrupted(found) from None
 
 

@@ -17,10 +17,11 @@ import os
 import reprlib
 import stat
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from .files import file_type, not_regular
 from .kinds import FAILING_KINDS
 from .records import Reproduction
 from .result import Result
@@ -174,30 +175,14 @@ def _read(path: Path) -> bytes | None:
 
 
 def _not_regular(path: Path, mode: int) -> DatabaseProblem:
-    return DatabaseProblem(f"{path}: is {_kind(mode)}, not a regular file; not read")
+    return DatabaseProblem(f"{path}: is {file_type(mode)}, not a regular file; not read")
 
 
 def _check_replaceable(path: Path) -> None:
     """Raise OSError naming ``path`` when it exists and is not a regular file (links are followed)."""
-    try:
-        mode = os.stat(path).st_mode
-    except FileNotFoundError:
-        return
-    if not stat.S_ISREG(mode):
-        raise OSError(f"{path} is {_kind(mode)}, not a regular file; it was left as it is")
-
-
-def _kind(mode: int) -> str:
-    """What a file of ``mode`` is, in words: 'a directory', 'a FIFO', ..."""
-    kinds = (
-        (stat.S_ISDIR, "a directory"),
-        (stat.S_ISFIFO, "a FIFO"),
-        (stat.S_ISCHR, "a character device"),
-        (stat.S_ISBLK, "a block device"),
-        (stat.S_ISSOCK, "a socket"),
-        (stat.S_ISREG, "a regular file"),
-    )
-    return next((name for test, name in kinds if test(mode)), f"a file of mode {stat.filemode(mode)}")
+    what = not_regular(path, follow_links=True)
+    if what is not None:
+        raise OSError(f"{path} is {what}, not a regular file; it was left as it is")
 
 
 _BRIEF = reprlib.Repr()
@@ -232,8 +217,12 @@ def _parse(entry: Any, path: Path) -> SavedFailure:
     return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed)
 
 
-NEW_IN_2 = {"one_minimal": False, "shrink_seeds": 1, "needed": 1}
-"""Fields version 2 added, with the value a version 1 entry stands for."""
+NEW_IN_2 = {
+    field.name: field.default
+    for field in fields(SavedFailure)
+    if field.name in ("one_minimal", "shrink_seeds", "needed")
+}
+"""Fields version 2 added, with their defaults: what a version 1 entry stands for."""
 
 
 def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:

@@ -21,11 +21,10 @@ import sys
 import time
 from collections.abc import Sequence
 from concurrent.futures import Executor, Future
-from dataclasses import replace
 from types import TracebackType
 from typing import Any
 
-from .runner import Call, Planner, Trial, Unpicklable, call_planner, seed_generators
+from .runner import Call, Planner, Trial, call_planner, check_planner, seed_generators, unsendable
 from .scenario import Scenario, Workspace
 from .worker import check_picklable
 
@@ -33,6 +32,10 @@ INSTALL_DASK = 'pip install "pytest-drt[dask]"'
 
 _PLANNERS: dict[str, Planner] = {}
 """In each process that runs tasks: the planners loaded so far, by the digest of their pickle."""
+
+_WORKSPACES: dict[Workspace, Workspace] = {}
+"""In each process that runs tasks: the workspaces seen so far (equal by value), each keeping its
+cached geometry, so that a task does not rebuild it from a freshly unpickled copy."""
 
 
 def remote_call(
@@ -51,14 +54,14 @@ def remote_call(
     if planner is None:
         sys.path.extend(entry for entry in path if entry not in sys.path)
         planner = _PLANNERS.setdefault(key, pickle.loads(payload))
+    workspace = _WORKSPACES.setdefault(workspace, workspace)  # its cached geometry, built once per process
     if seed_globals:
         seed_generators(seed)
     trial = call_planner(planner, Scenario(workspace, matrix, seed), timeout)
     try:
         pickle.dumps(trial.answer)
     except Exception as exc:
-        text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({exc})"
-        trial = replace(trial, answer=Unpicklable(text))
+        trial = unsendable(trial, exc)
     return trial
 
 
@@ -80,8 +83,7 @@ class ExecutorRunner:
         timeout: float = math.inf,
         parallelism: int = 2,
     ) -> None:
-        if not callable(planner):
-            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        check_planner(planner)
         self.planner = planner
         self.executor = executor
         self.payload = check_picklable(planner)

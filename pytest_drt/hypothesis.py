@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .scenario import Cell, Scenario, Workspace
+from .scenario import Cell, Scenario, Workspace, cells_of
 from .settings import Settings, make_settings
 
 INSTALL_HINT = (
@@ -102,8 +102,7 @@ def _cells(draw: st.DrawFn, allowed: tuple[Cell, ...], max_obstacles: int | None
 
 
 def _cell_strategy(workspace: Workspace, max_obstacles: int | None) -> st.SearchStrategy[list[Cell]]:
-    allowed = tuple((int(i), int(j)) for i, j in zip(*np.nonzero(workspace.can_hold)))
-    return _cells(allowed, max_obstacles)
+    return _cells(cells_of(workspace.can_hold), max_obstacles)
 
 
 def obstacle_matrices(
@@ -160,7 +159,7 @@ def scenarios(
         seed_strategy = st.just(seeds)
     else:
         raise InvalidArgument(f"seeds must be a strategy of integers, an int or None, got {seeds!r}")
-    matrices = _cell_strategy(chosen, _max_obstacles(max_obstacles)).map(chosen.matrix)
+    matrices = obstacle_matrices(workspace=chosen, max_obstacles=max_obstacles)
     return st.builds(chosen.scenario, matrix=matrices, seed=seed_strategy)
 
 

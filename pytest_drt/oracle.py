@@ -33,6 +33,13 @@ class Verdict:
     """One line saying why, for messages."""
     traceback: str | None = None
     """The planner's traceback for ``error``."""
+    segment: int | None = None
+    """For ``collision``: the index of the first segment that enters an obstacle (from point
+    ``segment`` to point ``segment + 1``)."""
+    cell: tuple[int, int] | None = None
+    """For ``collision``: the (row, col) of the obstacle that segment enters."""
+    point: int | None = None
+    """For ``bounds``: the index of the first point outside the region."""
 
     @property
     def failed(self) -> bool:
@@ -44,9 +51,6 @@ class Verdict:
         if self.kind not in SCORED_KINDS or self.length is None:
             return 0.0
         return math.inf if self.length == 0 else 1.0 / self.length
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "length": self.length, "detail": self.detail, "traceback": self.traceback}
 
 
 def as_points(path: Any) -> tuple[np.ndarray | None, str]:
@@ -326,7 +330,9 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
             )
     row = _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
-        return Verdict("bounds", length, f"point {row} {_fmt(points[row])} lies outside the region {scenario.bounds}")
+        return Verdict(
+            "bounds", length, f"point {row} {_fmt(points[row])} lies outside the region {scenario.bounds}", point=row
+        )
     if listed is None:
         hit = first_collision(points, scenario)
     else:
@@ -339,6 +345,8 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
             length,
             f"segment {segment} {_fmt(points[segment])} -> {_fmt(points[segment + 1])} enters the obstacle"
             f" of cell {cell} (centre {_fmt(centre)}, radius {scenario.radius:.4g})",
+            segment=segment,
+            cell=cell,
         )
     if length > budget:
         return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}")

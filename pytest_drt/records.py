@@ -48,16 +48,6 @@ class TrialRecord:
     def length(self) -> float | None:
         return self.verdict.length
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "seed": self.seed,
-            "status": self.status,
-            "seconds": self.seconds,
-            "kind": self.kind,
-            "length": self.length,
-            "output": self.output,
-        }
-
 
 @dataclass(frozen=True)
 class ScenarioRecord:
@@ -144,22 +134,6 @@ class ScenarioRecord:
     def obstacle_count(self) -> int:
         return int(self.matrix.sum())
 
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "iteration": self.iteration,
-            "seed": self.seed,
-            "matrix": self.matrix.astype(int).tolist(),
-            "profile": None if self.profile is None else self.profile.tolist(),
-            "verdict": self.verdict.to_dict(),
-            "failed": self.failed,
-            "path": None if self.path is None else self.path.tolist(),
-            "planner_seconds": self.planner_seconds,
-            "origin": self.origin,
-            "chain": self.chain,
-            "trials": [trial.to_dict() for trial in self.trials],
-            "failing_trials": self.failing_trials,
-        }
-
 
 @dataclass(frozen=True)
 class Minimal:
@@ -187,19 +161,6 @@ class Minimal:
     @property
     def cells(self) -> tuple[Cell, ...]:
         return self.record.cells
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "record": self.record.to_dict(),
-            "obstacles": [list(cell) for cell in self.cells],
-            "original_obstacles": self.original_obstacles,
-            "calls": self.calls,
-            "seconds": self.seconds,
-            "planner_seconds": self.planner_seconds,
-            "bound": self.bound,
-            "one_minimal": self.one_minimal,
-            "inherited": self.inherited,
-        }
 
 
 @dataclass(frozen=True)
@@ -315,15 +276,3 @@ class Reproduction:
         """True when the decisive confirmed rate is below ``min_fail_rate``: listed, not a failure of the test."""
         decisive = self.decisive
         return decisive is not None and decisive.rate < self.min_fail_rate
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "failure": self.failure.to_dict(),
-            "minimal": None if self.minimal is None else self.minimal.to_dict(),
-            "screening": None if self.screening is None else self.screening.to_dict(),
-            "confirmation": None if self.confirmation is None else self.confirmation.to_dict(),
-            "obstacles": [list(cell) for cell in self.layout.cells],
-            "seed": self.layout.seed,
-            "waived": self.waived,
-        }

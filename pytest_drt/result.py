@@ -61,17 +61,20 @@ class Result:
         """Reproductions that fail the test."""
         return tuple(reproduction for reproduction in self.reproductions if not reproduction.waived)
 
-    def _waived_failures(self) -> list[ScenarioRecord]:
+    @property
+    def waived_ids(self) -> frozenset[int]:
+        """``id`` of each failure that ``min_fail_rate`` waived (with ``explore``, each failure of a
+        waived kind of its chain: the worst failure of each kind stands for its kind)."""
         waived = self.waived
-        if self.settings.explore:  # the worst failure of each kind (of each chain) stands for its kind
+        if self.settings.explore:
             kinds = {(reproduction.failure.chain, reproduction.kind) for reproduction in waived}
-            return [record for record in self.failures if (record.chain, record.kind) in kinds]
-        return [reproduction.failure for reproduction in waived]
+            return frozenset(id(record) for record in self.failures if (record.chain, record.kind) in kinds)
+        return frozenset(id(reproduction.failure) for reproduction in waived)
 
     @property
     def passed(self) -> bool:
         """No failure, or only failures that ``min_fail_rate`` waived."""
-        waived = {id(record) for record in self._waived_failures()}
+        waived = self.waived_ids
         return all(id(record) in waived for record in self.failures)
 
     @property
@@ -89,7 +92,7 @@ class Result:
         being shrunk or confirmed (an interrupted campaign), the first failure not waived."""
         if self.reproduction is not None:
             return self.reproduction.failure
-        waived = {id(record) for record in self._waived_failures()}
+        waived = self.waived_ids
         return next((record for record in self.failures if id(record) not in waived), None)
 
     @property

@@ -22,7 +22,7 @@ import traceback
 import warnings
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import FrameType, TracebackType
 from typing import Any, Literal, Protocol
 
@@ -100,6 +100,24 @@ class Runner(Protocol):
     def __exit__(
         self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
     ) -> None: ...
+
+
+def parallelism_of(runner: Runner) -> int:
+    """How many calls ``runner`` makes at once (1 for runners that do not say)."""
+    return int(getattr(runner, "parallelism", 1))
+
+
+def check_planner(planner: Any) -> None:
+    """TypeError unless ``planner`` is callable (every runner checks it when built)."""
+    if not callable(planner):
+        raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+
+
+def unsendable(trial: Trial, error: Exception) -> Trial:
+    """``trial`` with its answer, which could not be pickled (``error``), replaced by an
+    :class:`Unpicklable` saying so: what a worker process sends back instead."""
+    text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({error})"
+    return replace(trial, answer=Unpicklable(text))
 
 
 def cap_text(text: str, limit: int = TEXT_CHARACTERS) -> str:
@@ -274,8 +292,7 @@ class InProcessRunner:
     """
 
     def __init__(self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf) -> None:
-        if not callable(planner):
-            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        check_planner(planner)
         self.planner = planner
         self.seed_globals = seed_globals
         self.timeout = timeout

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from .settings import Bounds, Point, Settings, SettingsError
+from .settings import Bounds, Point, Settings, check_clearance
 
 if TYPE_CHECKING:
     from shapely.geometry.base import BaseGeometry
@@ -31,18 +31,8 @@ Cell = tuple[int, int]
 CIRCLE_QUAD_SEGMENTS = 16
 """Segments per quarter circle of the polygons in :attr:`Scenario.geometry`."""
 
-CLEARANCE_ALLOWED = "a number >= 0: keep every obstacle at least this far from the start and the goal"
-"""What ``clearance`` may be (finite), in the words of the ``clearance`` setting's check."""
-
 MAX_OCCUPANCY_CELLS = 10**8
 """The most fine cells :meth:`Scenario.occupancy` builds (a bool each)."""
-
-
-def check_clearance(value: Any) -> float:
-    """``value`` as a float when it is a finite number >= 0, else SettingsError naming ``clearance``."""
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value < 0:
-        raise SettingsError("clearance", value, CLEARANCE_ALLOWED)
-    return float(value)
 
 
 def cells_of(matrix: np.ndarray) -> tuple[Cell, ...]:
@@ -81,7 +71,7 @@ class Workspace:
     clearance: float = 0.0
     """A cell holds no obstacle when its centre lies within r + clearance of the start or the goal,
     so every circle keeps more than ``clearance`` from both (0: the paper's rule). A finite number
-    >= 0, else :class:`SettingsError`."""
+    >= 0, else :class:`pytest_drt.SettingsError`."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "clearance", check_clearance(self.clearance))

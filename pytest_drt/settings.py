@@ -183,12 +183,6 @@ def _flag(name: str) -> Callable[[Any], bool]:
     return check
 
 
-def _shrink_calls(value: Any) -> int:
-    if not _is_whole(value) or value < 0:
-        raise SettingsError("shrink_calls", value, "a whole number >= 0 (planner calls a campaign spends shrinking)")
-    return int(value)
-
-
 def _shrink_time(value: Any) -> float:
     if not _is_number(value) or math.isnan(value) or value <= 0:
         raise SettingsError("shrink_time", value, "a number of seconds > 0 (math.inf for no limit)")
@@ -204,11 +198,15 @@ def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
     return check
 
 
-def _clearance(value: Any) -> float:
+CLEARANCE_ALLOWED = "a number >= 0: keep every obstacle at least this far from the start and the goal"
+"""What ``clearance`` may be (finite)."""
+
+
+def check_clearance(value: Any) -> float:
+    """``value`` as a float when it is a finite number >= 0, else SettingsError naming ``clearance``
+    (the setting's check, and :class:`pytest_drt.Workspace`'s)."""
     if not _is_number(value) or not math.isfinite(value) or value < 0:
-        raise SettingsError(
-            "clearance", value, "a number >= 0: keep every obstacle at least this far from the start and the goal"
-        )
+        raise SettingsError("clearance", value, CLEARANCE_ALLOWED)
     return float(value)
 
 
@@ -300,13 +298,13 @@ _CHECKS: dict[str, Callable[[Any], Any]] = {
     "repeats": _count("repeats", 1, "trial seeds per scenario"),
     "aggregate": _aggregate,
     "seed_globals": _flag("seed_globals"),
-    "shrink_calls": _shrink_calls,
+    "shrink_calls": _count("shrink_calls", 0, "planner calls a campaign spends shrinking"),
     "shrink_time": _shrink_time,
     "shrink_seeds": _count("shrink_seeds", 1, "trial seeds each candidate layout is tried with while shrinking"),
     "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
     "min_fail_rate": _unit("min_fail_rate"),
     "isolate": _flag("isolate"),
-    "clearance": _clearance,
+    "clearance": check_clearance,
     "workers": _workers,
     "chains": _count("chains", 1, "independent campaigns from derived seeds, merged"),
     "batch": _count("batch", 1, "layouts a batch strategy proposes at once; default random 1, cem 20"),

@@ -18,7 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from .records import Minimal, ScenarioRecord
-from .runner import Call, Runner
+from .runner import Call, Runner, parallelism_of
 from .scenario import Cell, Scenario, Workspace
 from .seeds import shrink_seed
 from .verdicts import Judge
@@ -37,11 +37,11 @@ def plan_layout(
     seeds: int,
     kind: str | None,
     needed: int,
-) -> tuple[ScenarioRecord, int]:
+) -> ScenarioRecord:
     """Plan a layout the way shrinking does: with the ``seeds`` shrink seeds derived from
     ``scenario.seed``; it fails when at least ``needed`` of them give ``kind`` (None: any kind in
     ``fail_on``). Replayed layouts are planned this way too, so a regression line replays what
-    shrinking saw. Returns the record and how many trials failed that way."""
+    shrinking saw."""
     return plan_layouts(runner, judge, [scenario], iteration, origin, seeds, kind, needed)[0]
 
 
@@ -54,7 +54,7 @@ def plan_layouts(
     seeds: int,
     kind: str | None,
     needed: int,
-) -> list[tuple[ScenarioRecord, int]]:
+) -> list[ScenarioRecord]:
     """:func:`plan_layout` for several layouts, as one batch of runner calls."""
     calls = [Call(scenario, shrink_seed(scenario.seed, index)) for scenario in scenarios for index in range(seeds)]
     trials = runner.run(calls)
@@ -102,8 +102,9 @@ class Shrinker:
         self.failure = failure
         self.runner = runner
         self.judge = judge
-        self.seeds = tuple(shrink_seed(failure.seed, index) for index in range(seeds))
-        """The seeds every candidate is planned with: the failure's replay seed first."""
+        self.seed_count = seeds
+        """How many shrink seeds every candidate is planned with (:func:`plan_layouts`), the
+        failure's replay seed first: a candidate costs that many calls."""
         self.needed = needed
         self.max_calls = max_calls
         self.max_seconds = max_seconds
@@ -113,20 +114,21 @@ class Shrinker:
         self.best = failure
         self.calls = 0
         self.planner_seconds = 0.0
-        self._verdicts: dict[frozenset[Cell], bool] = {frozenset(failure.cells): True}
         self._records: dict[frozenset[Cell], ScenarioRecord] = {frozenset(failure.cells): failure}
+        """The layouts planned so far (the failure's included) and their records: ``failed`` is
+        whether the layout still fails."""
         self._charged: set[frozenset[Cell]] = {frozenset(failure.cells)}
         """Layouts the serial order has asked about: only those count as calls spent."""
-        self.parallelism = int(getattr(runner, "parallelism", 1))
+        self.parallelism = parallelism_of(runner)
         self._started = time.perf_counter()
 
     def fails(self, layout: Layout) -> bool:
-        """Whether ``layout`` still fails like the original: ``len(seeds)`` planner calls the first
+        """Whether ``layout`` still fails like the original: ``seed_count`` planner calls the first
         time it is asked (cached after; planned ahead by :meth:`first_failing` with a pool)."""
         key = frozenset(layout)
         if key in self._charged:
-            return self._verdicts[key]
-        if self.calls + len(self.seeds) > self.max_calls:
+            return self._records[key].failed
+        if self.calls + self.seed_count > self.max_calls:
             raise ShrinkBound("shrink_calls")
         now = time.perf_counter()
         if now >= self.deadline:
@@ -138,7 +140,7 @@ class Shrinker:
         record = self._records[key]
         self._charged.add(key)
         self.calls += len(record.trials)
-        still = self._verdicts[key]
+        still = record.failed
         if still and record.obstacle_count < self.best.obstacle_count:
             self.best = record
         if self.tick is not None:
@@ -153,14 +155,12 @@ class Shrinker:
             scenarios,
             self.failure.iteration,
             "shrink",
-            len(self.seeds),
+            self.seed_count,
             self.failure.kind,
             self.needed,
         )
-        for layout, (record, _) in zip(layouts, planned):
-            key = frozenset(layout)
-            self._records[key] = record
-            self._verdicts[key] = record.failed
+        for layout, record in zip(layouts, planned):
+            self._records[frozenset(layout)] = record
             self.planner_seconds += record.planner_seconds
 
     def first_failing(self, candidates: Sequence[Layout]) -> int | None:
@@ -172,7 +172,7 @@ class Shrinker:
             fresh = list(
                 dict.fromkeys(frozenset(layout) for layout in candidates if frozenset(layout) not in self._records)
             )
-            room = max(0, (self.max_calls - self.calls) // max(1, len(self.seeds)))
+            room = max(0, (self.max_calls - self.calls) // max(1, self.seed_count))
             ahead = [tuple(sorted(key)) for key in fresh[:room]]
             if len(ahead) > 1:
                 self._plan(ahead)

@@ -75,6 +75,9 @@ def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float
 class ProfileSampler:
     """A strategy's profile X and its draws: C ~ Bernoulli(X), cells that cannot hold an obstacle free."""
 
+    batch = 1
+    """Layouts :meth:`propose` draws at once (DRT: one, the paper's loop)."""
+
     def __init__(self, workspace: Workspace, initial: float, rng: np.random.Generator) -> None:
         self._profile = np.full(workspace.grid, initial, dtype=float)
         self._can_hold = workspace.can_hold
@@ -87,6 +90,10 @@ class ProfileSampler:
     def sample(self, count: int = 1) -> list[np.ndarray]:
         """``count`` matrices, one ``rng.random(grid)`` draw each (the paper's loop draws one a scenario)."""
         return [(self._rng.random(self._profile.shape) < self._profile) & self._can_hold for _ in range(count)]
+
+    def propose(self) -> list[np.ndarray]:
+        """The next :attr:`batch` layouts, drawn from X."""
+        return self.sample(self.batch)
 
 
 class DynamicRandomTesting(ProfileSampler):
@@ -101,9 +108,6 @@ class DynamicRandomTesting(ProfileSampler):
         self._previous: float | None = None
         self.delta = delta
         self.delta_prime = delta_prime
-
-    def propose(self) -> list[np.ndarray]:
-        return self.sample(1)
 
     def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
         for matrix, quality in zip(matrices, qualities):
@@ -128,9 +132,6 @@ class RandomTesting(ProfileSampler):
     def __init__(self, workspace: Workspace, initial: float, rng: np.random.Generator, batch: int = 1) -> None:
         super().__init__(workspace, initial, rng)
         self.batch = batch
-
-    def propose(self) -> list[np.ndarray]:
-        return self.sample(self.batch)
 
     def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
         pass
@@ -157,9 +158,6 @@ class CrossEntropy(ProfileSampler):
         self.smoothing = smoothing
         self.epsilon = epsilon
         self._profile = np.clip(self._profile, epsilon, 1.0 - epsilon)
-
-    def propose(self) -> list[np.ndarray]:
-        return self.sample(self.batch)
 
     def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
         scored = [(quality, index) for index, quality in enumerate(qualities) if quality is not None]
@@ -190,9 +188,9 @@ STRATEGIES: dict[str, StrategyFactory] = {
 """Strategy factories by the name ``settings.strategy`` gives (the names: ``STRATEGY_NAMES``)."""
 
 
-def make_strategy(settings: Settings, workspace: Workspace | None = None, seed: int | None = None) -> Strategy:
-    """A fresh strategy for one campaign, drawing from ``numpy.random.default_rng(seed)`` (the
-    campaign seed by default)."""
+def make_strategy(settings: Settings, workspace: Workspace | None = None) -> Strategy:
+    """A fresh strategy for one campaign, drawing from ``numpy.random.default_rng(settings.seed)``
+    (the campaign seed)."""
     workspace = Workspace.from_settings(settings) if workspace is None else workspace
-    rng = np.random.default_rng(settings.seed if seed is None else seed)
+    rng = np.random.default_rng(settings.seed)
     return STRATEGIES[settings.strategy](settings, workspace, rng)

@@ -120,10 +120,10 @@ class Judge:
         base_seed: int,
         kind: str | None,
         needed: int,
-    ) -> tuple[ScenarioRecord, int]:
+    ) -> ScenarioRecord:
         """A layout planned the way shrinking plans it (with the shrink seeds derived from
         ``base_seed``): it fails when at least ``needed`` trials give ``kind`` (with None: any kind in
-        ``fail_on``); its verdict is then the first such trial's. Also returns how many did."""
+        ``fail_on``); its verdict is then the first such trial's."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
         wanted = [
             index
@@ -137,7 +137,6 @@ class Judge:
             verdict, lead = self.aggregated(judged)
             failed = False
         accepted = verdict.failed and not self.counts(verdict)
-        record = ScenarioRecord(
+        return ScenarioRecord(
             iteration, scenario.matrix, None, judged, verdict, failed, lead, origin, accepted, base_seed, self.chain
         )
-        return record, len(wanted)

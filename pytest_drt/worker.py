@@ -31,7 +31,7 @@ from dataclasses import replace
 from multiprocessing.connection import Connection
 from types import TracebackType
 
-from .runner import Call, Planner, Trial, Unpicklable, call_planner, seed_generators, tail_lines
+from .runner import Call, Planner, Trial, call_planner, check_planner, seed_generators, tail_lines, unsendable
 from .scenario import Scenario, Workspace
 
 SERVE = "import sys; from pytest_drt.worker import serve; serve(int(sys.argv[1]))"
@@ -94,12 +94,7 @@ class _Worker:
     def __init__(self, payload: bytes, seed_globals: bool) -> None:
         descriptor, self.output = tempfile.mkstemp(prefix="pytest-drt-worker-", suffix=".log")
         parent, child = socket.socketpair()
-        command = [
-            sys.executable,
-            "-u",
-            "-c",
-            "import sys; from pytest_drt.worker import serve; serve(int(sys.argv[1]))",
-        ]
+        command = [sys.executable, "-u", "-c", SERVE]
         try:
             self.process = subprocess.Popen(
                 [*command, str(child.fileno())],
@@ -209,8 +204,7 @@ class WorkerRunner:
     def __init__(
         self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf, workers: int = 1
     ) -> None:
-        if not callable(planner):
-            raise TypeError(f"planner must be a callable taking a Scenario, got {planner!r}")
+        check_planner(planner)
         self.planner = planner
         self.payload = check_picklable(planner)
         self.seed_globals = seed_globals
@@ -311,8 +305,7 @@ def serve(descriptor: int) -> None:
         try:
             connection.send(("done", trial))
         except Exception as exc:  # the answer does not pickle
-            text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({exc})"
-            connection.send(("done", replace(trial, answer=Unpicklable(text))))
+            connection.send(("done", unsendable(trial, exc)))
 
 
 def _watch_parent() -> None:
@@ -330,8 +323,6 @@ def _watch_parent() -> None:
 
 
 def _flush() -> None:
-    import sys
-
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()

@@ -174,6 +174,25 @@ def test_keyboard_interrupt_stops_the_campaign_and_keeps_what_it_found():
     assert [record.matrix.tolist() for record in partial.history] == [s.matrix.tolist() for s in calls[:2]]
 
 
+@pytest.mark.parametrize("stop", [pytest.fail.Exception, KeyboardInterrupt], ids=["harness", "ctrl-c"])
+def test_a_campaign_of_chains_stopped_in_a_later_chain_keeps_the_finished_chains(stop):
+    calls = []
+
+    def stopped_in_chain_1(scenario):  # 4 calls per chain: chain 0 whole, then 2 of chain 1
+        calls.append(scenario)
+        if len(calls) == 7:
+            raise stop("stopped in chain 1")
+        return below(scenario)
+
+    with pytest.raises(stop) as caught:
+        falsify(stopped_in_chain_1, budget=250, iterations=4, chains=3, shrink=False, confirm=0)
+    partial = caught.value.drt_result  # one attribute, whatever stopped the campaign
+    finished = [(0, iteration) for iteration in range(1, 5)]
+    assert [(record.chain, record.iteration) for record in partial.history] == [*finished, (1, 1), (1, 2)]
+    assert partial.interrupted and partial.settings.chains == 3
+    assert [record.matrix.tolist() for record in partial.history] == [s.matrix.tolist() for s in calls[:6]]
+
+
 def test_settings_are_validated():
     with pytest.raises(SettingsError, match="grid"):
         falsify(below, budget=130, grid=(0, 3))

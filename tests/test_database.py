@@ -229,7 +229,10 @@ def test_load_refuses_a_directory(tmp_path):
 def test_load_refuses_a_fifo_without_blocking(tmp_path):
     db = FailureDatabase(tmp_path)
     os.mkfifo(db.path(NODE))
-    with unblocked(db.path(NODE)), pytest.raises(DatabaseProblem, match="is a FIFO, not a regular file") as caught:
+    with (
+        unblocked(db.path(NODE)),
+        pytest.raises(DatabaseProblem, match=r"is a FIFO \(named pipe\), not a regular file") as caught,
+    ):
         db.load(NODE)
     assert str(db.path(NODE)) in str(caught.value)
 
@@ -277,7 +280,7 @@ def test_save_leaves_a_fifo_or_a_link_to_a_device_alone(tmp_path):
     fifo, link = db.path(NODE), db.path("other.py::test")
     os.mkfifo(fifo)
     link.symlink_to(os.devnull)
-    for nodeid, what in ((NODE, "a FIFO"), ("other.py::test", "a character device")):
+    for nodeid, what in ((NODE, r"a FIFO \(named pipe\)"), ("other.py::test", "a character device")):
         for failures in ([PAIR], []):
             with pytest.raises(OSError, match=f"is {what}, not a regular file"):
                 db.save(nodeid, failures)

@@ -92,7 +92,7 @@ def link_to_dev_zero(path):
 
 @pytest.mark.parametrize(
     "make, what",
-    [(directory, "a directory"), (fifo, "a FIFO"), (link_to_dev_zero, "a character device")],
+    [(directory, "a directory"), (fifo, "a FIFO (named pipe)"), (link_to_dev_zero, "a character device")],
     ids=["directory", "fifo", "link-to-dev-zero"],
 )
 def test_something_not_a_regular_file_warns_naming_it_and_is_left_alone(pytester, make, what):

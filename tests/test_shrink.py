@@ -104,11 +104,11 @@ def test_shrink_time_bounds_shrinking():
     assert "note: this layout depends on the machine's speed (shrink_time is a safety stop): to make it" in message
     assert "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls" in message
     from pytest_drt.report.data import campaign_data, reproduction_data
-    from pytest_drt.report.html import _reproduction_text
+    from pytest_drt.report.html import _shrinking_parts
 
     data = campaign_data(result, "drt")
     assert data["minimal"]["bound"] == "shrink_time" and "depends on the machine's speed" in data["minimal"]["note"]
-    assert "depends on the machine's speed" in _reproduction_text(reproduction_data(result.reproduction))
+    assert "depends on the machine's speed" in "; ".join(_shrinking_parts(reproduction_data(result.reproduction)))
 
 
 def test_shrink_off():

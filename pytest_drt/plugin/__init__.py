@@ -120,7 +120,6 @@ CONFIG_KEY = pytest.StashKey[DrtConfig]()
 SETTINGS_KEY = pytest.StashKey[Settings]()
 EXAMPLES_KEY: pytest.StashKey[list[Example]] = pytest.StashKey()
 CAMPAIGNS_KEY: pytest.StashKey[list[dict[str, Any]]] = pytest.StashKey()
-REPORTED_KEY: pytest.StashKey[set[str]] = pytest.StashKey()
 DASK_KEY: pytest.StashKey[Any] = pytest.StashKey()
 
 
@@ -349,18 +348,13 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) ->
         from .reporting import REPORT_ATTRIBUTE
 
         setattr(report, REPORT_ATTRIBUTE, json.dumps(campaigns, allow_nan=False))
-        item.config.stash.setdefault(REPORTED_KEY, set()).add(item.nodeid)
+        del item.stash[CAMPAIGNS_KEY]  # on the report now; what is left in stashes is unfinished
     return report
 
 
 def _unfinished(session: pytest.Session) -> list[tuple[str, list[dict[str, Any]]]]:
     """The campaigns of tests that have no call report: the one Ctrl-C (or SIGTERM) stopped."""
-    reported = session.config.stash.get(REPORTED_KEY, set())
-    return [
-        (item.nodeid, campaigns)
-        for item in session.items
-        if (campaigns := item.stash.get(CAMPAIGNS_KEY, None)) and item.nodeid not in reported
-    ]
+    return [(item.nodeid, campaigns) for item in session.items if (campaigns := item.stash.get(CAMPAIGNS_KEY, None))]
 
 
 @pytest.hookimpl(tryfirst=True)

@@ -123,7 +123,7 @@ class DrtScenarios:
         """
         __tracebackhide__ = True
         self.checked = True
-        from ..campaign import CampaignInterrupted, compare_with_random, make_runner, run_campaign
+        from ..campaign import compare_with_random, make_runner, partial_result, run_campaign
         from ..message import failure_message
         from ..worker import PlannerNotPicklable
 
@@ -142,9 +142,7 @@ class DrtScenarios:
         try:
             result = run_campaign(runner, self.settings, replays, self._progress)
         except BaseException as stopped:  # Ctrl-C, SIGTERM, pytest-timeout: nothing found is lost
-            partial = getattr(stopped, "drt_result", None)
-            if isinstance(stopped, CampaignInterrupted):
-                partial = stopped.result
+            partial = partial_result(stopped)  # what the campaign found before it stopped
             if partial is not None:
                 from .stopping import signals_held
 

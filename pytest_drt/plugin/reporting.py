@@ -8,51 +8,27 @@ from __future__ import annotations
 import json
 import os
 import secrets
-import stat
 from pathlib import Path
 from typing import Any
 
 import pytest
+
+from ..files import not_regular
 
 REPORT_ATTRIBUTE = "drt_json"
 """Name of the test report attribute carrying a drt test's campaigns as a JSON string."""
 
 INSTALL_REPORT = 'pip install "pytest-drt[report]"'
 
-FILE_TYPES = (
-    (stat.S_ISDIR, "a directory"),
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-    (stat.S_ISFIFO, "a FIFO (named pipe)"),
-    (stat.S_ISSOCK, "a socket"),
-    (stat.S_ISLNK, "a symbolic link"),
-)
-"""How messages name what is not a regular file (a symbolic link: one that loops, or appeared late)."""
-
 
 class NotRegularFile(OSError):
     """The report path is something other than a regular file: it is left as it is."""
-
-
-def file_type(mode: int) -> str:
-    """What a file of this ``st_mode`` is, for messages: ``"a character device"``, say."""
-    return next((name for test, name in FILE_TYPES if test(mode)), "a special file")
 
 
 def report_target(path: Path) -> Path:
     """Where the report at ``path`` (absolute) is written: ``path`` with every symbolic link
     followed. A symlink is written through to its target (created when missing); the link stays."""
     return Path(os.path.realpath(path))
-
-
-def not_regular(target: Path) -> str | None:
-    """What ``target`` is (lstat: a link is not followed) when it exists and is not a regular
-    file, e.g. ``"a character device"``; None for a regular file or nothing."""
-    try:
-        mode = os.lstat(target).st_mode
-    except FileNotFoundError:
-        return None
-    return None if stat.S_ISREG(mode) else file_type(mode)
 
 
 def check_writable(option: str, given: str, path: Path) -> None:
@@ -101,6 +77,8 @@ class DrtReporter:
         """Reports that could not be written at the end, and why: said after the summary."""
         self.interrupted = False
         self._spool: Path | None = None
+        self._document: dict[str, Any] | None = None
+        """The document the reports were written from (built once, at session finish)."""
 
     def spool(self) -> Path:
         """The directory where pytest-xdist workers leave a stopped test's campaigns (made on demand)."""
@@ -134,11 +112,25 @@ class DrtReporter:
 
         campaigns = json.loads(carried)
         self.tests.append(report_entry(report.nodeid, report.outcome, report.duration, campaigns))
+        self._document = None
 
     def document(self) -> dict[str, Any]:
+        """The whole report, with its session-wide comparison (an A12 bootstrap: built once and
+        kept until another test comes in)."""
         from ..report.data import document
 
-        return document(self.tests, self.base_seed, self.interrupted)
+        if self._document is None or self._document["interrupted"] != self.interrupted:
+            self._document = document(self.tests, self.base_seed, self.interrupted)
+        return self._document
+
+    def summary_document(self) -> dict[str, Any]:
+        """What the terminal summary reads (``tests``, in node id order): the report's document
+        when one was built, else the tests alone, without the session-wide comparison."""
+        if self._document is not None:
+            return self.document()
+        from ..report.data import ordered_tests
+
+        return {"tests": ordered_tests(self.tests)}
 
     def add_unfinished(self, nodeid: str, campaigns: list[dict[str, Any]]) -> None:
         """A test Ctrl-C stopped: no report was made for it, but what its campaigns found is kept."""
@@ -146,6 +138,7 @@ class DrtReporter:
 
         if campaigns and all(test["nodeid"] != nodeid for test in self.tests):
             self.tests.append(report_entry(nodeid, "interrupted", 0.0, campaigns))
+            self._document = None
 
     @pytest.hookimpl(trylast=True)
     def pytest_sessionfinish(self, session: pytest.Session, exitstatus: int) -> None:
@@ -180,7 +173,7 @@ class DrtReporter:
         if self.tests:
             from ..report.summary import summary_lines, waived_lines
 
-            document = self.document()
+            document = self.summary_document()
             terminalreporter.write_sep("-", "drt summary")
             width = getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
             for line in summary_lines(document, width) + waived_lines(document):

@@ -8,16 +8,18 @@ report) and what ``--drt-report-json`` writes. The schema is ``schema.json`` nex
 from __future__ import annotations
 
 import math
-import re
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from ..message import MACHINE_SPEED, regression_line
+from ..oracle import Verdict
 from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from ..result import Result
 from ..runner import TEXT_CHARACTERS, cap_text
 from ..scenario import Workspace
+from ..stats import a12_of_counts, pair_counts, vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
 SCHEMA_VERSION = 4
@@ -46,14 +48,9 @@ RESAMPLES = 2_000
 """Bootstrap resamples behind the A12's 95 % interval."""
 BOOTSTRAP_SEED = 0
 """The bootstrap's seed: the same lengths give the same interval, so the page is deterministic."""
-_COLLISION = re.compile(r"segment (\d+) .* of cell \((\d+), (\d+)\)")
-"""The oracle's wording of a collision: ``segment N (x, y) -> (x, y) enters the obstacle of cell (i, j) ...``."""
-_NAMED_POINTS = {
-    "collision": (re.compile(r"segment (\d+) "), (0, 1)),
-    "bounds": (re.compile(r"point (\d+) "), (0,)),
-}
-"""For a verdict kind, how its detail names a point index (the oracle's wording) and the offsets
-from it of the points to keep: a collision's segment i runs from point i to point i + 1."""
+_KEPT_OFFSETS = {"collision": (0, 1), "bounds": (0,)}
+"""For a verdict kind, the offsets of the points to keep from the point index its verdict names
+(:func:`named_index`): a collision's segment i runs from point i to point i + 1."""
 
 
 def finite(value: float | None) -> float | None:
@@ -61,21 +58,23 @@ def finite(value: float | None) -> float | None:
     return None if value is None or not math.isfinite(value) else value
 
 
-def drawn_path(path: np.ndarray, kind: str, detail: str, limit: int = PATH_POINTS) -> np.ndarray:
+def named_index(verdict: Verdict) -> int | None:
+    """The point index a verdict names: a collision's segment, the first point out of bounds; else None."""
+    return verdict.segment if verdict.segment is not None else verdict.point
+
+
+def drawn_path(path: np.ndarray, kind: str, index: int | None = None, limit: int = PATH_POINTS) -> np.ndarray:
     """``path`` (k, 2) itself when it has at most ``limit`` points; else at most ``limit`` (at
-    least 4) of its points, in order: the first and the last, those the verdict's detail names
-    (see ``_NAMED_POINTS``) and evenly spaced ones. ``path`` itself is never changed."""
+    least 4) of its points, in order: the first and the last, those the verdict of ``kind`` names
+    by ``index`` (:func:`named_index`, see ``_KEPT_OFFSETS``) and evenly spaced ones. ``path``
+    itself is never changed."""
     count = len(path)
     if count <= limit:
         return path
     kept = {0, count - 1}
-    named = _NAMED_POINTS.get(kind)
-    if named is not None:
-        pattern, offsets = named
-        found = pattern.match(detail)
-        if found is not None:
-            index = int(found.group(1))
-            kept.update(index + offset for offset in offsets if 0 <= index + offset < count)
+    offsets = _KEPT_OFFSETS.get(kind)
+    if offsets is not None and index is not None:
+        kept.update(index + offset for offset in offsets if 0 <= index + offset < count)
     # distinct (their step is more than 1) and holding the first and the last: at most limit in all
     spaced = np.linspace(0, count - 1, max(limit - len(kept) + 2, 2)).round().astype(int)
     indices: np.ndarray = np.union1d(np.fromiter(kept, dtype=int), spaced)
@@ -87,15 +86,13 @@ def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
     """For a collision: the offending segment's index and its two points (of the whole path, as the
     oracle judged it) and the cell whose circle it enters; None for any other verdict."""
     path = record.path
-    if record.kind != "collision" or path is None:
+    verdict = record.verdict
+    segment, cell = verdict.segment, verdict.cell
+    if record.kind != "collision" or path is None or segment is None or cell is None:
         return None
-    found = _COLLISION.match(record.verdict.detail)
-    if found is None:
-        return None
-    segment, i, j = (int(group) for group in found.groups())
     if not 0 <= segment < len(path) - 1:
         return None
-    return {"segment": segment, "cell": [i, j], "points": path[segment : segment + 2].tolist()}
+    return {"segment": segment, "cell": list(cell), "points": path[segment : segment + 2].tolist()}
 
 
 def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
@@ -119,7 +116,7 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         "output": cap_text(output) if output else None,
         "collision": collision_data(record),
         "obstacles": [list(cell) for cell in record.cells],
-        "path": None if path is None else drawn_path(path, record.kind, detail).tolist(),
+        "path": None if path is None else drawn_path(path, record.kind, named_index(verdict)).tolist(),
         "path_points": None if path is None else len(path),
         "failed": record.failed,
         "trials": [
@@ -147,9 +144,13 @@ def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
     }
 
 
-def minimal_data(minimal: Minimal) -> dict[str, Any]:
+ScenarioData = Callable[[ScenarioRecord], dict[str, Any]]
+"""How a record becomes its :func:`scenario_data` (within :func:`campaign_data`: once per record)."""
+
+
+def minimal_data(minimal: Minimal, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
     return {
-        **scenario_data(minimal.record),
+        **scenario(minimal.record),
         "original_obstacles": minimal.original_obstacles,
         "calls": minimal.calls,
         "bound": minimal.bound,
@@ -159,14 +160,14 @@ def minimal_data(minimal: Minimal) -> dict[str, Any]:
     }
 
 
-def reproduction_data(reproduction: Reproduction) -> dict[str, Any]:
+def reproduction_data(reproduction: Reproduction, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
     """A failure, its minimal layout, its confirmation and the line that replays it."""
     layout = reproduction.layout
     confirmation = reproduction.confirmation
     return {
         "kind": reproduction.kind,
-        "failure": scenario_data(reproduction.failure),
-        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal),
+        "failure": scenario(reproduction.failure),
+        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal, scenario),
         "screening": None if reproduction.screening is None else reproduction.screening.to_dict(),
         "confirmation": None if confirmation is None else confirmation.to_dict(),
         "obstacles": [list(cell) for cell in layout.cells],
@@ -188,26 +189,16 @@ def profile_snapshots(result: Result) -> list[dict[str, Any]]:
     scenarios) and at its end; none for a strategy without a profile."""
     if result.profile is None:
         return []
-    kept = [record for record in result.history if record.profile is not None]
+    kept = [(record.iteration, record.profile) for record in result.history if record.profile is not None]
     picked: dict[int, Any] = {}
     for fraction in PROFILE_SNAPSHOTS:
         if kept:
             at = result.history[min(int(fraction * len(result.history)), len(result.history) - 1)].iteration
-            record = max((record for record in kept if record.iteration <= at), key=lambda r: r.iteration)
-            if record.profile is not None:
-                picked[record.iteration] = record.profile.tolist()
+            iteration, profile = max((entry for entry in kept if entry[0] <= at), key=lambda entry: entry[0])
+            picked[iteration] = profile.tolist()
     snapshots = [{"iteration": iteration, "profile": profile} for iteration, profile in sorted(picked.items())]
     snapshots.append({"iteration": None, "profile": result.profile.tolist()})
     return snapshots
-
-
-def waived_failures(result: Result) -> set[int]:
-    """``id`` of each failure that ``min_fail_rate`` waived (with ``explore``, each failure of a waived kind)."""
-    waived = result.waived
-    if result.settings.explore:
-        kinds = {(reproduction.failure.chain, reproduction.kind) for reproduction in waived}
-        return {id(record) for record in result.failures if (record.chain, record.kind) in kinds}
-    return {id(reproduction.failure) for reproduction in waived}
 
 
 def campaign_data(result: Result, role: str = "main", rerun: str | None = None) -> dict[str, Any]:
@@ -218,14 +209,25 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
 
     ``worst`` is the scenario of lowest quality (:attr:`Result.worst`: a failure without a length
     score counts worst), ``longest`` the one with the longest path; ``failures`` lists every failing
-    scenario, replays included, in the order they ran."""
+    scenario, replays included, in the order they ran. A record shown in several places (the
+    failure is often the first failure, the worst scenario and the longest path too) is serialised
+    once, its dict shared."""
+    drawn: dict[int, dict[str, Any]] = {}
+
+    def scenario(record: ScenarioRecord) -> dict[str, Any]:
+        data = drawn.get(id(record))
+        if data is None:
+            data = drawn[id(record)] = scenario_data(record)
+        return data
+
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     failure = result.failure
     minimal = result.minimal
     long = longest(result.history)
     worst = result.worst
-    waived = waived_failures(result)
+    first_failure = result.first_failure
+    waived = result.waived_ids
     return {
         "label": settings.strategy,
         "role": role,
@@ -253,14 +255,14 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "lengths": [record.length for record in result.history],
         "kinds": [record.kind for record in result.history],
         "obstacle_counts": [record.obstacle_count for record in result.history],
-        "replays": [scenario_data(record) for record in result.replays],
-        "longest": None if long is None else scenario_data(long),
-        "worst": None if worst is None else scenario_data(worst),
-        "failure": None if failure is None else scenario_data(failure),
-        "first_failure": None if result.first_failure is None else scenario_data(result.first_failure),
-        "minimal": None if minimal is None else minimal_data(minimal),
+        "replays": [scenario(record) for record in result.replays],
+        "longest": None if long is None else scenario(long),
+        "worst": None if worst is None else scenario(worst),
+        "failure": None if failure is None else scenario(failure),
+        "first_failure": None if first_failure is None else scenario(first_failure),
+        "minimal": None if minimal is None else minimal_data(minimal, scenario),
         "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
-        "reproductions": [reproduction_data(reproduction) for reproduction in result.reproductions],
+        "reproductions": [reproduction_data(reproduction, scenario) for reproduction in result.reproductions],
         "profiles": profile_snapshots(result),
     }
 
@@ -272,24 +274,6 @@ def lengths_of(campaign: dict[str, Any]) -> list[float]:
 def longest_length(campaign: dict[str, Any]) -> float | None:
     lengths = lengths_of(campaign)
     return max(lengths) if lengths else None
-
-
-def pair_counts(first: list[float], second: list[float]) -> tuple[int, int, int]:
-    """Of every (first, second) pair: how many have first > second, how many are ties, and how many
-    there are. A12 is (greater + ties / 2) / pairs (:func:`pytest_drt.stats.vargha_delaney_a12`,
-    in O((m + n) log n) instead of O(m n))."""
-    ordered = np.sort(np.asarray(second, dtype=float))
-    values = np.asarray(first, dtype=float)
-    below = np.searchsorted(ordered, values, side="left")
-    ties = np.searchsorted(ordered, values, side="right") - below
-    return int(below.sum()), int(ties.sum()), len(first) * len(second)
-
-
-def a12(first: list[float], second: list[float]) -> float:
-    """Vargha-Delaney A12 of ``first`` over ``second``: the same number as
-    :func:`pytest_drt.stats.vargha_delaney_a12` (sums of halves are exact), faster."""
-    greater, ties, pairs = pair_counts(first, second)
-    return (greater + ties / 2) / pairs
 
 
 def a12_interval(first: list[float], second: list[float]) -> list[float]:
@@ -341,12 +325,12 @@ def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     several = len(drt_longest) > 1 and len(random_longest) > 1
     longer, ties, pairs = pair_counts(drt_lengths, random_lengths)
     return {
-        "a12_lengths": a12(drt_lengths, random_lengths),
+        "a12_lengths": a12_of_counts(longer, ties, pairs),
         "a12_lengths_interval": a12_interval(drt_lengths, random_lengths),
         "longer": longer / pairs,
         "ties": ties / pairs,
         "samples": [len(drt_lengths), len(random_lengths)],
-        "a12_longest": a12(drt_longest, random_longest) if several else None,
+        "a12_longest": vargha_delaney_a12(drt_longest, random_longest) if several else None,
         "a12_longest_interval": a12_interval(drt_longest, random_longest) if several else None,
         "longest_samples": [len(drt_longest), len(random_longest)],
         "resamples": RESAMPLES,
@@ -364,9 +348,14 @@ def report_entry(nodeid: str, outcome: str, duration: float, campaigns: list[dic
     }
 
 
+def ordered_tests(tests: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The tests in node id order, the report's."""
+    return sorted(tests, key=lambda test: test["nodeid"])
+
+
 def document(tests: list[dict[str, Any]], base_seed: int, interrupted: bool) -> dict[str, Any]:
     """The whole report: every drt test, in node id order, and the session-wide comparison."""
-    ordered = sorted(tests, key=lambda test: test["nodeid"])
+    ordered = ordered_tests(tests)
     from .. import __version__
 
     return {

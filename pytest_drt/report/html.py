@@ -11,7 +11,7 @@ import re
 from html import escape
 from typing import Any
 
-from ..message import MACHINE_SPEED, rate_text, regression_line
+from ..message import percent, rate_text, regression_line
 from . import plots
 from .summary import summary_rows
 
@@ -187,11 +187,6 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
     return _rows([(escape(name), escape(value)) for name, value in facts])
 
 
-def _reproduction_text(reproduction: dict[str, Any]) -> str:
-    """How a failure was shrunk and confirmed, its labels and the line that replays it."""
-    return "; ".join([*_shrinking_parts(reproduction), *_confirmation_parts(reproduction), reproduction["regression"]])
-
-
 def _shrinking_parts(reproduction: dict[str, Any]) -> list[str]:
     minimal = reproduction["minimal"]
     found = len(reproduction["failure"]["obstacles"])
@@ -201,8 +196,8 @@ def _shrinking_parts(reproduction: dict[str, Any]) -> list[str]:
         return [f"{found} obstacles, saved 1-minimal: not shrunk again"]
     how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
     parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
-    if minimal["bound"] == "shrink_time":
-        parts.append(MACHINE_SPEED)
+    if minimal["note"]:
+        parts.append(minimal["note"])
     return parts
 
 
@@ -482,10 +477,6 @@ def _campaign_section(campaign: dict[str, Any]) -> str:
     return "\n".join(part for part in parts if part)
 
 
-def _percent(fraction: float) -> str:
-    return f"{fraction * 100:.0f} %"
-
-
 def _a12_text(comparison: dict[str, Any]) -> str:
     """A12 of the lengths in plain words, with its bootstrap interval and what it rests on."""
     a12 = comparison["a12_lengths"]
@@ -494,11 +485,11 @@ def _a12_text(comparison: dict[str, Any]) -> str:
     longer, ties = comparison["longer"], comparison["ties"]
     if ties:
         plain = (
-            f"DRT's path was longer in {_percent(longer)} of the pairs and as long in {_percent(ties)}: counting "
-            f"ties as half, DRT's paths were longer than random testing's in {_percent(a12)} of pairs"
+            f"DRT's path was longer in {percent(longer)} of the pairs and as long in {percent(ties)}: counting "
+            f"ties as half, DRT's paths were longer than random testing's in {percent(a12)} of pairs"
         )
     else:
-        plain = f"DRT's paths were longer than random testing's in {_percent(a12)} of pairs"
+        plain = f"DRT's paths were longer than random testing's in {percent(a12)} of pairs"
     return (
         f"<p>Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>{a12:.2f}</b> "
         f"(95 % bootstrap interval {low:.2f}-{high:.2f}). {plain} (each of DRT's {m} path lengths against each "
@@ -546,7 +537,7 @@ def _session_comparison(document: dict[str, Any]) -> str:
     return (
         f"<p>Across {pairs} campaign pairs, A12 of DRT's longest paths over random testing's: "
         f"<b>{comparison['a12_longest']:.2f}</b> (95 % bootstrap interval {low:.2f}-{high:.2f}, over {m} and {n} "
-        f"campaigns): in {_percent(comparison['a12_longest'])} of campaign pairs DRT's longest path was the longer, "
+        f"campaigns): in {percent(comparison['a12_longest'])} of campaign pairs DRT's longest path was the longer, "
         "ties counting half.</p>"
     )
 

@@ -12,13 +12,13 @@ from __future__ import annotations
 import io
 import math
 import re
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from matplotlib import rc_context
 from matplotlib.figure import Figure
 
-from ..kinds import VERDICT_KINDS
+from ..kinds import SCORED_KINDS, VERDICT_KINDS
 
 DRT_COLOUR = "#1f5fbf"
 RANDOM_COLOUR = "#222222"
@@ -113,7 +113,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
     most = max((c["scenarios"] for c in campaigns), default=0)
     for rank, campaign in enumerate(campaigns):
         colour = colour_of(campaign)
-        style = "-" if campaign["role"] == "main" else "--"
+        style: Literal["-", "--"] = "-" if campaign["role"] == "main" else "--"
         label = campaign["label"]
         points = [(k + 1, length) for k, length in enumerate(campaign["lengths"]) if length is not None]
         if points:
@@ -144,7 +144,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
             failed = [
                 (k + 1, length)
                 for k, (length, kind) in enumerate(zip(campaign["lengths"], campaign["kinds"]))
-                if length is not None and kind not in ("ok", "budget")
+                if length is not None and kind not in SCORED_KINDS
             ]
             if failed:
                 fx, fy = zip(*failed)
@@ -165,7 +165,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
                 Line2D(
                     [],
                     [],
-                    linestyle="-" if campaign["role"] == "main" else "--",
+                    linestyle=style,
                     color=colour,
                     label=f"{label}: no path length in {count} scenarios",
                 )
@@ -346,7 +346,7 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
         handles.append(hit)
     length = scenario["length"]
     if scenario["kind"] == "budget" and length is not None and budget is not None:
-        straight = math.dist(geometry["start"], geometry["goal"])
+        straight = geometry["straight_line"]
         (chord,) = axes.plot(
             *zip(geometry["start"], geometry["goal"]),
             ":",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..message import rate_text
+from ..message import percent, rate_text
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -16,13 +16,13 @@ HEADER = ("test", "scenarios", "longest / budget", "verdict", "obstacles", "time
 def _row(test: dict[str, Any]) -> tuple[str, ...]:
     drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
+    replays = sum(len(c["replays"]) for c in drt)
     lengths = [length for c in drt for length in c["lengths"] if length is not None]
     lengths += [replay["length"] for c in drt for replay in c["replays"] if replay["length"] is not None]
     budget = drt[0]["settings"]["budget"]
     longest = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
-    judged = scenarios + sum(len(c["replays"]) for c in drt)
-    verdict = ("ok" if judged else "-") if failing is None else failing["failure"]["kind"]
+    verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
     accepted = sum(n for c in drt for n in c["accepted_counts"].values())
     notes = [f"{waived} waived"] * bool(waived) + [f"{accepted} accepted"] * bool(accepted)
@@ -39,7 +39,6 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
     seconds = sum(c["seconds"] for c in test["campaigns"])
     budget_text = "none" if budget is None else f"{budget:g}"
-    replays = sum(len(c["replays"]) for c in drt)
     count = f"{scenarios} + {replays} replayed" if replays and not scenarios else str(scenarios)
     return (test["nodeid"], count, f"{longest} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
 
@@ -77,7 +76,7 @@ def waived_lines(document: dict[str, Any]) -> list[str]:
     lines = []
     for test in document["tests"]:
         for campaign in test["campaigns"]:
-            threshold = f"min_fail_rate {campaign['settings']['min_fail_rate'] * 100:.0f} %"
+            threshold = f"min_fail_rate {percent(campaign['settings']['min_fail_rate'])}"
             for reproduction in campaign["reproductions"]:
                 if reproduction["waived"]:
                     decisive = reproduction["screening"] or reproduction["confirmation"]
