@@ -21,6 +21,8 @@ import os
 import sys
 from typing import TYPE_CHECKING, Any
 
+from . import geometry
+
 if TYPE_CHECKING:
     from .scenario import Scenario
 
@@ -126,8 +128,8 @@ class OmplPlanner:
         bounds.setHigh(1, ymax)
         space.setBounds(bounds)
         setup = geometric.SimpleSetup(space)
-        is_free = scenario.is_free
-        setup.setStateValidityChecker(lambda state: is_free(state[0], state[1]))
+        layout, reach2, point_is_free = scenario.layout, geometry.reach2(scenario.radius), geometry.point_is_free
+        setup.setStateValidityChecker(lambda state: point_is_free(state[0], state[1], layout, reach2))  # is_free
         information = setup.getSpaceInformation()
         information.setMotionValidator(modules["validator"](information, scenario))
         start, goal = space.allocState(), space.allocState()
@@ -146,16 +148,21 @@ class OmplPlanner:
 
 
 def _validator_class(base: Any) -> type:
+    segment_is_free = geometry.segment_is_free
+
     class ExactMotionValidator(base.MotionValidator):  # type: ignore[misc]
         """Checks a motion exactly: the segment against every circle of the cells it crosses."""
 
         def __init__(self, information: Any, scenario: Scenario) -> None:
             super().__init__(information)
-            self._segment_is_free = scenario.segment_is_free
-            self._clearance = CLEARANCE * max(scenario.workspace.width, scenario.workspace.height)
+            clearance = CLEARANCE * max(scenario.workspace.width, scenario.workspace.height)
+            self._layout = scenario.layout
+            self._reach2 = geometry.reach2(scenario.radius, clearance)
+            self._clearance = clearance
 
         def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 - OMPL's name
-            return self._segment_is_free(s1[0], s1[1], s2[0], s2[1], self._clearance)
+            # scenario.segment_is_free(..., clearance), its reach computed once per solve
+            return segment_is_free(s1[0], s1[1], s2[0], s2[1], self._layout, self._reach2, self._clearance)
 
     return ExactMotionValidator
 

@@ -3,8 +3,8 @@
 ``error`` (the planner raised), ``no_path`` (None or empty), ``invalid`` (not a finite k x 2 array
 of numbers, k >= 2), ``endpoints`` (first or last point further than the tolerance from start or
 goal), ``bounds`` (a point outside the region), ``collision`` (a segment passes strictly closer
-than r to an obstacle's centre: exact segment-to-point distance), ``budget`` (length > budget),
-otherwise ``ok``. The first that applies is the verdict.
+than r to an obstacle's centre: exact segment-to-point distance, :mod:`pytest_drt.geometry`'s),
+``budget`` (length > budget), otherwise ``ok``. The first that applies is the verdict.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .geometry import cell_index, cell_indices, depth, first_entered, oracle_reach2, segment_gap2, segments_enter
 from .kinds import SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario
 
@@ -40,6 +41,9 @@ class Verdict:
     """For ``collision``: the (row, col) of the obstacle that segment enters."""
     point: int | None = None
     """For ``bounds``: the index of the first point outside the region."""
+    depth: float | None = None
+    """For ``collision``: how far inside the circle that segment went, r minus the closest distance
+    from the centre to the segment (r for a segment through the centre, near 0 for a grazing one)."""
 
     @property
     def failed(self) -> bool:
@@ -151,7 +155,9 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     if (len(points) - 1) * len(obstacles) <= DIRECT_PAIRS:  # a short path: every pair at once
         x, y = points[:-1, 0, None], points[:-1, 1, None]
         sx, sy = points[1:, 0, None] - x, points[1:, 1, None] - y
-        hits = _hits(x, y, sx, sy, obstacles[None, :, 0], obstacles[None, :, 1], scenario.radius**2)
+        hits = segments_enter(
+            x, y, sx, sy, obstacles[None, :, 0], obstacles[None, :, 1], oracle_reach2(scenario.radius)
+        )
         struck = hits.any(axis=1)
         if not struck.any():
             return None
@@ -161,7 +167,7 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     rows, cols = scenario.grid
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
-    r2 = scenario.radius**2
+    r2 = oracle_reach2(scenario.radius)
     # the grid, flat, with empty rows and columns past its last: any block from any cell fits in it
     width = 2 * cols - 1
     padded = np.zeros((2 * rows - 1, width, 3))
@@ -174,10 +180,10 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
         chunk = points[first : first + SEGMENT_CHUNK + 1]
         x, y = chunk[:-1, 0], chunk[:-1, 1]
         sx, sy = chunk[1:, 0] - x, chunk[1:, 1] - y
-        col_low = _cell_index(np.minimum(x, chunk[1:, 0]), xmin, bx, cols)
-        col_high = _cell_index(np.maximum(x, chunk[1:, 0]), xmin, bx, cols)
-        row_low = _cell_index(np.minimum(y, chunk[1:, 1]), ymin, by, rows)
-        row_high = _cell_index(np.maximum(y, chunk[1:, 1]), ymin, by, rows)
+        col_low = cell_indices(np.minimum(x, chunk[1:, 0]), xmin, bx, cols)
+        col_high = cell_indices(np.maximum(x, chunk[1:, 0]), xmin, bx, cols)
+        row_low = cell_indices(np.minimum(y, chunk[1:, 1]), ymin, by, rows)
+        row_high = cell_indices(np.maximum(y, chunk[1:, 1]), ymin, by, rows)
         lowest = row_low * width + col_low
         keys = _block_power(row_low, row_high) * 64 + _block_power(col_low, col_high)  # one per block shape
         hit: int | None = None
@@ -194,12 +200,12 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
                 which, cell = np.nonzero(held[candidates])  # segment-major
                 cells = candidates[which, cell]
                 pairs = segments[which]
-                hits = _hits(x[pairs], y[pairs], sx[pairs], sy[pairs], centre_x[cells], centre_y[cells], r2)
+                hits = segments_enter(x[pairs], y[pairs], sx[pairs], sy[pairs], centre_x[cells], centre_y[cells], r2)
                 if hits.any():
                     hit = int(pairs[np.argmax(hits)])
                     break
         if hit is not None:
-            hits = _hits(x[hit], y[hit], sx[hit], sy[hit], obstacle_x, obstacle_y, r2)
+            hits = segments_enter(x[hit], y[hit], sx[hit], sy[hit], obstacle_x, obstacle_y, r2)
             i, j = np.argwhere(matrix)[np.argmax(hits)]
             return first + hit, (int(i), int(j))
     return None
@@ -209,26 +215,6 @@ def _block_power(low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """The least p >= 1 with 2**p cells from ``low`` reaching ``high`` (cell indices, high >= low)."""
     power: np.ndarray = np.maximum(np.frexp(high - low)[1], 1)  # the bit length of high - low
     return power
-
-
-def _cell_index(values: np.ndarray, low: float, size: float, count: int) -> np.ndarray:
-    """Index of the cell row or column holding each value, clipped to the grid."""
-    return np.clip(np.floor((values - low) / size), 0, count - 1).astype(np.intp)
-
-
-def _hits(x: Any, y: Any, sx: Any, sy: Any, cx: np.ndarray, cy: np.ndarray, r2: float) -> np.ndarray:
-    """True where the segment from (x, y) along (sx, sy) passes strictly closer than sqrt(r2) to (cx, cy).
-
-    The arguments broadcast together. The closest point of the segment is at t in [0, 1] along it
-    (the start for a segment of length 0).
-    """
-    length2 = sx * sx + sy * sy
-    ox, oy = cx - x, cy - y
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(length2 > 0, (ox * sx + oy * sy) / length2, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    gx, gy = ox - t * sx, oy - t * sy
-    return np.asarray(gx * gx + gy * gy < r2)
 
 
 def judge(path: Any, scenario: Scenario, budget: float, *, traceback: str | None = None) -> Verdict:
@@ -266,44 +252,28 @@ the arithmetic of a few segments); longer ones with numpy, in bounded memory. Bo
 is ``math.fsum`` of the segments' ``math.hypot`` (correctly rounded)."""
 
 
-def _small_first_collision(points: list[list[float]], scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
-    """:func:`first_collision` for a short path given as Python floats: each segment is checked
-    against the obstacles of the cells its bounding box overlaps (a circle lies inside its cell),
-    in row-major order."""
+def _small_first_collision(points: list[list[float]], scenario: Scenario) -> tuple[int, tuple[int, int], float] | None:
+    """:func:`first_collision` for a short path given as Python floats, with the squared distance
+    from the centre to the segment: each segment is checked against the obstacles of the cells its
+    bounding box overlaps (a circle lies inside its cell), in row-major order."""
     workspace = scenario.workspace
     rows, cols = workspace.grid
     held: Any = scenario.matrix.tolist() if rows * cols <= LISTED_CELLS else scenario.matrix
     centres = workspace.centre_rows
     xmin, ymin = workspace.bounds[0], workspace.bounds[1]
     bx, by = workspace.cell_size
-    r2 = scenario.radius**2
-    last_row, last_col = rows - 1, cols - 1
+    r2 = oracle_reach2(scenario.radius)
     x2, y2 = points[0]
+    i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
     for segment in range(len(points) - 1):
-        x, y = x2, y2
+        x1, y1, i1, j1 = x2, y2, i2, j2
         x2, y2 = points[segment + 1]
-        low_y, high_y = (y, y2) if y <= y2 else (y2, y)
-        low_x, high_x = (x, x2) if x <= x2 else (x2, x)
-        i_low, i_high = int((low_y - ymin) // by), int((high_y - ymin) // by)
-        j_low, j_high = int((low_x - xmin) // bx), int((high_x - xmin) // bx)
-        i_low = 0 if i_low < 0 else last_row if i_low > last_row else i_low
-        i_high = 0 if i_high < 0 else last_row if i_high > last_row else i_high
-        j_low = 0 if j_low < 0 else last_col if j_low > last_col else j_low
-        j_high = 0 if j_high < 0 else last_col if j_high > last_col else j_high
-        sx, sy = x2 - x, y2 - y
-        length2 = sx * sx + sy * sy
-        for i in range(i_low, i_high + 1):
-            row = held[i]
-            for j in range(j_low, j_high + 1):
-                if not row[j]:
-                    continue
-                cx, cy = centres[i][j]
-                ox, oy = cx - x, cy - y
-                t = (ox * sx + oy * sy) / length2 if length2 > 0 else 0.0
-                t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-                gx, gy = ox - t * sx, oy - t * sy
-                if gx * gx + gy * gy < r2:
-                    return segment, (i, j)
+        i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
+        i_low, i_high = (i1, i2) if i1 <= i2 else (i2, i1)  # the cells of the bounding box's corners
+        j_low, j_high = (j1, j2) if j1 <= j2 else (j2, j1)
+        hit = first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, r2)
+        if hit is not None:
+            return segment, (hit[0], hit[1]), hit[2]
     return None
 
 
@@ -318,35 +288,43 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
         length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(listed, listed[1:]))
     else:
         length = path_length(points)
+    rows: Any = points if listed is None else listed  # the same numbers; Python floats read faster
     tolerance = scenario.workspace.tolerance
     for end, name, index in ((scenario.start, "start", 0), (scenario.goal, "goal", -1)):
-        miss = math.dist(points[index], end)
+        miss = math.dist(rows[index], end)
         if miss > tolerance:
             where = "first" if index == 0 else "last"
             return Verdict(
                 "endpoints",
                 length,
-                f"the {where} point {_fmt(points[index])} is {miss:.6g} from the {name} {_fmt(end)}",
+                f"the {where} point {_fmt(rows[index])} is {miss:.6g} from the {name} {_fmt(end)}",
             )
     row = _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
-            "bounds", length, f"point {row} {_fmt(points[row])} lies outside the region {scenario.bounds}", point=row
+            "bounds", length, f"point {row} {_fmt(rows[row])} lies outside the region {scenario.bounds}", point=row
         )
+    hit: tuple[int, tuple[int, int], float] | None = None
     if listed is None:
-        hit = first_collision(points, scenario)
-    else:
-        hit = _small_first_collision(listed, scenario) if scenario.matrix.any() else None
+        found = first_collision(points, scenario)
+        if found is not None:
+            segment, cell = found
+            (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()
+            cx, cy = scenario.workspace.centre_rows[cell[0]][cell[1]]
+            hit = segment, cell, segment_gap2(x1, y1, x2, y2, cx, cy)  # the bits the scalar check finds
+    elif scenario.matrix.any():
+        hit = _small_first_collision(listed, scenario)
     if hit is not None:
-        segment, cell = hit
+        segment, cell, gap2 = hit
         centre = scenario.workspace.centre(*cell)
         return Verdict(
             "collision",
             length,
-            f"segment {segment} {_fmt(points[segment])} -> {_fmt(points[segment + 1])} enters the obstacle"
+            f"segment {segment} {_fmt(rows[segment])} -> {_fmt(rows[segment + 1])} enters the obstacle"
             f" of cell {cell} (centre {_fmt(centre)}, radius {scenario.radius:.4g})",
             segment=segment,
             cell=cell,
+            depth=depth(scenario.radius, gap2),
         )
     if length > budget:
         return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}")

@@ -18,19 +18,27 @@ def random_scenario(seed, density=0.5):
     return SPACE.scenario(np.random.default_rng(seed).random(SPACE.grid) < density, seed + 1)
 
 
-def test_the_bindings_are_ompl_2_0():
-    assert importlib.metadata.version("ompl").startswith("2.0.")
-
-
-def test_a_validity_checker_must_return_a_python_bool():
-    """Why the adapter's checker returns bool: the bindings reject numpy.bool_ inside solve."""
-    from ompl import base, geometric
+def square_space():
+    """OMPL's 2-D state space over the default region [0, 100] x [0, 100]."""
+    from ompl import base
 
     space = base.RealVectorStateSpace(2)
     bounds = base.RealVectorBounds(2)
     bounds.setLow(0.0)
     bounds.setHigh(100.0)
     space.setBounds(bounds)
+    return space
+
+
+def test_the_bindings_are_ompl_2_0():
+    assert importlib.metadata.version("ompl").startswith("2.0.")
+
+
+def test_a_validity_checker_must_return_a_python_bool():
+    """Why the adapter's checker returns bool: the bindings reject numpy.bool_ inside solve."""
+    from ompl import geometric
+
+    space = square_space()
     setup = geometric.SimpleSetup(space)
     setup.setStateValidityChecker(lambda state: np.bool_(True))
     start, goal = space.allocState(), space.allocState()
@@ -240,3 +248,30 @@ def test_the_readme_lists_every_planner_the_adapter_accepts():
     names = drt_ompl.planner_names()
     assert f"any of the {len(names)} geometric planners these bindings offer ({', '.join(names[:2])}," in readme
     assert all(name in readme for name in names)
+
+
+def test_the_motion_validator_answers_as_segment_is_free_with_its_clearance():
+    from ompl import base
+
+    space = square_space()
+    information = base.SpaceInformation(space)
+    scenario = random_scenario(5, density=0.7)
+    validator = drt_ompl._ompl()["validator"](information, scenario)
+    clearance = drt_ompl.CLEARANCE * 100
+    r = SPACE.radius
+    rng = np.random.default_rng(5)
+    segments = rng.random((2000, 4)) * 100
+    segments[1000:, 2:] = segments[1000:, :2] + rng.normal(size=(1000, 2)) * 5
+    i, j = scenario.cells[0]
+    cx, cy = SPACE.centre(i, j)
+    segments[:3] = [
+        (cx - 3, cy + r + clearance / 2, cx + 3, cy + r + clearance / 2),  # touches within the clearance
+        (cx - 3, cy + r + 2 * clearance, cx + 3, cy + r + 2 * clearance),  # clears it
+        (cx, cy + r, cx, cy + r),  # on the circle
+    ]
+    s1, s2 = space.allocState(), space.allocState()
+    for x1, y1, x2, y2 in segments.tolist():
+        s1[0], s1[1], s2[0], s2[1] = x1, y1, x2, y2
+        assert validator.checkMotion(s1, s2) == scenario.segment_is_free(x1, y1, x2, y2, clearance)
+    assert scenario.segment_is_free(*segments[0]) and not scenario.segment_is_free(*segments[0], clearance)
+    assert scenario.segment_is_free(*segments[1], clearance)

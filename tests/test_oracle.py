@@ -3,6 +3,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
+import shapely
 
 from pytest_drt import Verdict, Workspace, judge, make_settings, oracle
 from pytest_drt.oracle import VERDICT_KINDS, as_points, examine, first_collision, path_length
@@ -290,7 +291,7 @@ def test_first_collision_matches_the_reference(layout, chunks, monkeypatch):
             assert every_collision(first_collision, points, scenario) == expected, name
             assert first_collision(points, scenario) == reference_first_collision(points, scenario), name
             small = oracle._small_first_collision(points.tolist(), scenario) if scenario.matrix.any() else None
-            assert small == reference_first_collision(points, scenario), name  # the short paths' check
+            assert (small and small[:2]) == reference_first_collision(points, scenario), name  # the short paths' check
             kinds.add((name, bool(expected)))
     # the paths did collide, and did not (borders never do)
     assert {"walk", "uniform", "mixed", "tangents"} <= {name for name, hit in kinds if hit}
@@ -364,3 +365,56 @@ def test_a_million_point_path_with_long_segments_is_judged_in_bounded_memory():
     result, peak = judged_with_peak(path, scenario, budget=10**9)
     assert result.kind == "ok" and result.length == pytest.approx(len(laps) // 84 * 4400 + 200, rel=1e-9)
     assert peak < 200 * 2**20
+
+
+# how deep a collision went
+
+
+def test_a_collision_through_the_centre_has_depth_r():
+    result = verdict(STRAIGHT, MIDDLE, budget=1000)
+    assert result.kind == "collision" and (result.segment, result.cell) == (0, (1, 1))
+    assert result.depth == R
+    assert result.detail == (
+        "segment 0 (0, 50) -> (100, 50) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15)"
+    )
+
+
+def test_a_grazing_collision_has_a_small_depth():
+    y = 50.0 + R - 1e-6
+    dipping = [(0.0, 50.0), (0.0, y), (100.0, y), (100.0, 50.0)]
+    result = verdict(dipping, MIDDLE, budget=1000)
+    assert result.kind == "collision" and result.segment == 1
+    assert result.depth == pytest.approx(1e-6, rel=1e-6)
+    assert result.detail == (
+        "segment 1 (0, 65) -> (100, 65) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15)"
+    )
+
+
+@pytest.mark.parametrize("path", [STRAIGHT, BELOW, [(0.0, 50.0), (50.0, 100.5), (100.0, 50.0)], None])
+def test_only_a_collision_has_a_depth(path):
+    result = verdict(path, EMPTY, budget=1000)
+    assert result.kind != "collision" and result.depth is None
+
+
+def test_long_and_short_paths_give_the_same_depth(monkeypatch):
+    """The numpy route finds the segment, the scalar distance gives its depth: the bits of the short route."""
+    rng = np.random.default_rng(11)
+    seen = 0
+    for _ in range(30):
+        scenario = random_scenario(rng, LAYOUTS["9x9"])
+        for _, points in random_paths(rng, scenario):
+            path = np.vstack([[scenario.start], points[:60], [scenario.goal]])
+            short = judge(path, scenario, 1e9)
+            monkeypatch.setattr(oracle, "SMALL_PATH", 0)
+            long = judge(path, scenario, 1e9)
+            monkeypatch.undo()
+            fields = ("kind", "segment", "cell", "point", "depth")
+            assert [getattr(long, name) for name in fields] == [getattr(short, name) for name in fields]
+            if short.kind == "collision":
+                seen += 1
+                assert long.detail == short.detail and 0.0 <= short.depth <= scenario.radius
+                a, b = path[short.segment : short.segment + 2].tolist()
+                centre = shapely.Point(scenario.workspace.centre(*short.cell))
+                gap = (shapely.LineString([a, b]) if a != b else shapely.Point(a)).distance(centre)
+                assert short.depth == pytest.approx(scenario.radius - gap, abs=1e-9)
+    assert seen > 20
