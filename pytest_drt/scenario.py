@@ -8,10 +8,13 @@ and a point can only lie in the circle of its own cell: point tests are O(1).
 A cell never holds an obstacle when its centre lies within r + ``clearance`` of the start or the
 goal (``clearance`` 0 is the paper's rule: only cells whose circle would cover them stay free).
 :meth:`Scenario.occupancy` turns a scenario into a conservative occupancy grid for grid planners.
+The point and segment formulas are :mod:`pytest_drt.geometry`'s, shared with the oracle and the
+OMPL adapter.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -21,6 +24,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from . import geometry
+from .geometry import Layout, cell_index
 from .settings import Bounds, Point, Settings, check_clearance
 
 if TYPE_CHECKING:
@@ -78,8 +83,9 @@ class Workspace:
 
     @classmethod
     def from_settings(cls, settings: Settings) -> Workspace:
-        clearance = getattr(settings, "clearance", 0.0)
-        return cls(settings.region, settings.grid, settings.start, settings.goal, clearance)
+        """The workspace of ``settings`` (one per distinct region, grid, ends and clearance, with
+        its cached arrays: a campaign, its strategy and its reports share it)."""
+        return _workspace(settings.region, settings.grid, settings.start, settings.goal, settings.clearance)
 
     def __reduce__(self) -> tuple[Any, ...]:
         # without the cached arrays
@@ -120,12 +126,11 @@ class Workspace:
         return self.bounds[0] + (j + 0.5) * bx, self.bounds[1] + (i + 0.5) * by
 
     def cell_of(self, x: float, y: float) -> Cell:
-        """The cell holding point (x, y); points on a shared edge belong to the higher cell."""
+        """The cell holding point (x, y); points on a shared edge belong to the higher cell, points
+        outside the region to the nearest cell on its edge."""
         rows, cols = self.grid
         bx, by = self.cell_size
-        i = min(max(int((y - self.bounds[1]) // by), 0), rows - 1)
-        j = min(max(int((x - self.bounds[0]) // bx), 0), cols - 1)
-        return i, j
+        return cell_index(y, self.bounds[1], by, rows), cell_index(x, self.bounds[0], bx, cols)
 
     @cached_property
     def centres(self) -> np.ndarray:
@@ -180,6 +185,11 @@ class Workspace:
         return Scenario(self, matrix, seed)
 
 
+@functools.lru_cache(maxsize=64)
+def _workspace(region: Bounds, grid: tuple[int, int], start: Point, goal: Point, clearance: float) -> Workspace:
+    return Workspace(region, grid, start, goal, clearance)
+
+
 class Scenario:
     """One test case: the workspace, its obstacle matrix C and the planner's seed.
 
@@ -197,18 +207,16 @@ class Scenario:
         self.matrix = cells
         self.seed = int(seed)
         self._bounds = workspace.bounds
-        self._cell_size = workspace.cell_size
-        self._rows, self._cols = workspace.grid
         self._r = workspace.radius
+        self._reach2 = geometry.reach2(self._r)
 
     @cached_property
-    def _centre_of(self) -> list[list[tuple[float, float] | None]]:
-        """Per cell, the centre of its obstacle or None: built on the first point or segment test."""
-        centres = self.workspace.centre_rows
-        return [
-            [(centres[i][j][0], centres[i][j][1]) if held else None for j, held in enumerate(row)]
-            for i, row in enumerate(self.matrix.tolist())
-        ]
+    def layout(self) -> Layout:
+        """This scenario as :mod:`pytest_drt.geometry`'s scalar checks read it (the obstacle matrix
+        as nested lists): built on the first point or segment test."""
+        space = self.workspace
+        (xmin, ymin, xmax, ymax), (bx, by), (rows, cols) = space.bounds, space.cell_size, space.grid
+        return Layout(xmin, ymin, xmax, ymax, bx, by, rows, cols, self.matrix.tolist(), space.centre_rows)
 
     def with_seed(self, seed: int) -> Scenario:
         """The same layout with another planner seed (shares the geometry, costs no rebuild)."""
@@ -269,24 +277,9 @@ class Scenario:
         centres = shapely.points([(c.x, c.y) for c in self.obstacles])
         return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=CIRCLE_QUAD_SEGMENTS))
 
-    def _cell_index(self, value: float, low: float, size: float, count: int) -> int:
-        index = int((value - low) // size)
-        return 0 if index < 0 else count - 1 if index >= count else index
-
     def is_free(self, x: float, y: float) -> bool:
         """True when (x, y) lies in the region and not strictly inside an obstacle. O(1)."""
-        xmin, ymin, xmax, ymax = self._bounds
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            return False
-        bx, by = self._cell_size
-        i = self._cell_index(y, ymin, by, self._rows)
-        j = self._cell_index(x, xmin, bx, self._cols)
-        centre = self._centre_of[i][j]
-        if centre is None:
-            return True
-        dx = x - centre[0]
-        dy = y - centre[1]
-        return dx * dx + dy * dy >= self._r * self._r
+        return geometry.point_is_free(x, y, self.layout, self._reach2)
 
     def segment_is_free(self, x1: float, y1: float, x2: float, y2: float, clearance: float = 0.0) -> bool:
         """True when the segment stays in the region and never comes closer than r + clearance to a centre.
@@ -294,35 +287,8 @@ class Scenario:
         Exact (segment-to-point distance), looking only at the cells the segment's bounding box
         touches: a circle lies inside its own cell.
         """
-        xmin, ymin, xmax, ymax = self._bounds
-        if not (xmin <= x1 <= xmax and ymin <= y1 <= ymax and xmin <= x2 <= xmax and ymin <= y2 <= ymax):
-            return False
-        bx, by = self._cell_size
-        j_low = self._cell_index(min(x1, x2) - clearance, xmin, bx, self._cols)
-        j_high = self._cell_index(max(x1, x2) + clearance, xmin, bx, self._cols)
-        i_low = self._cell_index(min(y1, y2) - clearance, ymin, by, self._rows)
-        i_high = self._cell_index(max(y1, y2) + clearance, ymin, by, self._rows)
-        reach = self._r + clearance
-        reach2 = reach * reach
-        dx = x2 - x1
-        dy = y2 - y1
-        length2 = dx * dx + dy * dy
-        for i in range(i_low, i_high + 1):
-            row = self._centre_of[i]
-            for j in range(j_low, j_high + 1):
-                centre = row[j]
-                if centre is None:
-                    continue
-                px = centre[0] - x1
-                py = centre[1] - y1
-                if length2 > 0.0:
-                    t = (px * dx + py * dy) / length2
-                    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-                    px -= t * dx
-                    py -= t * dy
-                if px * px + py * py < reach2:
-                    return False
-        return True
+        reach2 = self._reach2 if not clearance else geometry.reach2(self._r, clearance)
+        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2, clearance)
 
     def occupancy(self, resolution: float, inflate: float = 0.0) -> Occupancy:
         """A conservative occupancy grid of this scenario for grid planners, at ``resolution``.
@@ -361,7 +327,7 @@ class Scenario:
         x_edges = _edges(xmin, xmax, counts[0])
         y_edges = _edges(ymin, ymax, counts[1])
         centres = self.workspace.centres[self.matrix]
-        blocked = _blocked(x_edges, y_edges, centres, self._r + float(inflate))
+        blocked = _blocked(x_edges, y_edges, centres, self._r, float(inflate))
         return Occupancy(blocked, x_edges, y_edges, float(inflate), self.start, self.goal)
 
     def __repr__(self) -> str:
@@ -384,17 +350,19 @@ _SMALL_WINDOW = 400
 """Windows of at most this many fine cells are marked by one scatter, larger ones by a slice each."""
 
 
-def _window(low: np.ndarray, size: float, count: int, reach: float) -> tuple[np.ndarray, int]:
+def _window(centres: np.ndarray, origin: float, size: float, count: int, reach: float) -> tuple[np.ndarray, int]:
     """Per centre coordinate, the first index of a window of fine cells, and the window's width:
     the window holds every cell within ``reach`` of the coordinate (one cell of slack each side)."""
     width = min(count, math.ceil(2 * reach / size) + 4)
-    first = np.floor(low / size).astype(np.intp) - 1
+    first = geometry.cell_indices(centres - reach, origin, size, count) - 1
     return np.clip(first, 0, count - width), width
 
 
-def _blocked(x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, reach: float) -> np.ndarray:
+def _blocked(
+    x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, radius: float, inflate: float
+) -> np.ndarray:
     """Bool (ny, nx): True for every closed fine cell whose closest point to some centre lies at
-    distance <= reach.
+    distance <= radius + inflate (its square at most :func:`geometry.reach2 <pytest_drt.geometry.reach2>`).
 
     The closest point's offsets are computed as ``is_free`` computes a point's (a difference, then
     squares summed), and rounding is monotone: a cell found free has every point free.
@@ -403,9 +371,10 @@ def _blocked(x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, reac
     blocked = np.zeros((ny, nx), dtype=bool)
     if len(centres) == 0:
         return blocked
-    x_first, width = _window(centres[:, 0] - reach - x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
-    y_first, height = _window(centres[:, 1] - reach - y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
-    reach2 = reach * reach
+    reach = radius + inflate
+    x_first, width = _window(centres[:, 0], x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
+    y_first, height = _window(centres[:, 1], y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
+    reach2 = geometry.reach2(radius, inflate)
     step = max(1, _CHUNK // (width * height))
     for begin in range(0, len(centres), step):
         part = slice(begin, begin + step)

@@ -1,6 +1,5 @@
 import math
 import pickle
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -8,8 +7,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pytest_drt import Circle, SettingsError, Workspace, make_settings
-from pytest_drt.settings import SETTING_NAMES
+from pytest_drt import Circle, SettingsError, Workspace, geometry, make_settings
 
 
 def workspace(**options):
@@ -226,8 +224,8 @@ def test_a_bad_clearance_names_the_setting(value):
         Workspace(space.bounds, space.grid, space.start, space.goal, value)
     assert caught.value.name == "clearance"
     assert str(caught.value) == (
-        f"clearance={value!r} is not allowed: clearance must be a number >= 0: keep every obstacle "
-        "at least this far from the start and the goal"
+        f"clearance={value!r} is not allowed: clearance must be a number >= 0 (keep every obstacle "
+        "at least this far from the start and the goal; 0: the paper's rule)"
     )
 
 
@@ -247,16 +245,6 @@ def test_clearance_is_part_of_equality_hashing_and_pickling():
     assert "clearance=2.0" in repr(wide)
 
 
-def test_from_settings_reads_clearance_when_the_settings_have_it():
-    base = make_settings(budget=1000)
-    fields = {"region": base.region, "grid": base.grid, "start": base.start, "goal": base.goal}
-    assert Workspace.from_settings(SimpleNamespace(**fields)).clearance == 0.0
-    assert Workspace.from_settings(SimpleNamespace(**fields, clearance=1.5)).clearance == 1.5
-    with pytest.raises(SettingsError, match="clearance=-2 is not allowed"):
-        Workspace.from_settings(SimpleNamespace(**fields, clearance=-2))
-
-
-@pytest.mark.skipif("clearance" not in SETTING_NAMES, reason="the clearance setting is not in Settings yet")
 def test_the_clearance_setting_reaches_the_workspace():
     assert make_settings(budget=1000).clearance == 0.0
     assert Workspace.from_settings(make_settings(budget=1000, clearance=1.0)).clearance == 1.0
@@ -267,3 +255,166 @@ def test_the_clearance_setting_reaches_the_workspace():
         with pytest.raises(SettingsError) as direct:
             Workspace((0.0, 0.0, 100.0, 100.0), (9, 9), (0.0, 50.0), (100.0, 50.0), value)
         assert str(setting.value) == str(direct.value)
+
+
+# the geometry kernel: cells
+
+
+@pytest.mark.parametrize("size, count", [(10.0, 9), (0.5, 4), (12.5, 8), (100 / 9, 9), (0.1, 10), (25.0, 1)])
+def test_cell_index_clamps_at_the_grid_edges(size, count):
+    low = -3.0
+    high = low + count * size
+    cases = {
+        low: 0,
+        math.nextafter(low, -math.inf): 0,
+        low - 1e9: 0,
+        high: count - 1,
+        math.nextafter(high, math.inf): count - 1,
+        high + 1e9: count - 1,
+        math.nextafter(high, -math.inf): count - 1,
+    }
+    for value, expected in cases.items():
+        assert geometry.cell_index(value, low, size, count) == expected, value
+    vectorised = geometry.cell_indices(np.array(list(cases)), low, size, count)
+    assert vectorised.dtype == np.intp and vectorised.tolist() == list(cases.values())
+
+
+@pytest.mark.parametrize("size", [10.0, 0.5, 12.5, 0.25, 4.0])
+def test_a_value_on_a_cell_border_belongs_to_the_higher_cell(size):
+    count = 8
+    borders = np.arange(1, count) * size  # exact: the sizes are sums of few powers of two
+    below = np.nextafter(borders, -np.inf)
+    assert [geometry.cell_index(v, 0.0, size, count) for v in borders.tolist()] == list(range(1, count))
+    assert [geometry.cell_index(v, 0.0, size, count) for v in below.tolist()] == list(range(count - 1))
+    assert geometry.cell_indices(borders, 0.0, size, count).tolist() == list(range(1, count))
+    assert geometry.cell_indices(below, 0.0, size, count).tolist() == list(range(count - 1))
+
+
+@pytest.mark.parametrize("size", [100 / 9, 0.1, 100 / 7, 100 / 3, 1 / 3])
+def test_scalar_and_vectorised_cell_indices_differ_only_within_a_rounding_of_a_border(size):
+    count = 40
+    rng = np.random.default_rng(int(size * 1000))
+    anywhere = rng.random(2000) * count * size
+    scalar = [geometry.cell_index(v, 0.0, size, count) for v in anywhere.tolist()]
+    assert geometry.cell_indices(anywhere, 0.0, size, count).tolist() == scalar
+    # next to the borders k * size, up to 3 ulps either side: the rounded quotient may reach k first
+    borders = np.arange(1, count) * size
+    near = np.concatenate([borders, *(np.nextafter(borders, borders + side * np.inf) for side in (-1, 1))])
+    for _ in range(2):
+        near = np.concatenate([near, np.nextafter(near, np.inf), np.nextafter(near, -np.inf)])
+    vectorised = geometry.cell_indices(near, 0.0, size, count)
+    scalar = np.array([geometry.cell_index(v, 0.0, size, count) for v in near.tolist()])
+    assert set((vectorised - scalar).tolist()) <= {0, 1}
+    differ = near[vectorised != scalar]
+    assert len(differ) and np.all(np.abs(differ - np.round(differ / size) * size) <= 8 * np.spacing(differ))
+
+
+def test_cell_of_is_the_cell_index_of_each_coordinate():
+    space = workspace(region=(-30, 10, 50, 70), grid=(3, 8))  # cells 10 x 20
+    assert space.cell_of(-30, 10) == (0, 0) and space.cell_of(50, 70) == (2, 7)
+    assert space.cell_of(-20, 30) == (1, 1)  # a corner shared by four cells: the highest
+    assert space.cell_of(math.nextafter(-20, -math.inf), math.nextafter(30, -math.inf)) == (0, 0)
+    assert space.cell_of(1e9, -1e9) == (0, 7)
+
+
+# the geometry kernel: points and segments
+
+
+EXACT = workspace(region=(0, 0, 90, 90), grid=(9, 9))  # B = 10, r = 4.5: distances to centres are exact
+
+
+def test_a_point_touching_a_circle_is_free_one_inside_is_not():
+    scenario = EXACT.scenario(EXACT.matrix([(4, 4)]), 1)  # centre (45, 45)
+    assert EXACT.radius == 4.5
+    for x, y in [(49.5, 45.0), (45.0, 40.5), (40.5, 45.0)]:
+        assert scenario.is_free(x, y)
+        inside = (math.nextafter(x, 45.0), math.nextafter(y, 45.0))
+        assert not scenario.is_free(*inside)
+        assert not geometry.point_is_free(*inside, scenario.layout, geometry.reach2(4.5))
+    assert scenario.is_free(45.0, 45.0 + 4.5) and not scenario.is_free(45.0, 45.0)
+    assert not scenario.is_free(90.0 + 1e-9, 45.0) and scenario.is_free(90.0, 45.0)
+
+
+def random_segments(rng, count, scale=100.0):
+    """(x1, y1, x2, y2) rows: long, short, tiny and zero-length segments, some through the centres' lattice."""
+    starts = rng.random((count, 2)) * scale
+    lengths = rng.choice([scale, scale / 10, 1e-3, 1e-12, 0.0], size=(count, 1))
+    ends = starts + rng.normal(size=(count, 2)) * lengths
+    return np.concatenate([starts, ends], axis=1)
+
+
+def test_scalar_and_vectorised_segment_distances_agree_with_each_other_and_with_shapely():
+    rng = np.random.default_rng(14)
+    segments = random_segments(rng, 3000)
+    centres = rng.random((3000, 2)) * 100
+    centres[::5] = segments[::5, :2] + (segments[::5, 2:] - segments[::5, :2]) * rng.random((600, 1))  # on them
+    x, y = segments[:, 0], segments[:, 1]
+    sx, sy = segments[:, 2] - x, segments[:, 3] - y
+    vectorised = geometry.segment_gaps2(x, y, sx, sy, centres[:, 0], centres[:, 1])
+    for (x1, y1, x2, y2), (cx, cy), gap2 in zip(segments.tolist(), centres.tolist(), vectorised.tolist()):
+        scalar = geometry.segment_gap2(x1, y1, x2, y2, cx, cy)
+        assert scalar == gap2  # the same operations: the same bits
+        line = shapely.LineString([(x1, y1), (x2, y2)]) if (x1, y1) != (x2, y2) else shapely.Point(x1, y1)
+        assert math.sqrt(scalar) == pytest.approx(line.distance(shapely.Point(cx, cy)), rel=1e-9, abs=1e-9)
+        # entering is coming strictly closer: the distance itself is touching
+        assert not geometry.segment_enters(x1, y1, x2, y2, cx, cy, scalar)
+        assert geometry.segment_enters(x1, y1, x2, y2, cx, cy, math.nextafter(scalar, math.inf))
+    reach2 = rng.random(3000) * 100
+    entered = geometry.segments_enter(x, y, sx, sy, centres[:, 0], centres[:, 1], reach2)
+    assert entered.tolist() == [
+        geometry.segment_enters(*segment, cx, cy, limit)
+        for segment, (cx, cy), limit in zip(segments.tolist(), centres.tolist(), reach2.tolist())
+    ]
+
+
+def test_the_vectorised_segment_distances_broadcast():
+    gaps = geometry.segment_gaps2(
+        np.array([[0.0], [0.0]]), np.array([[0.0], [1.0]]), 10.0, 0.0, np.array([5.0, -3.0, 14.0]), 4.0
+    )
+    assert gaps.shape == (2, 3)
+    assert gaps.tolist() == [[16.0, 25.0, 32.0], [9.0, 18.0, 25.0]]
+
+
+def test_first_entered_is_the_first_held_cell_of_the_box_in_row_major_order():
+    rng = np.random.default_rng(3)
+    space = workspace(grid=(12, 12))
+    for _ in range(20):
+        scenario = space.scenario(rng.random(space.grid) < 0.6, 1)
+        held, centres = scenario.layout.held, scenario.layout.centres
+        for x1, y1, x2, y2 in random_segments(rng, 50).tolist():
+            i_low, i_high = sorted(rng.integers(12, size=2).tolist())
+            j_low, j_high = sorted(rng.integers(12, size=2).tolist())
+            limit = float(rng.choice([space.radius**2, 100.0, 1e4]))
+            box = [(i, j) for i in range(i_low, i_high + 1) for j in range(j_low, j_high + 1) if held[i][j]]
+            gaps = [geometry.segment_gap2(x1, y1, x2, y2, *centres[i][j]) for i, j in box]
+            expected = next(((i, j, gap) for (i, j), gap in zip(box, gaps) if gap < limit), None)
+            found = geometry.first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, limit)
+            assert found == expected
+
+
+@pytest.mark.parametrize("grid", [(1, 1), (3, 5), (9, 9), (20, 20)])
+def test_segment_is_free_looks_at_every_circle_it_could_reach(grid):
+    """The box of cells it scans loses nothing: the same answer as every obstacle, each exactly."""
+    rng = np.random.default_rng(grid[0] * 100 + grid[1])
+    space = workspace(grid=grid)
+    scenario = space.scenario(rng.random(grid) < 0.5, 1)
+    r = space.radius
+    segments = random_segments(rng, 1500)
+    segments[:500] = segments[:500].clip(0, 100)
+    for x1, y1, x2, y2 in segments.tolist():
+        for clearance in (0.0, 1e-7, float(rng.random() * r)):
+            limit = geometry.reach2(r, clearance)
+            inside = all(0 <= v <= 100 for v in (x1, y1, x2, y2))
+            clear = all(geometry.segment_gap2(x1, y1, x2, y2, c.x, c.y) >= limit for c in scenario.obstacles)
+            assert scenario.segment_is_free(x1, y1, x2, y2, clearance) == (inside and clear)
+            assert geometry.segment_is_free(x1, y1, x2, y2, scenario.layout, limit, clearance) == (inside and clear)
+
+
+def test_the_reach_keeps_todays_numbers():
+    """Where the touching tolerance goes: today none, and each side squares as it always did."""
+    assert geometry.TOUCHING == 0.0
+    for r in (15.0, 100 / 9 / 2 - 100 / 9 / 20, 0.05120689655172414, 4.536):
+        assert geometry.reach2(r) == r * r
+        assert geometry.reach2(r, 0.25) == (r + 0.25) * (r + 0.25)
+        assert geometry.oracle_reach2(r) == r**2
+    # (with glibc, r * r and pow(r, 2) differ in the last bit for r = 4.536: the oracle keeps pow's)
