@@ -1,17 +1,74 @@
-"""The verdict kinds: one registry that the oracle, the settings, the messages and the report read.
+"""The verdict kinds: one registry that the oracle, the settings, the messages, the report, the
+schema and the docs read. A new kind is one entry here plus the check that gives it.
 
 Pure Python (no numpy), so that settings validation at collection time stays light.
 """
 
 from __future__ import annotations
 
-VERDICT_KINDS = ("crash", "timeout", "error", "no_path", "invalid", "endpoints", "bounds", "collision", "budget", "ok")
-"""Every verdict kind, in the order they are checked: how the call ended (``crash``: the planner
-took its worker process down, ``timeout``: it ran past ``timeout``, ``error``: it raised), then the
-oracle's checks of the answer."""
+from dataclasses import dataclass
 
-FAILING_KINDS = VERDICT_KINDS[:-1]
+
+@dataclass(frozen=True)
+class VerdictKind:
+    """One verdict kind: what it means and how the rest of the package treats it."""
+
+    name: str
+    meaning: str
+    """What happened, a phrase for the docs and the reference."""
+    scored: bool = False
+    """Its quality is 1/length (``ok``, ``budget``); any other verdict's is 0, or none when accepted."""
+    has_length: bool = True
+    """Its verdict can carry a path length (``error`` never does): the report's length plot draws
+    the kinds without one on a strip of their own."""
+    kept_points: tuple[int, ...] = ()
+    """Offsets from the point index its verdict names (``Verdict.segment`` or ``Verdict.point``)
+    of the points kept when a long path is thinned for drawing."""
+    needs_isolation: bool = False
+    """Only a planner call in a worker process can end this way (``isolate`` or ``workers`` > 1)."""
+
+
+KINDS: tuple[VerdictKind, ...] = (
+    VerdictKind(
+        "crash",
+        "with `isolate=True` or `workers` > 1: the planner took its worker process down (segfault, abort, "
+        "`os._exit`, SIGKILL); the signal or exit code and the worker's last output lines are kept",
+        has_length=False,
+        needs_isolation=True,
+    ),
+    VerdictKind("timeout", "the call ran past `timeout` seconds", has_length=False),
+    VerdictKind(
+        "error",
+        "the planner raised anything but KeyboardInterrupt (`SystemExit`, `MemoryError`, `GeneratorExit` "
+        "included; the traceback is kept, cut to 20 kB)",
+        has_length=False,
+    ),
+    VerdictKind("no_path", "it returned `None` or an empty path", has_length=False),
+    VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False),
+    VerdictKind("endpoints", "first or last point further than 1e-6 x max(width, height) from start or goal"),
+    VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,)),
+    VerdictKind(
+        "collision",
+        "a segment passes strictly closer than r to a circle's centre: exact segment-to-point distance, not sampled",
+        kept_points=(0, 1),
+    ),
+    VerdictKind("budget", "polyline length > budget", scored=True),
+    VerdictKind("ok", "none of the above", scored=True),
+)
+"""Every verdict kind, in the order they are checked: how the call ended (``crash``, ``timeout``,
+``error``), then the oracle's checks of the answer."""
+
+KIND = {kind.name: kind for kind in KINDS}
+"""The kinds by name."""
+
+VERDICT_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS)
+"""Every verdict kind's name, in the order they are checked."""
+
+FAILING_KINDS: tuple[str, ...] = tuple(name for name in VERDICT_KINDS if name != "ok")
 """Every kind but ``ok``: the kinds ``fail_on`` chooses from (all of them by default)."""
 
-SCORED_KINDS = frozenset({"ok", "budget"})
+SCORED_KINDS = frozenset(kind.name for kind in KINDS if kind.scored)
 """Verdicts whose quality is 1/length; every other verdict has quality 0 (or, when accepted, none)."""
+
+LENGTHLESS_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS if not kind.has_length)
+"""Verdicts that never carry a path length, in the oracle's order."""

@@ -1,4 +1,8 @@
-"""Campaign settings: one frozen dataclass, its defaults, and every validation message.
+"""Campaign settings: the registry. Each setting is one field of :class:`Settings`, declared with
+:func:`setting`: its rule (what is allowed, in words; how a value is checked; how ini and
+command-line text is read; its JSON schema), its default, its help, whether it is a strategy
+parameter, and its ini and command-line twins. Validation, the plugin's ini options, marker and
+``--help`` texts, the report schema's settings and the docs' tables all come from it.
 
 Pure Python on purpose: the plugin validates marker keywords at collection time without
 importing numpy.
@@ -8,28 +12,23 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, fields
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
 from numbers import Integral, Real
 from typing import Any
 
 from .kinds import FAILING_KINDS
+from .strategy_registry import strategies, strategy_names
 
 Point = tuple[float, float]
 Bounds = tuple[float, float, float, float]
 
-STRATEGY_NAMES = ("drt", "random", "cem", "hypothesis")
-"""The search strategies (:data:`pytest_drt.strategies.STRATEGIES` builds them)."""
-
-STRATEGY_PARAMETERS = {
-    "drt": ("initial", "delta", "delta_prime"),
-    "random": ("initial", "batch"),
-    "cem": ("initial", "batch", "elite", "smoothing", "epsilon"),
-    "hypothesis": (),
-}
-"""The settings each strategy reads, besides the common ones."""
+INI_PREFIX = "drt_"
+"""A setting ``name``'s ini twin is ``drt_<name>``."""
 AGGREGATES = ("max", "mean", "median")
 """Named ways to aggregate the path lengths of a scenario's trials; a number in (0, 1) is a quantile."""
+TRUE_WORDS = ("true", "yes", "1", "on")
+FALSE_WORDS = ("false", "no", "0", "off")
 
 
 class SettingsError(ValueError):
@@ -45,43 +44,472 @@ class SettingsError(ValueError):
         super().__init__(f"{name}={value!r} {problem}: {self.explanation}")
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, Real) and not isinstance(value, bool)
+
+
+def _is_whole(value: Any) -> bool:
+    return isinstance(value, Integral) and not isinstance(value, bool)
+
+
+def parse_number(text: str) -> Any:
+    """``text`` as an int, else a float, else the text itself (the check then says what is allowed)."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _numbers(text: str) -> tuple[Any, ...]:
+    """``9x9``, ``9,9`` or ``9 9`` as a tuple of numbers."""
+    return tuple(parse_number(part) for part in text.replace("x", " ").replace(",", " ").split())
+
+
+class Rule:
+    """What values a setting takes. ``check`` returns the value normalised, or raises ValueError
+    (the setting then says :attr:`words`); ``parse`` reads ini or command-line text."""
+
+    def words(self) -> str:
+        """What is allowed, as words that follow "must be"."""
+        raise NotImplementedError
+
+    def check(self, value: Any) -> Any:
+        raise NotImplementedError
+
+    def parse(self, text: str) -> Any:
+        return parse_number(text)
+
+    def schema(self) -> dict[str, Any]:
+        """The JSON schema of the value as the report writes it (infinite numbers as null)."""
+        raise NotImplementedError
+
+    def metavar(self) -> str:
+        return "N"
+
+
+@dataclass(frozen=True)
+class Whole(Rule):
+    """A whole number >= ``low`` (or None, with ``none``: a default chosen elsewhere)."""
+
+    low: int
+    none: bool = False
+
+    def words(self) -> str:
+        return f"a whole number >= {self.low}"
+
+    def check(self, value: Any) -> Any:
+        if value is None and self.none:
+            return None
+        if not _is_whole(value) or value < self.low:
+            raise ValueError(value)
+        return int(value)
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": ["integer", "null"] if self.none else "integer", "minimum": self.low}
+
+
+@dataclass(frozen=True)
+class Number(Rule):
+    """A number in the interval from ``low`` to ``high`` (open at an end where ``*_open``);
+    ``unit`` names it (``"seconds"``); ``infinite`` says what ``math.inf`` means when it is allowed."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    unit: str = ""
+    infinite: str = ""
+
+    def words(self) -> str:
+        noun = f"a number of {self.unit}" if self.unit else "a number"
+        if self.high is None:
+            return f"{noun} {'>' if self.low_open else '>='} {self.low:g}"
+        left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
+        return f"{noun} in {left}{self.low:g}, {self.high:g}{right}"
+
+    def check(self, value: Any) -> float:
+        if not _is_number(value) or math.isnan(value):
+            raise ValueError(value)
+        if math.isinf(value) and not (self.infinite and value > 0):
+            raise ValueError(value)
+        low, high = self.low, self.high
+        if low is not None and (value <= low if self.low_open else value < low):
+            raise ValueError(value)
+        if high is not None and (value >= high if self.high_open else value > high):
+            raise ValueError(value)
+        return float(value)
+
+    def schema(self) -> dict[str, Any]:
+        if self.infinite:
+            return {"$ref": "#/$defs/number_or_null"}
+        schema: dict[str, Any] = {"type": "number"}
+        if self.low is not None:
+            schema["exclusiveMinimum" if self.low_open else "minimum"] = self.low
+        if self.high is not None:
+            schema["exclusiveMaximum" if self.high_open else "maximum"] = self.high
+        return schema
+
+    def metavar(self) -> str:
+        return "SECONDS" if self.unit == "seconds" else "X"
+
+
+@dataclass(frozen=True)
+class Flag(Rule):
+    def words(self) -> str:
+        return "True or False"
+
+    def check(self, value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise ValueError(value)
+        return value
+
+    def parse(self, text: str) -> Any:
+        lowered = text.lower()
+        if lowered in TRUE_WORDS:
+            return True
+        if lowered in FALSE_WORDS:
+            return False
+        return text
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": "boolean"}
+
+
+@dataclass(frozen=True)
+class Grid(Rule):
+    def words(self) -> str:
+        return "(rows, cols): two whole numbers >= 1"
+
+    def check(self, value: Any) -> tuple[int, int]:
+        if not isinstance(value, (tuple, list)) or len(value) != 2 or not all(_is_whole(n) and n >= 1 for n in value):
+            raise ValueError(value)
+        return int(value[0]), int(value[1])
+
+    def parse(self, text: str) -> Any:
+        return _numbers(text)
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": "array", "items": {"type": "integer", "minimum": 1}, "minItems": 2, "maxItems": 2}
+
+    def metavar(self) -> str:
+        return "ROWSxCOLS"
+
+
+@dataclass(frozen=True)
+class Region(Rule):
+    def words(self) -> str:
+        return "(width, height) from (0, 0) or (xmin, ymin, xmax, ymax): finite numbers with width and height > 0"
+
+    def check(self, value: Any) -> Bounds:
+        if not isinstance(value, (tuple, list)) or len(value) not in (2, 4):
+            raise ValueError(value)
+        if not all(_is_number(v) and math.isfinite(v) for v in value):
+            raise ValueError(value)
+        xmin, ymin, xmax, ymax = (0.0, 0.0, *value) if len(value) == 2 else value
+        if not (xmax > xmin and ymax > ymin):
+            raise ValueError(value)
+        return float(xmin), float(ymin), float(xmax), float(ymax)
+
+    def parse(self, text: str) -> Any:
+        return _numbers(text)
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}
+
+    def metavar(self) -> str:
+        return "W,H"
+
+
+@dataclass(frozen=True)
+class Location(Rule):
+    """A point (x, y) of finite numbers; :func:`make_settings` checks it lies in the region."""
+
+    def words(self) -> str:
+        return "a point (x, y) inside the region"
+
+    def check(self, value: Any) -> Point:
+        if not isinstance(value, (tuple, list)) or len(value) != 2:
+            raise ValueError(value)
+        if not all(_is_number(v) and math.isfinite(v) for v in value):
+            raise ValueError(value)
+        return float(value[0]), float(value[1])
+
+    def parse(self, text: str) -> Any:
+        return _numbers(text)
+
+    def schema(self) -> dict[str, Any]:
+        return {"$ref": "#/$defs/point"}
+
+    def metavar(self) -> str:
+        return "X,Y"
+
+
+@dataclass(frozen=True)
+class StrategyName(Rule):
+    """The name of a registered strategy (:mod:`pytest_drt.strategy_registry`)."""
+
+    def words(self) -> str:
+        return "one of " + ", ".join(repr(name) for name in strategy_names())
+
+    def check(self, value: Any) -> str:
+        if not isinstance(value, str) or value not in strategy_names():
+            raise ValueError(value)
+        return value
+
+    def parse(self, text: str) -> Any:
+        return text
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": "string", "examples": list(strategy_names())}
+
+    def metavar(self) -> str:
+        return "NAME"
+
+
+@dataclass(frozen=True)
+class Kinds(Rule):
+    """A failing verdict kind or a non-empty list of them, kept in the oracle's order."""
+
+    def words(self) -> str:
+        kinds = ", ".join(repr(kind) for kind in FAILING_KINDS)
+        return f"a verdict kind or a non-empty list of them, from {kinds}"
+
+    def check(self, value: Any) -> tuple[str, ...]:
+        kinds = (value,) if isinstance(value, str) else value
+        if not isinstance(kinds, (tuple, list, set, frozenset)) or not kinds:
+            raise ValueError(value)
+        if not all(isinstance(kind, str) and kind in FAILING_KINDS for kind in kinds):
+            raise ValueError(value)
+        return tuple(kind for kind in FAILING_KINDS if kind in kinds)
+
+    def parse(self, text: str) -> Any:
+        return tuple(text.replace(",", " ").split())
+
+    def schema(self) -> dict[str, Any]:
+        return {"type": "array", "items": {"$ref": "#/$defs/kind"}, "minItems": 1}
+
+    def metavar(self) -> str:
+        return "KINDS"
+
+
+@dataclass(frozen=True)
+class Aggregate(Rule):
+    def words(self) -> str:
+        return "'max', 'mean', 'median' or a quantile in (0, 1)"
+
+    def check(self, value: Any) -> str | float:
+        if value in AGGREGATES:
+            return str(value)
+        if _is_number(value) and 0 < value < 1:
+            return float(value)
+        raise ValueError(value)
+
+    def parse(self, text: str) -> Any:
+        return text if text in AGGREGATES else parse_number(text)
+
+    def schema(self) -> dict[str, Any]:
+        return {"oneOf": [{"enum": list(AGGREGATES)}, {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1}]}
+
+    def metavar(self) -> str:
+        return "HOW"
+
+
+@dataclass(frozen=True)
+class Workers(Rule):
+    def words(self) -> str:
+        return "a whole number >= 1 or 'auto'"
+
+    def check(self, value: Any) -> int | str:
+        if value == "auto":
+            return "auto"
+        if not _is_whole(value) or value < 1:
+            raise ValueError(value)
+        return int(value)
+
+    def parse(self, text: str) -> Any:
+        return text if text == "auto" else parse_number(text)
+
+    def schema(self) -> dict[str, Any]:
+        return {"oneOf": [{"type": "integer", "minimum": 1}, {"const": "auto"}]}
+
+
+REQUIRED: Any = object()
+"""The default of a setting that has none (``budget``: :func:`make_settings` asks for it)."""
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One entry of the registry: everything the code, the plugin and the docs say of a setting."""
+
+    rule: Rule
+    default: Any
+    help: str
+    """What it means, a phrase; it follows what is allowed in messages, ``--help`` and the docs."""
+    default_text: str = ""
+    """The default in words, where its value does not say it (``start``: mid-height of the left edge)."""
+    strategy_parameter: bool = False
+    """Read only by the strategies that list it (:mod:`pytest_drt.strategy_registry`)."""
+    ini: bool = True
+    """Has the ini twin ``drt_<name>`` (``seed`` has not: ini ``drt_seed`` is the base seed)."""
+    option: str = ""
+    """Its command-line twin, a default above ini and below markers (``--drt-timeout``)."""
+    name: str = ""
+    """Filled in from the field's name."""
+
+    @property
+    def allowed(self) -> str:
+        """What is allowed and what it means: ``a whole number >= 1 (trial seeds per scenario)``."""
+        notes = [self.help] if self.help else []
+        if isinstance(self.rule, Number) and self.rule.infinite:
+            notes.append(f"math.inf for {self.rule.infinite}")
+        return self.rule.words() + (f" ({'; '.join(notes)})" if notes else "")
+
+    def check(self, value: Any) -> Any:
+        """``value`` normalised, or :class:`SettingsError` naming this setting and what is allowed."""
+        try:
+            return self.rule.check(value)
+        except ValueError:
+            raise SettingsError(self.name, value, self.allowed) from None
+
+    def parse(self, text: str) -> Any:
+        """An ini or command-line text as a value (checked after)."""
+        return self.rule.parse(text.strip())
+
+    @property
+    def shown_default(self) -> str:
+        """The default as the docs and ``--help`` write it."""
+        if self.default_text:
+            return self.default_text
+        if self.default is REQUIRED:
+            return "required"
+        value = self.default
+        if isinstance(value, float) and math.isinf(value):
+            return "inf"
+        if isinstance(value, tuple) and self.rule == Kinds():
+            return "every failing kind"
+        if isinstance(value, tuple):
+            return "x".join(f"{v:g}" for v in value) if isinstance(self.rule, Grid) else repr(value)
+        if isinstance(value, float):
+            return f"{value:g}"
+        return repr(value) if isinstance(value, str) else f"{value}"
+
+    def schema(self) -> dict[str, Any]:
+        notes = [self.help]
+        if isinstance(self.rule, Number) and self.rule.infinite:
+            notes.append(f"null (math.inf): {self.rule.infinite}")
+        if isinstance(self.rule, Whole) and self.rule.none:
+            notes.append(f"null: {self.default_text}")
+        return {**self.rule.schema(), "description": "; ".join(notes)}
+
+
+def setting(rule: Rule, default: Any, help: str, **more: Any) -> Any:
+    """A field of :class:`Settings` that carries its registry entry."""
+    entry = Setting(rule, default, help, **more)
+    if default is REQUIRED:
+        return field(metadata={"drt": entry})
+    return field(default=default, metadata={"drt": entry})
+
+
+UNIT = Number(0, 1)
+
+
 @dataclass(frozen=True)
 class Settings:
-    """Everything that defines a campaign. Build it with :func:`make_settings`, which validates."""
+    """Everything that defines a campaign. Build it with :func:`make_settings`, which validates.
+    Each field is a registry entry (:data:`SETTINGS`)."""
 
-    budget: float
-    iterations: int = 200
-    grid: tuple[int, int] = (9, 9)
-    region: Bounds = (0.0, 0.0, 100.0, 100.0)
-    start: Point = (0.0, 50.0)
-    goal: Point = (100.0, 50.0)
-    clearance: float = 0.0
-    seed: int = 0
-    strategy: str = "drt"
-    delta: float = 0.1
-    delta_prime: float = 0.05
-    initial: float = 0.5
-    batch: int | None = None
-    elite: float = 0.2
-    smoothing: float = 0.7
-    epsilon: float = 0.02
-    explore: bool = False
-    fail_on: tuple[str, ...] = FAILING_KINDS
-    repeats: int = 1
-    aggregate: str | float = "max"
-    seed_globals: bool = True
-    shrink: bool = True
-    shrink_calls: int = 500
-    shrink_time: float = 300.0
-    shrink_seeds: int = 1
-    confirm: int = 20
-    min_fail_rate: float = 0.0
-    isolate: bool = False
-    workers: int | str = 1
-    chains: int = 1
-    timeout: float = math.inf
-    max_time: float = math.inf
-    max_saved: int = 20
+    budget: float = setting(Number(0, low_open=True, infinite="none"), REQUIRED, "the longest acceptable path length")
+    iterations: int = setting(Whole(1), 200, "scenarios per campaign")
+    grid: tuple[int, int] = setting(Grid(), (9, 9), "rows x cols of equal cells, one possible obstacle each")
+    region: Bounds = setting(
+        Region(), (0.0, 0.0, 100.0, 100.0), "the planning region", default_text="(100, 100) from (0, 0)"
+    )
+    start: Point = setting(Location(), (0.0, 50.0), "where paths start", default_text="mid-height of the left edge")
+    goal: Point = setting(Location(), (100.0, 50.0), "where paths end", default_text="mid-height of the right edge")
+    clearance: float = setting(
+        Number(0), 0.0, "keep every obstacle at least this far from the start and the goal; 0: the paper's rule"
+    )
+    seed: int = setting(
+        Whole(0),
+        0,
+        "the campaign seed",
+        default_text="derived from the base seed and the node id (0 in falsify())",
+        ini=False,
+    )
+    strategy: str = setting(StrategyName(), "drt", "the search strategy")
+    delta: float = setting(
+        UNIT, 0.1, "DRT's profile step towards a cell that held an obstacle", strategy_parameter=True
+    )
+    delta_prime: float = setting(UNIT, 0.05, "DRT's profile step away from a free cell", strategy_parameter=True)
+    initial: float = setting(UNIT, 0.5, "every cell's initial obstacle probability", strategy_parameter=True)
+    batch: int | None = setting(
+        Whole(1, none=True),
+        None,
+        "layouts a batch strategy proposes at once",
+        default_text="the strategy's default (random 1, cem 20)",
+        strategy_parameter=True,
+    )
+    elite: float = setting(
+        Number(0, 1, low_open=True),
+        0.2,
+        "the fraction of a cem batch, of lowest quality, that the profile learns from",
+        strategy_parameter=True,
+    )
+    smoothing: float = setting(
+        Number(0, 1, low_open=True),
+        0.7,
+        "how far cem moves the profile towards its elite's mean each batch",
+        strategy_parameter=True,
+    )
+    epsilon: float = setting(
+        Number(0, 0.5, high_open=True),
+        0.02,
+        "cem keeps every cell's probability in [epsilon, 1 - epsilon]",
+        strategy_parameter=True,
+    )
+    explore: bool = setting(Flag(), False, "run every iteration instead of stopping at the first failure")
+    fail_on: tuple[str, ...] = setting(
+        Kinds(), FAILING_KINDS, "the verdict kinds that fail a test, e.g. fail_on=('collision', 'error')"
+    )
+    repeats: int = setting(Whole(1), 1, "trial seeds per scenario")
+    aggregate: str | float = setting(Aggregate(), "max", "how a scenario's trial lengths combine")
+    seed_globals: bool = setting(Flag(), True, "seed Python's random and numpy's global generator from each trial seed")
+    shrink: bool = setting(Flag(), True, "shrink a failure to a 1-minimal obstacle layout")
+    shrink_calls: int = setting(Whole(0), 500, "planner calls a campaign spends shrinking")
+    shrink_time: float = setting(
+        Number(0, low_open=True, unit="seconds", infinite="no limit"),
+        300.0,
+        "safety stop: at most this long shrinking one failure",
+    )
+    shrink_seeds: int = setting(Whole(1), 1, "trial seeds each candidate layout is tried with while shrinking")
+    confirm: int = setting(Whole(0), 20, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off")
+    min_fail_rate: float = setting(UNIT, 0.0, "fail only on layouts whose confirmed failure rate is at least this")
+    isolate: bool = setting(
+        Flag(), False, "run planner calls in a worker process that survives crashes", option="--drt-isolate"
+    )
+    workers: int | str = setting(
+        Workers(),
+        1,
+        "worker processes making planner calls at once; auto: the cores, shared with pytest-xdist's workers",
+        option="--drt-workers",
+    )
+    chains: int = setting(Whole(1), 1, "independent campaigns from derived seeds, merged")
+    timeout: float = setting(
+        Number(0, low_open=True, unit="seconds", infinite="no limit"),
+        math.inf,
+        "per planner call: past it, the verdict is timeout",
+        option="--drt-timeout",
+    )
+    max_time: float = setting(
+        Number(0, low_open=True, unit="seconds", infinite="no limit"),
+        math.inf,
+        "per campaign: search, shrinking and confirmation",
+    )
+    max_saved: int = setting(Whole(0), 20, "saved failures replayed per test, newest first")
 
     @property
     def shrink_needed(self) -> int:
@@ -93,237 +521,59 @@ class Settings:
         return {key: list(value) if isinstance(value, tuple) else value for key, value in asdict(self).items()}
 
 
-SETTING_NAMES: tuple[str, ...] = tuple(field.name for field in fields(Settings))
+def _registry() -> dict[str, Setting]:
+    entries = {}
+    for each in fields(Settings):
+        entry: Setting = each.metadata["drt"]
+        object.__setattr__(entry, "name", each.name)
+        entries[each.name] = entry
+    return entries
 
 
-def _is_number(value: Any) -> bool:
-    return isinstance(value, Real) and not isinstance(value, bool)
+SETTINGS: dict[str, Setting] = _registry()
+"""The registry: every setting by name, in the order of :class:`Settings`."""
+SETTING_NAMES: tuple[str, ...] = tuple(SETTINGS)
+STRATEGY_SETTINGS = frozenset(name for name, entry in SETTINGS.items() if entry.strategy_parameter)
+"""The settings that only some strategies read."""
+INI_SETTINGS: tuple[str, ...] = tuple(name for name, entry in SETTINGS.items() if entry.ini)
+"""The settings that have an ini twin ``drt_<name>``."""
 
 
-def _is_whole(value: Any) -> bool:
-    return isinstance(value, Integral) and not isinstance(value, bool)
-
-
-def _budget(value: Any) -> float:
-    if not _is_number(value) or math.isnan(value) or value <= 0:
-        raise SettingsError("budget", value, "a number > 0, the longest acceptable path length (math.inf for none)")
-    return float(value)
-
-
-def _iterations(value: Any) -> int:
-    if not _is_whole(value) or value < 1:
-        raise SettingsError("iterations", value, "a whole number >= 1")
-    return int(value)
-
-
-def _grid(value: Any) -> tuple[int, int]:
-    allowed = "(rows, cols): two whole numbers >= 1"
-    if not isinstance(value, (tuple, list)) or len(value) != 2:
-        raise SettingsError("grid", value, allowed)
-    if not all(_is_whole(n) and n >= 1 for n in value):
-        raise SettingsError("grid", value, allowed)
-    return int(value[0]), int(value[1])
-
-
-def _region(value: Any) -> Bounds:
-    allowed = "(width, height) from (0, 0) or (xmin, ymin, xmax, ymax): finite numbers with width and height > 0"
-    if not isinstance(value, (tuple, list)) or len(value) not in (2, 4):
-        raise SettingsError("region", value, allowed)
-    if not all(_is_number(v) and math.isfinite(v) for v in value):
-        raise SettingsError("region", value, allowed)
-    xmin, ymin, xmax, ymax = (0.0, 0.0, *value) if len(value) == 2 else value
-    if not (xmax > xmin and ymax > ymin):
-        raise SettingsError("region", value, allowed)
-    return float(xmin), float(ymin), float(xmax), float(ymax)
-
-
-def _point(name: str, value: Any, region: Bounds) -> Point:
-    xmin, ymin, xmax, ymax = region
-    allowed = f"a point (x, y) inside the region [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]"
-    if not isinstance(value, (tuple, list)) or len(value) != 2:
-        raise SettingsError(name, value, allowed)
-    if not all(_is_number(v) and math.isfinite(v) for v in value):
-        raise SettingsError(name, value, allowed)
-    x, y = float(value[0]), float(value[1])
-    if not (xmin <= x <= xmax and ymin <= y <= ymax):
-        raise SettingsError(name, value, allowed)
-    return x, y
-
-
-def _seed(value: Any) -> int:
-    if not _is_whole(value) or value < 0:
-        raise SettingsError("seed", value, "a whole number >= 0")
-    return int(value)
-
-
-def _strategy(value: Any) -> str:
-    if value not in STRATEGY_NAMES:
-        raise SettingsError("strategy", value, "one of " + ", ".join(repr(name) for name in STRATEGY_NAMES))
-    return str(value)
-
-
-def _unit(name: str) -> Callable[[Any], float]:
-    def check(value: Any) -> float:
-        if not _is_number(value) or not 0 <= value <= 1:
-            raise SettingsError(name, value, "a number in [0, 1]")
-        return float(value)
-
-    return check
-
-
-FLAGS = ("explore", "shrink", "seed_globals", "isolate")
-
-
-def _flag(name: str) -> Callable[[Any], bool]:
-    def check(value: Any) -> bool:
-        if not isinstance(value, bool):
-            raise SettingsError(name, value, "True or False")
-        return value
-
-    return check
-
-
-def _shrink_time(value: Any) -> float:
-    if not _is_number(value) or math.isnan(value) or value <= 0:
-        raise SettingsError("shrink_time", value, "a number of seconds > 0 (math.inf for no limit)")
-    return float(value)
-
-
-def _seconds(name: str, meaning: str) -> Callable[[Any], float]:
-    def check(value: Any) -> float:
-        if not _is_number(value) or math.isnan(value) or value <= 0:
-            raise SettingsError(name, value, f"a number of seconds > 0 ({meaning}; math.inf for no limit)")
-        return float(value)
-
-    return check
-
-
-CLEARANCE_ALLOWED = "a number >= 0: keep every obstacle at least this far from the start and the goal"
-"""What ``clearance`` may be (finite)."""
-
-
-def check_clearance(value: Any) -> float:
-    """``value`` as a float when it is a finite number >= 0, else SettingsError naming ``clearance``
-    (the setting's check, and :class:`pytest_drt.Workspace`'s)."""
-    if not _is_number(value) or not math.isfinite(value) or value < 0:
-        raise SettingsError("clearance", value, CLEARANCE_ALLOWED)
-    return float(value)
-
-
-def _workers(value: Any) -> int | str:
-    if value == "auto":
-        return "auto"
-    if not _is_whole(value) or value < 1:
-        raise SettingsError(
-            "workers", value, "a whole number >= 1 or 'auto' (worker processes making planner calls at once)"
-        )
-    return int(value)
-
-
-def worker_count(workers: int | str) -> int:
-    """How many worker processes ``workers`` means here: ``"auto"`` is this machine's cores,
-    shared among the pytest-xdist workers when there are some (PYTEST_XDIST_WORKER_COUNT)."""
-    if workers != "auto":
-        return int(workers)
-    import os
-
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
-    sharing = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
-    return max(1, cores // max(1, sharing))
-
-
-def _fraction(name: str, meaning: str) -> Callable[[Any], float]:
-    def check(value: Any) -> float:
-        if not _is_number(value) or not 0 < value <= 1:
-            raise SettingsError(name, value, f"a number in (0, 1] ({meaning})")
-        return float(value)
-
-    return check
-
-
-def _bounded(name: str, low: float, high: float, meaning: str) -> Callable[[Any], float]:
-    def check(value: Any) -> float:
-        if not _is_number(value) or not low <= value < high:
-            raise SettingsError(name, value, f"a number in [{low:g}, {high:g}) ({meaning})")
-        return float(value)
-
-    return check
-
-
-def _count(name: str, low: int, meaning: str) -> Callable[[Any], int]:
-    def check(value: Any) -> int:
-        if not _is_whole(value) or value < low:
-            raise SettingsError(name, value, f"a whole number >= {low} ({meaning})")
-        return int(value)
-
-    return check
-
-
-def _aggregate(value: Any) -> str | float:
-    if value in AGGREGATES:
-        return str(value)
-    if _is_number(value) and 0 < value < 1:
-        return float(value)
-    raise SettingsError(
-        "aggregate", value, "'max', 'mean', 'median' or a quantile in (0, 1): how a scenario's trial lengths combine"
-    )
-
-
-def _fail_on(value: Any) -> tuple[str, ...]:
-    allowed = (
-        "a verdict kind or a non-empty list of them, from "
-        + ", ".join(repr(kind) for kind in FAILING_KINDS)
-        + " (e.g. fail_on=('collision', 'error'))"
-    )
-    kinds = (value,) if isinstance(value, str) else value
-    if not isinstance(kinds, (tuple, list, set, frozenset)) or not kinds:
-        raise SettingsError("fail_on", value, allowed)
-    if not all(isinstance(kind, str) and kind in FAILING_KINDS for kind in kinds):
-        raise SettingsError("fail_on", value, allowed)
-    return tuple(kind for kind in FAILING_KINDS if kind in kinds)
-
-
-_CHECKS: dict[str, Callable[[Any], Any]] = {
-    "budget": _budget,
-    "iterations": _iterations,
-    "grid": _grid,
-    "seed": _seed,
-    "strategy": _strategy,
-    "delta": _unit("delta"),
-    "delta_prime": _unit("delta_prime"),
-    "initial": _unit("initial"),
-    "explore": _flag("explore"),
-    "shrink": _flag("shrink"),
-    "fail_on": _fail_on,
-    "repeats": _count("repeats", 1, "trial seeds per scenario"),
-    "aggregate": _aggregate,
-    "seed_globals": _flag("seed_globals"),
-    "shrink_calls": _count("shrink_calls", 0, "planner calls a campaign spends shrinking"),
-    "shrink_time": _shrink_time,
-    "shrink_seeds": _count("shrink_seeds", 1, "trial seeds each candidate layout is tried with while shrinking"),
-    "confirm": _count("confirm", 0, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off"),
-    "min_fail_rate": _unit("min_fail_rate"),
-    "isolate": _flag("isolate"),
-    "clearance": check_clearance,
-    "workers": _workers,
-    "chains": _count("chains", 1, "independent campaigns from derived seeds, merged"),
-    "batch": _count("batch", 1, "layouts a batch strategy proposes at once; default random 1, cem 20"),
-    "elite": _fraction("elite", "the fraction of a cem batch, of lowest quality, that the profile learns from"),
-    "smoothing": _fraction("smoothing", "how far cem moves the profile towards its elite's mean each batch"),
-    "epsilon": _bounded("epsilon", 0.0, 0.5, "cem keeps every cell's probability in [epsilon, 1 - epsilon]"),
-    "timeout": _seconds("timeout", "per planner call"),
-    "max_time": _seconds("max_time", "per campaign: search, shrinking and confirmation"),
-    "max_saved": _count("max_saved", 0, "saved failures replayed per test, newest first"),
-}
+def settings_schema() -> dict[str, Any]:
+    """The JSON schema of a campaign's ``settings`` in the report (``report/schema.json`` holds it)."""
+    return {
+        "type": "object",
+        "required": list(SETTING_NAMES),
+        "properties": {name: entry.schema() for name, entry in SETTINGS.items()},
+    }
 
 
 def check_names(options: Mapping[str, Any]) -> None:
     """Raise SettingsError for the first key that is not a setting, suggesting the closest one."""
     for name, value in options.items():
-        if name not in SETTING_NAMES:
+        if name not in SETTINGS:
             close = difflib.get_close_matches(name, SETTING_NAMES, n=1)
             hint = f"did you mean {close[0]!r}? " if close else ""
             raise SettingsError(name, value, hint + "the settings are " + ", ".join(SETTING_NAMES), unknown=True)
+
+
+def check_value(name: str, value: Any) -> Any:
+    """Setting ``name``'s ``value``, validated on its own (:class:`SettingsError` if not allowed)."""
+    return SETTINGS[name].check(value)
+
+
+def parse_ini(name: str, text: str) -> Any:
+    """Turn an ini string into the Python value of setting ``name`` (validation comes after):
+    pairs are written ``9x9``, ``9,9`` or ``9 9``; flags take true/false; ``fail_on`` is a list
+    of kinds separated by commas or spaces."""
+    return SETTINGS[name].parse(text)
+
+
+def check_clearance(value: Any) -> float:
+    """``value`` as a float when it is a finite number >= 0, else SettingsError naming ``clearance``
+    (the setting's check, and :class:`pytest_drt.Workspace`'s)."""
+    checked: float = SETTINGS["clearance"].check(value)
+    return checked
 
 
 class DrtVacuousWarning(UserWarning):
@@ -348,6 +598,22 @@ def vacuous_reasons(settings: Settings) -> list[str]:
     return reasons
 
 
+def worker_count(workers: int | str) -> int:
+    """How many worker processes ``workers`` means here: ``"auto"`` is this machine's cores,
+    shared among the pytest-xdist workers when there are some (PYTEST_XDIST_WORKER_COUNT)."""
+    if workers != "auto":
+        return int(workers)
+    import os
+
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    sharing = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1") or 1)
+    return max(1, cores // max(1, sharing))
+
+
+POINTS = ("start", "goal")
+"""The settings checked against the region, with defaults that follow it."""
+
+
 def make_settings(**options: Any) -> Settings:
     """Validate ``options`` (any subset of the setting names) and fill in the defaults.
 
@@ -357,13 +623,21 @@ def make_settings(**options: Any) -> Settings:
     check_names(options)
     if "budget" not in options:
         raise SettingsError("budget", None, "given: a number > 0, the longest acceptable path length")
-    values: dict[str, Any] = {name: check(options[name]) for name, check in _CHECKS.items() if name in options}
-    region = _region(options["region"]) if "region" in options else Settings.region
-    xmin, ymin, xmax, ymax = region
+    values = {
+        name: entry.check(options[name]) for name, entry in SETTINGS.items() if name in options and name not in POINTS
+    }
+    xmin, ymin, xmax, ymax = values.setdefault("region", Settings.region)
+    inside = f"a point (x, y) inside the region [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]"
     middle = (ymin + ymax) / 2
-    values["region"] = region
-    values["start"] = _point("start", options.get("start", (xmin, middle)), region)
-    values["goal"] = _point("goal", options.get("goal", (xmax, middle)), region)
+    for name, default in zip(POINTS, ((xmin, middle), (xmax, middle))):
+        given = options.get(name, default)
+        try:
+            x, y = SETTINGS[name].rule.check(given)
+        except ValueError:
+            raise SettingsError(name, given, inside) from None
+        if not (xmin <= x <= xmax and ymin <= y <= ymax):
+            raise SettingsError(name, given, inside)
+        values[name] = (x, y)
     _check_strategy_parameters(options, values.get("strategy", Settings.strategy))
     if values.get("min_fail_rate", 0.0) > 0 and values.get("confirm", Settings.confirm) == 0:
         raise SettingsError(
@@ -374,67 +648,30 @@ def make_settings(**options: Any) -> Settings:
     return Settings(**values)
 
 
-STRATEGY_SETTINGS = frozenset(name for names in STRATEGY_PARAMETERS.values() for name in names)
-"""The settings that only some strategies read."""
+def strategy_parameters(strategy: str) -> tuple[str, ...]:
+    """The strategy parameters ``strategy`` reads (none for a name that is not registered)."""
+    entry = strategies().get(strategy)
+    return () if entry is None else entry.parameters
 
 
 def strategy_defaults(defaults: dict[str, Any], strategy: Any) -> dict[str, Any]:
     """Defaults shared by campaigns of every strategy (the ini file's) for one of ``strategy``:
     without the strategy parameters it does not read."""
-    if strategy not in STRATEGY_PARAMETERS:
+    if strategy not in strategy_names():
         return dict(defaults)  # make_settings names the bad strategy
-    unread = STRATEGY_SETTINGS - set(STRATEGY_PARAMETERS[strategy])
+    unread = STRATEGY_SETTINGS - set(strategy_parameters(strategy))
     return {name: value for name, value in defaults.items() if name not in unread}
-
-
-def check_value(name: str, value: Any) -> Any:
-    """Setting ``name``'s ``value``, validated on its own (:class:`SettingsError` if not allowed)."""
-    return _CHECKS[name](value)
 
 
 def _check_strategy_parameters(options: dict[str, Any], strategy: str) -> None:
     """A strategy parameter the chosen strategy does not read is an error, not silently ignored."""
+    reads = strategy_parameters(strategy)
     for name in options:
-        if name in STRATEGY_SETTINGS and name not in STRATEGY_PARAMETERS[strategy]:
-            readers = " or ".join(repr(other) for other, names in STRATEGY_PARAMETERS.items() if name in names)
-            reads = ", ".join(STRATEGY_PARAMETERS[strategy]) or "none of them"
-            raise SettingsError(
-                name, options[name], f"given only with strategy={readers} (strategy={strategy!r} reads {reads})"
+        if name in STRATEGY_SETTINGS and name not in reads:
+            readers = (
+                " or ".join(repr(other) for other, entry in strategies().items() if name in entry.parameters) or "none"
             )
-
-
-def parse_ini(name: str, text: str) -> Any:
-    """Turn an ini string into the Python value of setting ``name`` (validation comes after).
-
-    Pairs and quadruples are written ``9x9``, ``9,9`` or ``9 9``; flags take true/false; ``fail_on``
-    is a list of kinds separated by commas or spaces.
-    """
-    text = text.strip()
-    if name in ("grid", "region", "start", "goal"):
-        parts = text.replace("x", " ").replace(",", " ").split()
-        return tuple(_parse_number(part) for part in parts)
-    if name == "fail_on":
-        return tuple(text.replace(",", " ").split())
-    if name in FLAGS:
-        lowered = text.lower()
-        if lowered in ("true", "yes", "1", "on"):
-            return True
-        if lowered in ("false", "no", "0", "off"):
-            return False
-        return text
-    if name in ("strategy", "aggregate") and text in (*STRATEGY_NAMES, *AGGREGATES):
-        return text
-    if name == "workers" and text == "auto":
-        return text
-    return _parse_number(text)
-
-
-def _parse_number(text: str) -> Any:
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        return text
+            read = ", ".join(reads) or "none of them"
+            raise SettingsError(
+                name, options[name], f"given only with strategy={readers} (strategy={strategy!r} reads {read})"
+            )

@@ -2,8 +2,8 @@ import math
 
 import pytest
 
-from pytest_drt.settings import SETTING_NAMES, STRATEGY_NAMES, Settings, SettingsError, make_settings, parse_ini
-from pytest_drt.strategies import STRATEGIES
+from pytest_drt.settings import SETTING_NAMES, SETTINGS, Settings, SettingsError, make_settings, parse_ini
+from pytest_drt.strategy_registry import strategies
 
 
 def test_defaults_are_the_papers():
@@ -111,8 +111,35 @@ def test_to_dict_is_plain_data():
     assert set(data) == set(SETTING_NAMES)
 
 
-def test_every_strategy_name_has_a_factory():
-    assert set(STRATEGY_NAMES) == set(STRATEGIES)
+def test_every_strategy_has_a_factory():
+    assert all(callable(entry.load()) for entry in strategies().values())
+
+
+def test_the_report_schema_holds_the_registrys_settings():
+    import json
+
+    from pytest_drt.reference import SCHEMA, schema_text
+    from pytest_drt.settings import settings_schema
+
+    schema = json.loads(SCHEMA.read_text())
+    assert schema["$defs"]["campaign"]["properties"]["settings"] == settings_schema()
+    assert schema_text(SCHEMA.read_text()) == SCHEMA.read_text(), "regenerate: python -m pytest_drt.reference"
+
+
+def test_every_default_passes_its_own_check():
+    for name, entry in SETTINGS.items():
+        if name != "budget":
+            assert entry.check(entry.default) == entry.default, name
+
+
+@pytest.mark.parametrize("name", [name for name in SETTING_NAMES if SETTINGS[name].ini])
+def test_every_ini_text_of_a_default_reads_back(name):
+    entry = SETTINGS[name]
+    if name in ("budget", "batch"):
+        return
+    text = {tuple: lambda v: ",".join(map(str, v)), bool: str}.get(type(entry.default), str)(entry.default)
+    reader = {"strategy": next((e.name for e in strategies().values() if name in e.parameters), "drt")}
+    assert make_settings(budget=1, **{**reader, name: parse_ini(name, text)}) == make_settings(budget=1, **reader)
 
 
 @pytest.mark.parametrize(
@@ -144,3 +171,25 @@ def test_exports_match_all():
     assert sorted(pytest_drt.__all__) == sorted(pytest_drt._EXPORTS)
     for name in pytest_drt.__all__:
         assert getattr(pytest_drt, name) is not None
+
+
+def test_the_readmes_reference_tables_are_generated_from_the_registries():
+    from pathlib import Path
+
+    from pytest_drt.reference import TABLES, blocks, render
+
+    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    assert set(blocks(readme)) == set(TABLES)
+    assert render(readme) == readme, "regenerate with: python -m pytest_drt.reference README.md"
+
+
+def test_every_setting_kind_and_strategy_is_in_the_generated_tables():
+    from pytest_drt.kinds import VERDICT_KINDS
+    from pytest_drt.reference import settings_table, strategies_table, verdicts_table
+
+    assert all(f"| `{name}` |" in settings_table() for name in SETTING_NAMES)
+    assert all(f"| `{kind}` |" in verdicts_table() for kind in VERDICT_KINDS)
+    assert all(f'`strategy="{name}"`' in strategies_table() for name in list(strategies())[:4])
+    assert "'crash', 'timeout', 'error', 'no_path', 'invalid', 'endpoints', 'bounds', 'collision', 'budget'" in (
+        settings_table()
+    )

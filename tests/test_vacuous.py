@@ -4,7 +4,7 @@ import math
 from dataclasses import replace
 
 import pytest
-from helpers import below, straight
+from planners import below, straight
 
 from pytest_drt import DrtVacuousWarning, falsify, make_settings
 from pytest_drt.settings import vacuous_reasons
@@ -35,14 +35,15 @@ def test_a_sound_campaign_does_not_warn(recwarn):
     assert not vacuous_reasons(replace(make_settings(budget=250, delta=0.0, delta_prime=0.0), strategy="random"))
 
 
-def test_a_vacuous_pytest_test_warns_in_the_session(pytester):
+def test_a_vacuous_pytest_test_warns_in_the_session(pytester, shared_planners):
     pytester.makepyfile(
         test_empty="""
         import pytest
+        from planners import below
 
         @pytest.mark.drt(budget=250, iterations=3, initial=0.0)
         def test_empty(drt_scenarios):
-            drt_scenarios.check(lambda s: [s.start, (0.0, 0.0), (100.0, 0.0), s.goal])
+            drt_scenarios.check(below)
         """
     )
     result = pytester.runpytest_subprocess("--drt-no-db")  # inline runs share this session's filters
@@ -72,7 +73,7 @@ def test_a_memory_error_judging_an_answer_names_the_scenario(monkeypatch):
     "marker, expected",
     [
         ("isolate=1", "@pytest.mark.drt(isolate=1) is not allowed: isolate must be True or False"),
-        ("timeout=0", "timeout must be a number of seconds > 0 (per planner call; math.inf for no limit)"),
+        ("timeout=0", "timeout must be a number of seconds > 0 (per planner call: past it, the verdict is timeout"),
         ("timeout='5'", "timeout must be a number of seconds > 0"),
         ("max_time=-1", "max_time must be a number of seconds > 0 (per campaign"),
         ("max_saved=2.5", "max_saved must be a whole number >= 0 (saved failures replayed per test, newest first)"),
@@ -96,8 +97,9 @@ def test_bad_isolation_settings_are_usage_errors_naming_the_test(pytester, marke
 @pytest.mark.parametrize(
     "args, expected",
     [
-        (["--drt-timeout=0"], "--drt-timeout must be a number of seconds > 0, got '0'"),
-        (["--drt-timeout=soon"], "--drt-timeout must be a number of seconds > 0, got 'soon'"),
+        (["--drt-timeout=0"], "--drt-timeout=0 is not allowed: timeout must be a number of seconds > 0"),
+        (["--drt-timeout=soon"], "--drt-timeout=soon is not allowed: timeout must be a number of seconds > 0"),
+        (["--drt-workers=0"], "--drt-workers=0 is not allowed: workers must be a whole number >= 1 or 'auto'"),
     ],
 )
 def test_bad_command_line_values_are_errors(pytester, args, expected):
@@ -117,15 +119,12 @@ def test_the_base_seed_has_an_ini_twin(pytester):
     assert "ini option drt_seed = '-2' is not allowed: the base seed must be a whole number >= 0" in bad.stderr.str()
 
 
-def test_the_isolation_settings_have_ini_twins(pytester):
+def test_the_isolation_settings_have_ini_twins(pytester, shared_planners):
     pytester.makeini("[pytest]\ndrt_isolate = true\ndrt_timeout = 2.5\ndrt_max_time = 60\ndrt_max_saved = 3\n")
     pytester.makepyfile(
         test_ini="""
         import pytest
-
-        def below(scenario):
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+        from planners import below
 
         @pytest.mark.drt(budget=250, iterations=2)
         def test_ini(drt_scenarios):

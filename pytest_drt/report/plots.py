@@ -18,7 +18,7 @@ import numpy as np
 from matplotlib import rc_context
 from matplotlib.figure import Figure
 
-from ..kinds import SCORED_KINDS, VERDICT_KINDS
+from ..kinds import LENGTHLESS_KINDS, SCORED_KINDS, VERDICT_KINDS
 
 DRT_COLOUR = "#1f5fbf"
 RANDOM_COLOUR = "#222222"
@@ -52,8 +52,6 @@ _GEOMETRY = re.compile(r'( (?:d|x|y|x1|x2|y1|y2|transform|points)=")([^"]*)"')
 _DECIMALS = re.compile(r"(\d\.\d)\d+")
 _BETWEEN_TAGS = re.compile(r">\s+<")
 _ESCAPES = {"%": "%25", "#": "%23", '"': "%22", "\n": "%0A", "\t": "%09", "\r": "%0D", "&": "&amp;"}
-LENGTHLESS = tuple(kind for kind in VERDICT_KINDS if kind in ("crash", "timeout", "error", "no_path", "invalid"))
-"""Verdicts that never have a path length: drawn as a strip of markers under the lengths."""
 
 
 def compact_svg(svg: str) -> str:
@@ -102,7 +100,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
     from matplotlib.lines import Line2D
     from matplotlib.ticker import MaxNLocator
 
-    strip_kinds = [k for k in LENGTHLESS if any(k in c["kinds"] for c in campaigns)]
+    strip_kinds = [k for k in LENGTHLESS_KINDS if any(k in c["kinds"] for c in campaigns)]
     strip = 0.22 * len(strip_kinds) + 0.25 if strip_kinds else 0.0
     figure = Figure(figsize=(7.5, 3.2 + strip))
     if strip_kinds:
