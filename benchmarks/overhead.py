@@ -52,7 +52,7 @@ def adapter() -> None:
 
     settings = make_settings(budget=1e9, seed=3)
     workspace = Workspace.from_settings(settings)
-    strategy = make_strategy(settings, workspace)
+    strategy = make_strategy(settings)
     scenarios = [workspace.scenario(strategy.propose()[0], seed) for seed in range(1, 101)]
     ours = ompl.planner("RRT")
 

@@ -23,12 +23,16 @@ import sys
 import threading
 import weakref
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .scenario import Cell, Scenario, Workspace, cells_of
 from .settings import Settings, make_settings
+from .strategies import SearchStrategy
+
+if TYPE_CHECKING:
+    from .records import ScenarioRecord
 
 INSTALL_HINT = (
     'pytest_drt.hypothesis and strategy="hypothesis" need Hypothesis, an optional dependency: '
@@ -296,7 +300,7 @@ def _run(channel: _Channel, matrices: st.SearchStrategy[np.ndarray], settings: S
     channel.to_campaign.put(("done", None))
 
 
-class TargetedSearch:
+class TargetedSearch(SearchStrategy):
     """``strategy="hypothesis"``: Hypothesis' targeted property-based testing as a search strategy.
 
     A daemon thread runs a Hypothesis property over :func:`obstacle_matrices` of the campaign's
@@ -370,13 +374,18 @@ class TargetedSearch:
             raise payload
         return []
 
-    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
+    @classmethod
+    def from_settings(cls, settings: Settings, rng: np.random.Generator) -> TargetedSearch:
+        """The registry's factory: Hypothesis is derandomised from the campaign seed, not ``rng``."""
+        return cls(settings)
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
         """Give the proposed matrix's quality back to its Hypothesis example (None: no signal) and
         wait for the next example. After the ``iterations``-th, the campaign is done: end the
         thread (:meth:`close`)."""
         if not self._waiting:
             return
-        quality = qualities[0] if len(qualities) else None
+        quality = outcomes[0].quality if len(outcomes) else None
         self._answer(None if quality is None else float(quality))
         if self._proposed >= self.settings.iterations:
             self.close()

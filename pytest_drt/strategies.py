@@ -1,13 +1,13 @@
 """Search strategies: each proposes a batch of obstacle layouts and learns from their outcomes.
 
-The interface (:class:`Strategy`) is three members: ``propose()`` (the next batch of obstacle
+The interface (:class:`Strategy`) is four members: ``propose()`` (the next batch of obstacle
 matrices C, cells that cannot hold an obstacle left free; an empty batch ends the search),
-``observe(matrices, qualities)`` (their qualities Q, in order; None is no signal, see below) and
-``profile`` (the current X, rows x cols in [0, 1], or None for a strategy without one); a strategy
-with a thread of its own may add ``close()``, which the campaign calls when it ends. The
-registry :data:`STRATEGIES` builds them by the name ``settings.strategy`` gives; the names and
-their parameters are :data:`pytest_drt.settings.STRATEGY_NAMES` (the settings check, the JSON
-schema and the README read the same list).
+``observe(outcomes)`` (the batch's scenario records in order: matrix, quality Q (None is no
+signal, see below), verdict, lead path, trials), ``profile`` (the current X, rows x cols in
+[0, 1], or None for a strategy without one) and ``close()``, which the campaign calls when it
+ends. :func:`make_strategy` builds one by the name ``settings.strategy`` gives, from the registry
+(:mod:`pytest_drt.strategy_registry`: names, factories, the parameters each reads; the settings
+check, the JSON schema and the docs read the same registry).
 
 - ``drt``: the paper's eq. (1), as its text intends, one layout at a time, with C = 1 meaning
   *obstacle* (the paper's printed definition swaps 0 and 1 in one sentence; its update rule and
@@ -32,19 +32,22 @@ ranking, so the search does not chase accepted outcomes.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
-from typing import Protocol
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from .scenario import Workspace
 from .settings import Settings
+from .strategy_registry import strategy
+
+if TYPE_CHECKING:
+    from .records import ScenarioRecord
 
 
+@runtime_checkable
 class Strategy(Protocol):
-    """What the campaign needs from a search strategy."""
-
-    name: str
+    """What the campaign needs from a search strategy: every member is called, none is probed."""
 
     @property
     def profile(self) -> np.ndarray | None:
@@ -55,9 +58,48 @@ class Strategy(Protocol):
         """The next batch of obstacle matrices (bool, rows x cols); an empty list ends the search."""
         ...
 
-    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
-        """Learn from the batch: the matrices as planned and their qualities, in order."""
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        """Learn from the batch: each layout as planned, in order, with its quality, verdict,
+        lead path and trials (:class:`pytest_drt.ScenarioRecord`)."""
         ...
+
+    def close(self) -> None:
+        """The campaign has ended (a strategy with a thread of its own stops it here)."""
+        ...
+
+
+class SearchStrategy:
+    """A base for strategies: no profile, nothing to close. Subclass it and give ``propose`` and
+    ``observe``; an object of another class with those two is completed by :class:`Completed`."""
+
+    @property
+    def profile(self) -> np.ndarray | None:
+        return None
+
+    def propose(self) -> list[np.ndarray]:
+        raise NotImplementedError
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        raise NotImplementedError
+
+    def close(self) -> None:
+        return None
+
+
+class Completed(SearchStrategy):
+    """A registered strategy's object that has only ``propose()`` and ``observe(outcomes)``, as a
+    full :class:`Strategy` (no profile, nothing to close). Its matrices are read as bool, with the
+    cells that cannot hold an obstacle (at the start and the goal) left free."""
+
+    def __init__(self, inner: Any, workspace: Workspace) -> None:
+        self.inner = inner
+        self.can_hold = workspace.can_hold
+
+    def propose(self) -> list[np.ndarray]:
+        return [np.asarray(matrix, dtype=bool) & self.can_hold for matrix in self.inner.propose()]
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        self.inner.observe(outcomes)
 
 
 def sign(value: float) -> int:
@@ -72,7 +114,7 @@ def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float
     return updated
 
 
-class ProfileSampler:
+class ProfileSampler(SearchStrategy):
     """A strategy's profile X and its draws: C ~ Bernoulli(X), cells that cannot hold an obstacle free."""
 
     batch = 1
@@ -84,7 +126,7 @@ class ProfileSampler:
         self._rng = rng
 
     @property
-    def profile(self) -> np.ndarray:
+    def profile(self) -> np.ndarray | None:
         return self._profile
 
     def sample(self, count: int = 1) -> list[np.ndarray]:
@@ -109,9 +151,13 @@ class DynamicRandomTesting(ProfileSampler):
         self.delta = delta
         self.delta_prime = delta_prime
 
-    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
-        for matrix, quality in zip(matrices, qualities):
-            self.update(matrix, quality)
+    @classmethod
+    def from_settings(cls, settings: Settings, rng: np.random.Generator) -> DynamicRandomTesting:
+        return cls(Workspace.from_settings(settings), settings.initial, settings.delta, settings.delta_prime, rng)
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        for outcome in outcomes:
+            self.update(outcome.matrix, outcome.quality)
 
     def update(self, matrix: np.ndarray, quality: float | None) -> None:
         """Eq. (1) for one scenario after the previous one (None: no signal, X and Q_{k-1} stay)."""
@@ -133,7 +179,11 @@ class RandomTesting(ProfileSampler):
         super().__init__(workspace, initial, rng)
         self.batch = batch
 
-    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
+    @classmethod
+    def from_settings(cls, settings: Settings, rng: np.random.Generator) -> RandomTesting:
+        return cls(Workspace.from_settings(settings), settings.initial, rng, settings.batch or 1)
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
         pass
 
 
@@ -159,38 +209,36 @@ class CrossEntropy(ProfileSampler):
         self.epsilon = epsilon
         self._profile = np.clip(self._profile, epsilon, 1.0 - epsilon)
 
-    def observe(self, matrices: Sequence[np.ndarray], qualities: Sequence[float | None]) -> None:
-        scored = [(quality, index) for index, quality in enumerate(qualities) if quality is not None]
+    @classmethod
+    def from_settings(cls, settings: Settings, rng: np.random.Generator) -> CrossEntropy:
+        workspace = Workspace.from_settings(settings)
+        return cls(
+            workspace, settings.initial, rng, settings.batch or 20, settings.elite, settings.smoothing, settings.epsilon
+        )
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        scored = [(outcome.quality, index) for index, outcome in enumerate(outcomes) if outcome.quality is not None]
         if not scored:
             return
         scored.sort()  # lowest quality (longest path, failures at 0) first; ties by position
         keep = max(1, math.ceil(self.elite * len(scored)))
-        elite = np.mean([matrices[index] for _, index in scored[:keep]], axis=0)
+        elite = np.mean([outcomes[index].matrix for _, index in scored[:keep]], axis=0)
         updated = self.smoothing * elite + (1.0 - self.smoothing) * self._profile
         self._profile = np.clip(updated, self.epsilon, 1.0 - self.epsilon)
 
 
-StrategyFactory = Callable[[Settings, Workspace, np.random.Generator], Strategy]
-
-
-def _hypothesis(settings: Settings, workspace: Workspace, rng: np.random.Generator) -> Strategy:
-    from .hypothesis import TargetedSearch
-
-    return TargetedSearch(settings, workspace)
-
-
-STRATEGIES: dict[str, StrategyFactory] = {
-    "drt": lambda s, w, rng: DynamicRandomTesting(w, s.initial, s.delta, s.delta_prime, rng),
-    "random": lambda s, w, rng: RandomTesting(w, s.initial, rng, s.batch or 1),
-    "cem": lambda s, w, rng: CrossEntropy(w, s.initial, rng, s.batch or 20, s.elite, s.smoothing, s.epsilon),
-    "hypothesis": _hypothesis,
-}
-"""Strategy factories by the name ``settings.strategy`` gives (the names: ``STRATEGY_NAMES``)."""
-
-
-def make_strategy(settings: Settings, workspace: Workspace | None = None) -> Strategy:
-    """A fresh strategy for one campaign, drawing from ``numpy.random.default_rng(settings.seed)``
-    (the campaign seed)."""
-    workspace = Workspace.from_settings(settings) if workspace is None else workspace
+def make_strategy(settings: Settings) -> Strategy:
+    """A fresh strategy for one campaign, from the registry's factory for ``settings.strategy``,
+    drawing from ``numpy.random.default_rng(settings.seed)`` (the campaign seed). An object with
+    only ``propose`` and ``observe`` is completed (:class:`Completed`); one without them is a
+    TypeError naming the strategy."""
     rng = np.random.default_rng(settings.seed)
-    return STRATEGIES[settings.strategy](settings, workspace, rng)
+    built = strategy(settings.strategy).load()(settings, rng)
+    if isinstance(built, Strategy):
+        return built
+    if not (callable(getattr(built, "propose", None)) and callable(getattr(built, "observe", None))):
+        raise TypeError(
+            f"the factory of strategy {settings.strategy!r} returned {built!r}, which has no propose() and "
+            "observe(outcomes)"
+        )
+    return Completed(built, Workspace.from_settings(settings))

@@ -14,10 +14,10 @@ import time
 import hypothesis
 import numpy as np
 import pytest
-from helpers import below, straight
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument, NoSuchExample
+from planners import below, straight
 
 import pytest_drt.hypothesis as drt_hypothesis
 from pytest_drt import Scenario, SettingsError, Workspace, falsify, make_settings
@@ -25,6 +25,13 @@ from pytest_drt.hypothesis import THREAD_NAME, TargetedSearch, length_score, obs
 
 B = 100 / 9
 """Cell size of the default 9 x 9 grid on the default 100 x 100 region."""
+
+
+def outcomes(matrices, qualities):
+    """What observe() reads of a batch's scenario records: each layout and its quality."""
+    from types import SimpleNamespace
+
+    return [SimpleNamespace(matrix=matrix, quality=quality) for matrix, quality in zip(matrices, qualities)]
 
 
 def through_the_middle(scenario):
@@ -185,23 +192,15 @@ def test_scenarios_shrink_to_an_empty_layout_and_seed_one():
         scenarios(seeds="1")
 
 
-def test_a_users_given_test_of_a_planner_runs_and_shrinks_to_a_small_layout(pytester):
+def test_a_users_given_test_of_a_planner_runs_and_shrinks_to_a_small_layout(pytester, shared_planners):
     pytester.makepyfile(
         test_planner=textwrap.dedent(
             """
             from hypothesis import given, settings
+            from planners import below, straight
 
             from pytest_drt import judge
             from pytest_drt.hypothesis import obstacle_matrices, scenarios
-
-
-            def below(scenario):
-                (x0, y0), (x1, y1) = scenario.start, scenario.goal
-                return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
-
-
-            def straight(scenario):
-                return [scenario.start, scenario.goal]
 
 
             @settings(max_examples=50, database=None)
@@ -244,7 +243,7 @@ def drive(search, quality=lambda matrix: 1 / (100 + matrix.sum())):
     while batch := search.propose():
         assert len(batch) == 1
         proposed.append(batch[0])
-        search.observe(batch, [quality(batch[0])])
+        search.observe(outcomes(batch, [quality(batch[0])]))
     return proposed
 
 
@@ -300,7 +299,7 @@ def test_a_search_stops_early_when_the_layouts_run_out():
 def test_close_ends_the_thread_at_once_and_is_idempotent():
     search = targeted(iterations=100)
     batch = search.propose()
-    search.observe(batch, [0.01])
+    search.observe(outcomes(batch, [0.01]))
     search.propose()  # Hypothesis now waits for this one's quality
     thread = search.thread
     assert thread.is_alive()
@@ -328,7 +327,7 @@ def test_a_proposal_never_observed_counts_as_no_signal():
     search = targeted(iterations=5)
     proposals = [search.propose() for _ in range(5)]
     assert all(len(batch) == 1 for batch in proposals)
-    search.observe(proposals[-1], [None])
+    search.observe(outcomes(proposals[-1], [None]))
     assert not search.thread.is_alive()
     assert search.propose() == []
 
@@ -340,7 +339,7 @@ def test_an_exception_in_the_hypothesis_thread_is_raised_by_propose(monkeypatch)
     monkeypatch.setattr(drt_hypothesis, "length_score", broken)
     search = targeted(iterations=20)
     batch = search.propose()
-    search.observe(batch, [0.01])
+    search.observe(outcomes(batch, [0.01]))
     with pytest.raises(RuntimeError, match="broken score"):
         search.propose()
     assert not search.thread.is_alive()
@@ -375,7 +374,7 @@ def test_hypothesis_never_touches_the_global_generators_the_planner_draws_from()
 def test_close_keeps_the_global_generators_as_they_were():
     random.seed(8)
     search = targeted(iterations=50)
-    search.observe(search.propose(), [0.01])
+    search.observe(outcomes(search.propose(), [0.01]))
     search.propose()
     state = random.getstate()
     search.close()
@@ -528,7 +527,7 @@ def test_importing_pytest_drt_does_not_import_hypothesis():
 
 
 @pytest.mark.parametrize("strategy", ["drt", "hypothesis"])
-def test_a_pytest_run_imports_hypothesis_only_for_its_strategy(pytester, strategy):
+def test_a_pytest_run_imports_hypothesis_only_for_its_strategy(pytester, shared_planners, strategy):
     pytester.makeconftest(
         """
         import sys
@@ -541,10 +540,7 @@ def test_a_pytest_run_imports_hypothesis_only_for_its_strategy(pytester, strateg
     pytester.makepyfile(
         test_planner=f"""
         import pytest
-
-        def below(scenario):
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
+        from planners import below
 
         @pytest.mark.drt(budget=250, iterations=8, strategy={strategy!r})
         def test_below(drt_scenarios):

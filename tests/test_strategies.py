@@ -1,4 +1,5 @@
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -6,8 +7,13 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from pytest_drt import Workspace, make_settings
+from pytest_drt import SettingsError, Workspace, make_settings
 from pytest_drt.strategies import DynamicRandomTesting, RandomTesting, drt_update, make_strategy, sign
+
+
+def outcomes(matrices, qualities):
+    """What observe() reads of a batch's scenario records: each layout and its quality."""
+    return [SimpleNamespace(matrix=matrix, quality=quality) for matrix, quality in zip(matrices, qualities)]
 
 
 def workspace(shape):
@@ -21,9 +27,9 @@ def drt(shape, initial, delta, delta_prime):
 def test_update_by_hand_when_the_path_got_worse():
     # Q fell from 1/100 to 1/150: s = sgn(Q_prev - Q) = +1
     strategy = drt((2, 2), 0.5, 0.1, 0.05)
-    strategy.observe([np.array([[1, 0], [0, 0]], dtype=bool)], [1 / 100])
+    strategy.observe(outcomes([np.array([[1, 0], [0, 0]], dtype=bool)], [1 / 100]))
     assert strategy.profile.tolist() == [[0.5, 0.5], [0.5, 0.5]]  # first scenario: nothing to compare
-    strategy.observe([np.array([[1, 1], [0, 0]], dtype=bool)], [1 / 150])
+    strategy.observe(outcomes([np.array([[1, 1], [0, 0]], dtype=bool)], [1 / 150]))
     assert strategy.profile == pytest.approx(np.array([[0.6, 0.6], [0.45, 0.45]]))
 
 
@@ -73,7 +79,7 @@ def test_update_stays_a_probability(profile, matrix, sign_, delta, delta_prime):
 def test_random_testing_keeps_the_profile():
     strategy = RandomTesting(workspace((2, 2)), 0.3, np.random.default_rng(0))
     for quality in (0.01, 0.0, 0.02):
-        strategy.observe([np.ones((2, 2), dtype=bool)], [quality])
+        strategy.observe(outcomes([np.ones((2, 2), dtype=bool)], [quality]))
     assert strategy.profile.tolist() == [[0.3, 0.3], [0.3, 0.3]]
 
 
@@ -111,10 +117,10 @@ def test_cem_update_by_hand():
     strategy = CrossEntropy(workspace((1, 3)), 0.5, np.random.default_rng(0), 4, 0.5, 0.5, 0.1)
     layouts = [np.array([[1, 0, 0]], dtype=bool), np.array([[1, 1, 0]], dtype=bool)]
     layouts += [np.array([[0, 0, 0]], dtype=bool), np.array([[0, 0, 1]], dtype=bool)]
-    strategy.observe(layouts, [1 / 150, 0.0, 1 / 100, None])  # elite: the failure (0) and 1/150
+    strategy.observe(outcomes(layouts, [1 / 150, 0.0, 1 / 100, None]))  # elite: the failure (0) and 1/150
     # elite mean [1, 0.5, 0]; X = 0.5 * mean + 0.5 * 0.5, kept in [0.1, 0.9]
     assert strategy.profile == pytest.approx(np.array([[0.75, 0.5, 0.25]]))
-    strategy.observe(layouts[3:], [None])  # no signal: X stays
+    strategy.observe(outcomes(layouts[3:], [None]))  # no signal: X stays
     assert strategy.profile == pytest.approx(np.array([[0.75, 0.5, 0.25]]))
     assert len(strategy.propose()) == 4
 
@@ -141,12 +147,93 @@ def test_one_registry_of_strategies():
     import json
     from pathlib import Path
 
-    from pytest_drt.settings import STRATEGY_NAMES, STRATEGY_PARAMETERS
-    from pytest_drt.strategies import STRATEGIES
+    from pytest_drt.settings import SETTINGS, STRATEGY_SETTINGS
+    from pytest_drt.strategy_registry import BUILT_IN, strategies
 
     root = Path(__file__).resolve().parent.parent
     schema = json.loads((root / "pytest_drt" / "report" / "schema.json").read_text())
-    assert tuple(STRATEGIES) == STRATEGY_NAMES == tuple(STRATEGY_PARAMETERS)
-    assert schema["$defs"]["campaign"]["properties"]["label"]["enum"] == list(STRATEGY_NAMES)
+    names = [entry.name for entry in BUILT_IN]
+    assert names == ["drt", "random", "cem", "hypothesis"] == list(strategies())[:4]
+    assert schema["$defs"]["campaign"]["properties"]["label"]["examples"] == names
+    assert all(set(entry.parameters) <= STRATEGY_SETTINGS for entry in strategies().values())
+    assert STRATEGY_SETTINGS == {name for entry in strategies().values() for name in entry.parameters}
+    assert all(SETTINGS[name].strategy_parameter for name in STRATEGY_SETTINGS)
     readme = (root / "README.md").read_text()
-    assert all(f'`strategy="{name}"`' in readme for name in STRATEGY_NAMES)
+    assert all(f'`strategy="{name}"`' in readme for name in names)
+
+
+class Greedy:
+    """A registered strategy of the simplest kind: fill the free cells one by one, row-major."""
+
+    def __init__(self, settings, rng):
+        self.can_hold = Workspace.from_settings(settings).can_hold
+        self.matrix = np.zeros(settings.grid, dtype=bool)
+        self.seen = []
+
+    def propose(self):
+        free = np.argwhere(self.can_hold & ~self.matrix)
+        if len(free) == 0:
+            return []
+        self.matrix = self.matrix.copy()
+        self.matrix[tuple(free[0])] = True
+        return [self.matrix]
+
+    def observe(self, outcomes):
+        self.seen += [(int(outcome.matrix.sum()), outcome.kind, outcome.length) for outcome in outcomes]
+
+
+@pytest.fixture
+def greedy():
+    from pytest_drt import register_strategy
+    from pytest_drt.strategy_registry import unregister_strategy
+
+    made = []
+
+    def factory(settings, rng):
+        made.append(Greedy(settings, rng))
+        return made[-1]
+
+    register_strategy("greedy", factory, parameters=("initial",), title="Greedy")
+    yield made
+    unregister_strategy("greedy")
+
+
+def test_a_registered_strategy_runs_a_campaign_and_sees_outcomes(greedy):
+    from pytest_drt import failure_message, falsify
+
+    result = falsify(counted_detour, budget=205, grid=(3, 3), strategy="greedy", iterations=20)
+    assert [record.obstacle_count for record in result.history] == list(range(1, len(result.history) + 1))
+    (strategy,) = greedy
+    assert strategy.seen == [(r.obstacle_count, r.kind, r.length) for r in result.history]
+    assert result.failure is not None and result.failure.kind == "budget"  # 200 + 2 per obstacle: > 205 from 3 on
+    assert failure_message(result).startswith("Greedy campaign falsified the planner after")
+    assert result.profile is None
+    with pytest.raises(SettingsError, match="delta must be given only with strategy='drt'"):
+        make_settings(budget=1, strategy="greedy", delta=0.2)
+    assert make_settings(budget=1, strategy="greedy", initial=0.2).initial == 0.2
+
+
+def test_an_unknown_strategy_lists_the_registered_ones(greedy):
+    with pytest.raises(SettingsError, match="strategy must be one of 'drt', 'random', 'cem', 'hypothesis', 'greedy'"):
+        make_settings(budget=1, strategy="hill")
+
+
+def test_register_strategy_refuses_bad_entries(greedy):
+    from pytest_drt import register_strategy
+
+    with pytest.raises(ValueError, match="'cem' is built in"):
+        register_strategy("cem", Greedy)
+    with pytest.raises(ValueError, match="'Hill Climb' is not allowed"):
+        register_strategy("Hill Climb", Greedy)
+    with pytest.raises(TypeError, match="must be callable"):
+        register_strategy("hill", 3)
+    register_strategy("bare", lambda settings, rng: object())
+    try:
+        with pytest.raises(TypeError, match="strategy 'bare' returned .* no propose"):
+            from pytest_drt import falsify
+
+            falsify(counted_detour, budget=1e9, strategy="bare", iterations=2)
+    finally:
+        from pytest_drt.strategy_registry import unregister_strategy
+
+        unregister_strategy("bare")
