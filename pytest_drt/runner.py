@@ -24,7 +24,7 @@ from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from types import FrameType, TracebackType
-from typing import Any, Literal, Protocol
+from typing import Any, Literal, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -86,10 +86,14 @@ class Unpicklable:
     text: str
 
 
+@runtime_checkable
 class Runner(Protocol):
     """What the engine needs from a runner. Use it as a context manager around a campaign:
     entering prepares (saves global generator states, starts workers), leaving restores and stops
     everything it started."""
+
+    parallelism: int
+    """How many calls it makes at once (1: one after the other); batches are planned this wide."""
 
     def run(self, calls: Sequence[Call]) -> list[Trial]:
         """Make every call of the batch; one trial per call, in the order of ``calls``."""
@@ -100,11 +104,6 @@ class Runner(Protocol):
     def __exit__(
         self, kind: type[BaseException] | None, error: BaseException | None, trace: TracebackType | None
     ) -> None: ...
-
-
-def parallelism_of(runner: Runner) -> int:
-    """How many calls ``runner`` makes at once (1 for runners that do not say)."""
-    return int(getattr(runner, "parallelism", 1))
 
 
 def check_planner(planner: Any) -> None:
@@ -290,6 +289,8 @@ class InProcessRunner:
     left (saving and restoring numpy's state costs about 80 us, so it happens once per campaign).
     ``timeout`` (seconds) interrupts a call that runs longer, as far as :class:`Alarm` can.
     """
+
+    parallelism = 1
 
     def __init__(self, planner: Planner, *, seed_globals: bool = True, timeout: float = math.inf) -> None:
         check_planner(planner)

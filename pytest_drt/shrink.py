@@ -18,7 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 
 from .records import Minimal, ScenarioRecord
-from .runner import Call, Runner, parallelism_of
+from .runner import Call, Runner
 from .scenario import Cell, Scenario, Workspace
 from .seeds import shrink_seed
 from .verdicts import Judge
@@ -119,7 +119,7 @@ class Shrinker:
         whether the layout still fails."""
         self._charged: set[frozenset[Cell]] = {frozenset(failure.cells)}
         """Layouts the serial order has asked about: only those count as calls spent."""
-        self.parallelism = parallelism_of(runner)
+        self.parallelism = runner.parallelism
         self._started = time.perf_counter()
 
     def fails(self, layout: Layout) -> bool:

@@ -6,7 +6,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from helpers import below, straight
+from planners import below, straight
 
 from pytest_drt import Call, Example, InProcessRunner, Workspace, compare_with_random, falsify, make_settings
 from pytest_drt.campaign import CampaignInterrupted, run_campaign
@@ -24,6 +24,7 @@ class Counting:
 
     def __init__(self, inner):
         self.inner = inner
+        self.parallelism = inner.parallelism
         self.calls = []
 
     def __enter__(self):
@@ -123,6 +124,8 @@ def test_seed_globals_off_leaves_the_generators_alone():
 class ThreadRunner:
     """Not an in-process loop: the batch runs on a thread pool. The engine must not notice."""
 
+    parallelism = 4
+
     def __init__(self, planner):
         self.planner = planner
 
@@ -163,3 +166,18 @@ def test_a_scenario_with_another_seed_shares_its_layout_and_pickles():
 def test_a_planner_that_is_not_callable_is_refused():
     with pytest.raises(TypeError, match="planner must be a callable taking a Scenario, got 'rrt'"):
         InProcessRunner("rrt")
+
+
+def test_a_runner_without_the_protocols_members_is_a_type_error():
+    class NoParallelism:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def run(self, calls):
+            return []
+
+    with pytest.raises(TypeError, match=r"runner must have run\(calls\), parallelism, __enter__ and __exit__"):
+        run_campaign(NoParallelism(), make_settings(budget=130, iterations=1))

@@ -1,0 +1,158 @@
+"""The reproduction pipeline: a failing scenario screened (with ``min_fail_rate``), shrunk to a
+1-minimal layout, and confirmed with fresh seeds. Every planner call goes through the runner.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from .kinds import FAILING_KINDS
+from .progress import StopControl
+from .records import Confirmation, Minimal, Reproduction, ScenarioRecord
+from .runner import Call, Runner
+from .scenario import Example, Workspace
+from .seeds import confirmation_seed
+from .settings import Settings
+from .shrink import Shrinker
+from .verdicts import Judge
+
+CONFIRM_BATCH = 8
+"""Confirmation seeds handed to the runner at once (``max_time`` is checked between batches)."""
+
+
+class Reproducer:
+    """Reproduces a campaign's failures, one after the other, within its ``shrink_calls``."""
+
+    def __init__(
+        self,
+        runner: Runner,
+        judge: Judge,
+        workspace: Workspace,
+        settings: Settings,
+        control: StopControl,
+        tick: Callable[[str], None],
+    ) -> None:
+        self.runner = runner
+        self.judge = judge
+        self.workspace = workspace
+        self.settings = settings
+        self.control = control
+        self.tick = tick
+        """Called with ``"shrink"`` or ``"confirm"`` as the pipeline goes (progress, and stopping)."""
+        self.reproductions: list[Reproduction] = []
+        self.shrink_spent = 0
+        """Planner calls spent shrinking so far: ``shrink_calls`` bounds the campaign's total."""
+        self._pending: tuple[ScenarioRecord, Shrinker | None, Minimal | None] | None = None
+        """The failure being reproduced, its shrinker while it shrinks, its minimal layout after."""
+
+    @property
+    def calls_spent(self) -> int:
+        """Planner calls spent shrinking, the failure being shrunk included."""
+        shrinker = self._pending[1] if self._pending is not None else None
+        return self.shrink_spent + (shrinker.calls if shrinker is not None else 0)
+
+    def reproduce_each_kind(self, history: Sequence[ScenarioRecord]) -> None:
+        """Reproduce the worst failure of each failing kind, in the oracle's order. Each kind may
+        spend an equal share of what is left of ``shrink_calls``."""
+        worst: dict[str, ScenarioRecord] = {}
+        for record in history:
+            if record.failed:
+                best = worst.get(record.kind)
+                if best is None or _badness(record) < _badness(best):
+                    worst[record.kind] = record
+        kinds = [kind for kind in FAILING_KINDS if kind in worst]
+        for done, kind in enumerate(kinds):
+            share = (self.settings.shrink_calls - self.shrink_spent) // (len(kinds) - done)
+            self.reproduce(worst[kind], max_calls=share)  # out of time: not shrunk, not confirmed
+
+    def reproduce(
+        self, failure: ScenarioRecord, example: Example | None = None, *, max_calls: int | None = None
+    ) -> Reproduction:
+        """Shrink ``failure`` (unless it was saved 1-minimal and failed the same way again), confirm
+        the layout, and keep the reproduction. With ``min_fail_rate`` > 0, the layout as found is
+        confirmed first, and waived without shrinking when its rate is below ``min_fail_rate``."""
+        settings = self.settings
+        minimal: Minimal | None = None
+        predicate = (failure.kind, settings.shrink_seeds, settings.shrink_needed)
+        inherited = example is not None and example.minimal_for == predicate
+        self._pending = (failure, None, None)
+        screening = None
+        if settings.min_fail_rate > 0 and settings.shrink and not inherited and not self.control.out_of_time():
+            self.tick("confirm")
+            screening = self.confirm(failure, failure.kind, recheck=False)
+            if screening.rate < settings.min_fail_rate:
+                return self._keep(Reproduction(failure, None, None, settings.min_fail_rate, screening))
+        if inherited:
+            minimal = Minimal(failure, failure.obstacle_count, 0, 0.0, 0.0, None, inherited=True)
+        elif settings.shrink:
+            shrinker = Shrinker(
+                self.workspace,
+                failure,
+                self.runner,
+                self.judge,
+                seeds=settings.shrink_seeds,
+                needed=settings.shrink_needed,
+                max_calls=settings.shrink_calls - self.shrink_spent if max_calls is None else max_calls,
+                max_seconds=settings.shrink_time,
+                deadline=self.control.deadline,
+                tick=lambda: self.tick("shrink"),
+            )
+            self._pending = (failure, shrinker, None)
+            minimal = shrinker.shrink()
+            self.shrink_spent += minimal.calls
+        self._pending = (failure, None, minimal)
+        if minimal is not None and minimal.bound == "max_time":
+            self.control.stopped = "max_time"
+        layout = minimal.record if minimal is not None else failure
+        confirmation = None
+        if settings.confirm and not self.control.out_of_time():
+            self.tick("confirm")
+            confirmation = self.confirm(layout, failure.kind, recheck=not inherited)
+        return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
+
+    def _keep(self, reproduction: Reproduction) -> Reproduction:
+        self.reproductions.append(reproduction)
+        self._pending = None
+        return reproduction
+
+    def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
+        """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
+        once more (a planner that is deterministic for a seed gives the same verdict). The seeds go
+        to the runner in batches of :data:`CONFIRM_BATCH`; once ``max_time`` is spent, the
+        confirmation holds the seeds run so far."""
+        seeds = [confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1)]
+        scenario = self.workspace.scenario(layout.matrix, layout.seed)
+        own = [layout.lead_seed] if recheck else []
+        calls = [Call(scenario, seed) for seed in own + seeds]
+        trials = []
+        width = max(CONFIRM_BATCH, self.runner.parallelism)
+        for start in range(0, len(calls), width):
+            if start and self.control.out_of_time():
+                break
+            trials += self.runner.run(calls[start : start + width])
+        kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
+        return Confirmation(
+            kind,
+            tuple(seeds[: len(kinds) - len(own)]),
+            kinds[len(own) :],
+            kinds[0] if recheck else None,
+            sum(trial.seconds for trial in trials),
+            layout.lead_seed if recheck else None,
+        )
+
+    def so_far(self) -> list[Reproduction]:
+        """The reproductions kept, and the one under way when the campaign was stopped, with the
+        smallest failing layout its shrinking had found."""
+        reproductions = list(self.reproductions)
+        if self._pending is not None:
+            failure, shrinker, minimal = self._pending
+            if minimal is None and shrinker is not None:
+                minimal = shrinker.result("interrupted")
+            reproductions.append(Reproduction(failure, minimal, None, self.settings.min_fail_rate))
+        return reproductions
+
+
+def _badness(record: ScenarioRecord) -> tuple[float, int]:
+    """How bad a failing search scenario is, lowest first: its quality (a failing record is never
+    accepted, so its quality is its verdict's, never None), then its iteration."""
+    return record.verdict.quality, record.iteration
