@@ -127,7 +127,7 @@ class Result:
         """The result as JSON-ready plain data: the report's campaign format (``report/schema.json``,
         ``$defs/campaign``), one format for both, with every scenario in full under ``history``
         unless ``history=False`` (the report leaves it out to stay small)."""
-        from .report.data import campaign_data, scenario_data
+        from .outcome import campaign_data, scenario_data
 
         data = campaign_data(self)
         if history:

@@ -1,4 +1,4 @@
-"""The report's data: campaigns as plain JSON-ready dicts, and the session document around them.
+"""The report's data: the session document around the campaigns' plain data (:mod:`pytest_drt.outcome`).
 
 This is what travels from pytest-xdist workers to the controller (as a JSON string on each test
 report) and what ``--drt-report-json`` writes. The schema is ``schema.json`` next to this file;
@@ -7,264 +7,25 @@ report) and what ``--drt-report-json`` writes. The schema is ``schema.json`` nex
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
-from ..message import MACHINE_SPEED, regression_line
-from ..oracle import Verdict
-from ..records import Minimal, Reproduction, ScenarioRecord, rate_dict
-from ..result import Result
-from ..runner import TEXT_CHARACTERS, cap_text
-from ..scenario import Workspace
 from ..stats import a12_of_counts, pair_counts, vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 """Version 2 added trials and failure rates per scenario, the campaign's reproductions with their
 confirmation, flaky and waived labels, accepted verdict counts, and their settings; version 3 adds
 the verdict kinds ``crash`` and ``timeout``, ``path_points``, ``stopped`` and the isolation settings;
 version 4 says ``worst`` for the lowest-quality scenario and ``longest`` for the longest path (until
 then ``worst`` was the longest path), and adds every failure of the campaign (``failures``), the
-rerun command, a scenario's traceback, output and collision, and the A12's bootstrap interval (the
-schema's description lists it all)."""
-PROFILE_SNAPSHOTS = (0.0, 0.25, 0.5, 0.75)
-"""Fractions of the campaign at which the profile is kept, besides the final one."""
-TEXT_CAP = TEXT_CHARACTERS
-"""At most this many characters (about 20 kB) of any text that comes from the planner or the
-verdicts (a verdict's detail, which quotes the planner's exception) in the report data: a longer
-text keeps its head and its tail around a marker saying how much was cut (:func:`cap_text`)."""
-PATH_POINTS = 2_000
-"""At most this many points of a path are kept in the report data, which is for drawing only: a
-longer path keeps its first and last points, the points the verdict names (a collision's segment,
-a point out of bounds) and evenly spaced points between (:func:`drawn_path`). The engine's records,
-and every verdict, use the whole path."""
-FAILURE_DETAIL = 1_000
-"""At most this many characters of a verdict's detail in the list of every failure (``failures``),
-which may hold thousands of entries; the drawn scenarios keep :data:`TEXT_CAP`."""
+rerun command, a scenario's traceback, output and collision, and the A12's bootstrap interval;
+version 5 lets a campaign's strategy be any registered one (the schema's description lists it all)."""
 RESAMPLES = 2_000
 """Bootstrap resamples behind the A12's 95 % interval."""
 BOOTSTRAP_SEED = 0
 """The bootstrap's seed: the same lengths give the same interval, so the page is deterministic."""
-_KEPT_OFFSETS = {"collision": (0, 1), "bounds": (0,)}
-"""For a verdict kind, the offsets of the points to keep from the point index its verdict names
-(:func:`named_index`): a collision's segment i runs from point i to point i + 1."""
-
-
-def finite(value: float | None) -> float | None:
-    """JSON has no infinity: an infinite number (a budget of math.inf, say) becomes null."""
-    return None if value is None or not math.isfinite(value) else value
-
-
-def named_index(verdict: Verdict) -> int | None:
-    """The point index a verdict names: a collision's segment, the first point out of bounds; else None."""
-    return verdict.segment if verdict.segment is not None else verdict.point
-
-
-def drawn_path(path: np.ndarray, kind: str, index: int | None = None, limit: int = PATH_POINTS) -> np.ndarray:
-    """``path`` (k, 2) itself when it has at most ``limit`` points; else at most ``limit`` (at
-    least 4) of its points, in order: the first and the last, those the verdict of ``kind`` names
-    by ``index`` (:func:`named_index`, see ``_KEPT_OFFSETS``) and evenly spaced ones. ``path``
-    itself is never changed."""
-    count = len(path)
-    if count <= limit:
-        return path
-    kept = {0, count - 1}
-    offsets = _KEPT_OFFSETS.get(kind)
-    if offsets is not None and index is not None:
-        kept.update(index + offset for offset in offsets if 0 <= index + offset < count)
-    # distinct (their step is more than 1) and holding the first and the last: at most limit in all
-    spaced = np.linspace(0, count - 1, max(limit - len(kept) + 2, 2)).round().astype(int)
-    indices: np.ndarray = np.union1d(np.fromiter(kept, dtype=int), spaced)
-    thinned: np.ndarray = path[indices]
-    return thinned
-
-
-def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
-    """For a collision: the offending segment's index and its two points (of the whole path, as the
-    oracle judged it) and the cell whose circle it enters; None for any other verdict."""
-    path = record.path
-    verdict = record.verdict
-    segment, cell = verdict.segment, verdict.cell
-    if record.kind != "collision" or path is None or segment is None or cell is None:
-        return None
-    if not 0 <= segment < len(path) - 1:
-        return None
-    return {"segment": segment, "cell": list(cell), "points": path[segment : segment + 2].tolist()}
-
-
-def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
-    """One scenario in full, for drawing it: obstacle cells and the planner's path. The verdict's
-    detail, the planner's traceback and output are capped (:data:`TEXT_CAP`) and a long path
-    thinned out (:data:`PATH_POINTS`); ``path_points`` is the path's own number of points (null
-    without a path)."""
-    path = record.path
-    verdict = record.verdict
-    detail = verdict.detail
-    output = record.trials[record.lead].output
-    return {
-        "iteration": record.iteration,
-        "origin": record.origin,
-        "chain": record.chain,
-        "seed": record.seed,
-        "kind": record.kind,
-        "length": record.length,
-        "detail": cap_text(detail),
-        "traceback": None if not verdict.traceback else cap_text(verdict.traceback),
-        "output": cap_text(output) if output else None,
-        "collision": collision_data(record),
-        "obstacles": [list(cell) for cell in record.cells],
-        "path": None if path is None else drawn_path(path, record.kind, named_index(verdict)).tolist(),
-        "path_points": None if path is None else len(path),
-        "failed": record.failed,
-        "trials": [
-            {"seed": trial.seed, "status": trial.status, "kind": trial.kind, "length": trial.length}
-            for trial in record.trials
-        ],
-        "rate": rate_dict(record.failing_trials, len(record.trials)) if verdict.failed else None,
-    }
-
-
-def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
-    """One failing scenario in the list of every failure: where, what, its layout and seed, why
-    (cut to :data:`FAILURE_DETAIL`), its failing trials, and whether ``min_fail_rate`` waived it."""
-    return {
-        "iteration": record.iteration,
-        "origin": record.origin,
-        "chain": record.chain,
-        "kind": record.kind,
-        "length": record.length,
-        "obstacles": [list(cell) for cell in record.cells],
-        "seed": record.seed,
-        "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),
-        "rate": rate_dict(record.failing_trials, len(record.trials)),
-        "waived": waived,
-    }
-
-
-ScenarioData = Callable[[ScenarioRecord], dict[str, Any]]
-"""How a record becomes its :func:`scenario_data` (within :func:`campaign_data`: once per record)."""
-
-
-def minimal_data(minimal: Minimal, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
-    return {
-        **scenario(minimal.record),
-        "original_obstacles": minimal.original_obstacles,
-        "calls": minimal.calls,
-        "bound": minimal.bound,
-        "one_minimal": minimal.one_minimal,
-        "inherited": minimal.inherited,
-        "note": MACHINE_SPEED if minimal.bound == "shrink_time" else None,
-    }
-
-
-def reproduction_data(reproduction: Reproduction, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
-    """A failure, its minimal layout, its confirmation and the line that replays it."""
-    layout = reproduction.layout
-    confirmation = reproduction.confirmation
-    return {
-        "kind": reproduction.kind,
-        "failure": scenario(reproduction.failure),
-        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal, scenario),
-        "screening": None if reproduction.screening is None else reproduction.screening.to_dict(),
-        "confirmation": None if confirmation is None else confirmation.to_dict(),
-        "obstacles": [list(cell) for cell in layout.cells],
-        "seed": layout.seed,
-        "regression": regression_line(layout.cells, layout.seed),
-        "waived": reproduction.waived,
-    }
-
-
-def longest(records: tuple[ScenarioRecord, ...]) -> ScenarioRecord | None:
-    """The scenario with the longest path (the paper's worst case, measured by length only); the
-    earliest among equals. The campaign's ``worst`` is :attr:`Result.worst`, of lowest quality."""
-    measured = [record for record in records if record.length is not None]
-    return max(measured, key=lambda record: (record.length, -record.iteration)) if measured else None
-
-
-def profile_snapshots(result: Result) -> list[dict[str, Any]]:
-    """X at a few points of the campaign (the kept profile at or before each fraction of its
-    scenarios) and at its end; none for a strategy without a profile."""
-    if result.profile is None:
-        return []
-    kept = [(record.iteration, record.profile) for record in result.history if record.profile is not None]
-    picked: dict[int, Any] = {}
-    for fraction in PROFILE_SNAPSHOTS:
-        if kept:
-            at = result.history[min(int(fraction * len(result.history)), len(result.history) - 1)].iteration
-            iteration, profile = max((entry for entry in kept if entry[0] <= at), key=lambda entry: entry[0])
-            picked[iteration] = profile.tolist()
-    snapshots = [{"iteration": iteration, "profile": profile} for iteration, profile in sorted(picked.items())]
-    snapshots.append({"iteration": None, "profile": result.profile.tolist()})
-    return snapshots
-
-
-def campaign_data(result: Result, role: str = "main", rerun: str | None = None) -> dict[str, Any]:
-    """A campaign as the report needs it, labelled by its strategy's name. ``role`` is ``"main"``
-    (the test's own campaign) or ``"comparison"`` (the ``--drt-compare=random`` campaign beside it).
-    ``rerun`` is the command that repeats the campaign, when the caller knows it (the pytest
-    fixture does; for :func:`pytest_drt.falsify` it stays None).
-
-    ``worst`` is the scenario of lowest quality (:attr:`Result.worst`: a failure without a length
-    score counts worst), ``longest`` the one with the longest path; ``failures`` lists every failing
-    scenario, replays included, in the order they ran. A record shown in several places (the
-    failure is often the first failure, the worst scenario and the longest path too) is serialised
-    once, its dict shared."""
-    drawn: dict[int, dict[str, Any]] = {}
-
-    def scenario(record: ScenarioRecord) -> dict[str, Any]:
-        data = drawn.get(id(record))
-        if data is None:
-            data = drawn[id(record)] = scenario_data(record)
-        return data
-
-    settings = result.settings
-    workspace = Workspace.from_settings(settings)
-    failure = result.failure
-    minimal = result.minimal
-    long = longest(result.history)
-    worst = result.worst
-    first_failure = result.first_failure
-    waived = result.waived_ids
-    return {
-        "label": settings.strategy,
-        "role": role,
-        "strategy": settings.strategy,
-        "seed": result.seed,
-        "rerun": rerun,
-        "settings": {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()},
-        "geometry": {
-            "region": list(settings.region),
-            "grid": list(settings.grid),
-            "radius": workspace.radius,
-            "start": list(settings.start),
-            "goal": list(settings.goal),
-            "straight_line": math.dist(settings.start, settings.goal),
-        },
-        "passed": result.passed,
-        "interrupted": result.interrupted,
-        "stopped": result.stopped,
-        "scenarios": len(result.history),
-        "failure_counts": result.failure_counts,
-        "accepted_counts": result.accepted_counts,
-        "seconds": result.seconds,
-        "planner_seconds": result.planner_seconds,
-        "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),
-        "lengths": [record.length for record in result.history],
-        "kinds": [record.kind for record in result.history],
-        "obstacle_counts": [record.obstacle_count for record in result.history],
-        "replays": [scenario(record) for record in result.replays],
-        "longest": None if long is None else scenario(long),
-        "worst": None if worst is None else scenario(worst),
-        "failure": None if failure is None else scenario(failure),
-        "first_failure": None if first_failure is None else scenario(first_failure),
-        "minimal": None if minimal is None else minimal_data(minimal, scenario),
-        "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
-        "reproductions": [reproduction_data(reproduction, scenario) for reproduction in result.reproductions],
-        "profiles": profile_snapshots(result),
-    }
 
 
 def lengths_of(campaign: dict[str, Any]) -> list[float]:

@@ -11,7 +11,15 @@ import re
 from html import escape
 from typing import Any
 
-from ..message import percent, rate_text, regression_line
+from ..wording import (
+    confirmation_brief,
+    percent,
+    rate_text,
+    regression_line,
+    rerun_fallback,
+    shrinking_brief,
+    where_brief,
+)
 from . import plots
 from .summary import summary_rows
 
@@ -178,54 +186,19 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
     ]
     longest, worst = campaign["longest"], campaign["worst"]
     if longest is not None:
-        facts.append(("longest path", f"{longest['length']:.1f} at {_where(longest)}"))
+        facts.append(("longest path", f"{longest['length']:.1f} at {where_brief(longest)}"))
     if worst is not None:
-        facts.append(("worst scenario (lowest quality)", f"{_where(worst)}: {worst['kind']}, {_length_text(worst)}"))
+        facts.append(
+            ("worst scenario (lowest quality)", f"{where_brief(worst)}: {worst['kind']}, {_length_text(worst)}")
+        )
     accepted = campaign["accepted_counts"]
     if accepted:
         facts.append(("accepted (not in fail_on)", ", ".join(f"{k}: {n}" for k, n in sorted(accepted.items()))))
     return _rows([(escape(name), escape(value)) for name, value in facts])
 
 
-def _shrinking_parts(reproduction: dict[str, Any]) -> list[str]:
-    minimal = reproduction["minimal"]
-    found = len(reproduction["failure"]["obstacles"])
-    if minimal is None:
-        return [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
-    if minimal["inherited"]:
-        return [f"{found} obstacles, saved 1-minimal: not shrunk again"]
-    how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
-    parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
-    if minimal["note"]:
-        parts.append(minimal["note"])
-    return parts
-
-
-def _confirmation_parts(reproduction: dict[str, Any]) -> list[str]:
-    parts = []
-    for prefix, confirmation in (("as found, ", reproduction["screening"]), ("", reproduction["confirmation"])):
-        if confirmation is None:
-            continue
-        parts.append(f"{prefix}fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
-        if confirmation["flaky"]:
-            parts.append("flaky: it failed with its own seed only")
-        if not confirmation["reproduced"]:
-            parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
-    if reproduction["waived"]:
-        parts.append("waived: below min_fail_rate")
-    return parts
-
-
-def _where(scenario: dict[str, Any]) -> str:
-    origin = scenario["origin"]
-    if origin in ("search", "shrink"):
-        return f"iteration {scenario['iteration']}"
-    name = "saved failure" if origin == "database" else origin
-    return f"{name} #{scenario['iteration']}"
-
-
 def _scenario_title(name: str, scenario: dict[str, Any]) -> str:
-    title = f"{name}: {_where(scenario)}, {scenario['kind']}, {_length_text(scenario)}, "
+    title = f"{name}: {where_brief(scenario)}, {scenario['kind']}, {_length_text(scenario)}, "
     title += f"{len(scenario['obstacles'])} obstacles"
     points = scenario.get("path_points")
     if scenario["path"] and points is not None and points > len(scenario["path"]):
@@ -251,11 +224,7 @@ def _copyable(text: str) -> str:
 
 def _rerun(campaign: dict[str, Any]) -> str:
     """The campaign's rerun command; for falsify() (no command known), how to call it again."""
-    if campaign.get("rerun"):
-        return str(campaign["rerun"])
-    budget = campaign["settings"]["budget"]
-    shown = "math.inf" if budget is None else f"{budget:g}"
-    return f"falsify(planner, budget={shown}, seed={campaign['seed']}, ...) with the same settings"
+    return str(campaign.get("rerun") or rerun_fallback(campaign["settings"], campaign["seed"]))
 
 
 class Drawer:
@@ -310,7 +279,9 @@ def _failure_block(
     regression line and the rerun command (with copy buttons), the planner's traceback and output,
     the map as found and the map of the layout the regression line replays."""
     budget = campaign["settings"]["budget"]
-    facts = [("where", escape(_where(failure)) + f", planner seed {failure['seed']}, campaign seed {campaign['seed']}")]
+    facts = [
+        ("where", escape(where_brief(failure)) + f", planner seed {failure['seed']}, campaign seed {campaign['seed']}")
+    ]
     facts.append(("why", escape(failure["detail"]) or "-"))
     if failure["length"] is not None:
         straight = campaign["geometry"]["straight_line"]
@@ -323,8 +294,8 @@ def _failure_block(
         )
     minimal = None if reproduction is None else reproduction["minimal"]
     if reproduction is not None:
-        facts.append(("shrinking", escape("; ".join(_shrinking_parts(reproduction)))))
-        confirmed = _confirmation_parts(reproduction)
+        facts.append(("shrinking", escape("; ".join(shrinking_brief(reproduction)))))
+        confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
     parts = [
@@ -408,7 +379,7 @@ def _failures_table(campaign: dict[str, Any]) -> str:
             replay = f"<code>{escape(regression_line(tuple((i, j) for i, j in obstacles), entry['seed']))}</code>"
         else:
             replay = "in the JSON report"
-        where = _where(entry) + (" (waived)" if entry["waived"] else "")
+        where = where_brief(entry) + (" (waived)" if entry["waived"] else "")
         cells = [
             f"<td>{escape(where)}</td>",
             f"<td>{escape(entry['kind'])}</td>",
@@ -433,7 +404,7 @@ def _failures_table(campaign: dict[str, Any]) -> str:
 
 def _waived_table(waived: list[dict[str, Any]]) -> str:
     rows = [
-        f"<tr><td>{escape(r['kind'])}</td><td>{escape('; '.join(_shrinking_parts(r) + _confirmation_parts(r)))}</td>"
+        f"<tr><td>{escape(r['kind'])}</td><td>{escape('; '.join(shrinking_brief(r) + confirmation_brief(r)))}</td>"
         f"<td><code>{escape(r['regression'])}</code></td></tr>"
         for r in waived
     ]
@@ -454,12 +425,12 @@ def _campaign_section(campaign: dict[str, Any]) -> str:
         for index, reproduction in enumerate(reported):
             failure = reproduction["failure"]
             count = f" {index + 1} of {len(reported)}" if len(reported) > 1 else ""
-            title = f"Failure{count}: {failure['kind']} at {_where(failure)}"
+            title = f"Failure{count}: {failure['kind']} at {where_brief(failure)}"
             parts.append(_failure_block(campaign, reproduction, failure, title, drawer))
     elif campaign["failure"] is not None:  # still being shrunk when the run stopped
         failure = campaign["failure"]
         parts.append(
-            _failure_block(campaign, None, failure, f"Failure: {failure['kind']} at {_where(failure)}", drawer)
+            _failure_block(campaign, None, failure, f"Failure: {failure['kind']} at {where_brief(failure)}", drawer)
         )
     else:
         parts.append('<p class="label">rerun:</p>' + _copyable(_rerun(campaign)))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..message import percent, rate_text
+from ..wording import percent, rate_text
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""

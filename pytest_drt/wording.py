@@ -1,0 +1,144 @@
+"""How pytest-drt words its facts, once, for every output: the failure message, the terminal
+summary, the HTML report. Each phrase takes plain values or the plain data of
+:mod:`pytest_drt.outcome` (a scenario, a reproduction, a confirmation as dicts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+ORIGINS = {"drt_example": "drt_example", "database": "saved failure"}
+"""How a replayed layout's origin is named."""
+
+LEGEND = "(top row = highest y; # obstacle, . free, S start, G goal)"
+
+BOUNDS = {
+    "shrink_calls": "shrinking stopped at shrink_calls={calls}",
+    "shrink_time": "shrinking stopped at shrink_time={time:g}s",
+    "max_time": "shrinking stopped at the campaign's max_time={max_time:g}s",
+    "interrupted": "shrinking was interrupted",
+}
+"""Why shrinking stopped before 1-minimality, by its bound."""
+
+MACHINE_SPEED = (
+    "this layout depends on the machine's speed (shrink_time is a safety stop): to make it reproducible, "
+    "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls"
+)
+
+
+def plural(number: int, noun: str) -> str:
+    """``1 scenario``, ``2 scenarios``."""
+    return f"{number} {noun}" + ("" if number == 1 else "s")
+
+
+def percent(fraction: float) -> str:
+    return f"{fraction * 100:.0f} %"
+
+
+def number(value: float | None) -> str:
+    """A setting's number as written in messages; None (JSON's infinity) reads ``inf``."""
+    return "inf" if value is None else f"{value:g}"
+
+
+def rate_text(failures: int, runs: int, noun: str) -> str:
+    """``7 of 20 fresh seeds (35 %, 95 % CI 15-59 %)``: a count, its rate and the Clopper-Pearson interval."""
+    from .stats import clopper_pearson  # scipy: only when a rate is worded
+
+    low, high = clopper_pearson(failures, runs)
+    return f"{failures} of {runs} {noun} ({percent(failures / runs)}, 95 % CI {low * 100:.0f}-{percent(high)})"
+
+
+def regression_line(cells: Iterable[Iterable[int]], seed: int) -> str:
+    """The marker that replays a layout with its planner seed before every search."""
+    obstacles = ", ".join(f"({i}, {j})" for i, j in cells)
+    return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
+
+
+def kind_counts(counts: Mapping[str, int]) -> str:
+    """``budget: 3, collision: 1``, in name order."""
+    return ", ".join(f"{kind}: {count}" for kind, count in sorted(counts.items()))
+
+
+def origin_name(origin: str) -> str:
+    return ORIGINS.get(origin, origin)
+
+
+def where(scenario: Mapping[str, Any], settings: Mapping[str, Any]) -> str:
+    """Where a scenario came from, in full: ``iteration 3 of 200 (strategy drt)``, ``drt_example #1
+    (replayed before the search)``."""
+    if scenario["origin"] == "search":
+        chains = settings["chains"]
+        chain = f" of chain {scenario['chain']} of {chains}" if chains > 1 else ""
+        return f"iteration {scenario['iteration']} of {settings['iterations']}{chain} (strategy {settings['strategy']})"
+    return f"{origin_name(scenario['origin'])} #{scenario['iteration']} (replayed before the search)"
+
+
+def where_brief(scenario: Mapping[str, Any]) -> str:
+    """Where a scenario came from, briefly: ``iteration 3``, ``saved failure #2``."""
+    origin = scenario["origin"]
+    if origin in ("search", "shrink"):
+        return f"iteration {scenario['iteration']}"
+    return f"{origin_name(origin)} #{scenario['iteration']}"
+
+
+def rerun_fallback(settings: Mapping[str, Any], seed: int) -> str:
+    """How to repeat a campaign that :func:`pytest_drt.falsify` ran (no command is known)."""
+    budget = settings["budget"]
+    shown = "math.inf" if budget is None else f"{budget:g}"
+    return f"falsify(planner, budget={shown}, seed={seed}, ...) with the same settings"
+
+
+def shrinking_brief(reproduction: Mapping[str, Any]) -> list[str]:
+    """How a failure was shrunk, in a few words: ``42 -> 3 obstacles, 1-minimal, 57 planner calls``."""
+    minimal = reproduction["minimal"]
+    found = len(reproduction["failure"]["obstacles"])
+    if minimal is None:
+        return [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
+    if minimal["inherited"]:
+        return [f"{found} obstacles, saved 1-minimal: not shrunk again"]
+    how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
+    parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
+    if minimal["note"]:
+        parts.append(minimal["note"])
+    return parts
+
+
+def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
+    """A failure's screened and confirmed rates, flaky and waived labels, in a few words."""
+    parts = []
+    for prefix, confirmation in (("as found, ", reproduction["screening"]), ("", reproduction["confirmation"])):
+        if confirmation is None:
+            continue
+        parts.append(f"{prefix}fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
+        if confirmation["flaky"]:
+            parts.append(FLAKY)
+        if not confirmation["reproduced"]:
+            parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
+    if reproduction["waived"]:
+        parts.append("waived: below min_fail_rate")
+    return parts
+
+
+FLAKY = "flaky, it failed with its own seed only"
+
+
+def not_reproduced(confirmation: Mapping[str, Any]) -> str:
+    """The warning for a layout that did not fail again with the seed it failed with."""
+    return (
+        f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave "
+        f"{confirmation['own']}, not {confirmation['kind']}: the planner draws from randomness its trial seed does "
+        "not fix (an unseeded generator such as np.random.default_rng(), the clock, threads), so the "
+        "regression line may not reproduce the failure"
+    )
+
+
+def waived_line(reproduction: Mapping[str, Any], min_fail_rate: float) -> str:
+    """A waived layout: its kind, size, rate and the line that replays it."""
+    decisive = reproduction["screening"] or reproduction["confirmation"]
+    how = " as found" if reproduction["screening"] is not None else ""
+    return (
+        f"waived: {reproduction['kind']}, {plural(len(reproduction['obstacles']), 'obstacle')}{how}, fails in "
+        f"{rate_text(decisive['failures'], decisive['runs'], 'fresh seeds')}, below min_fail_rate "
+        f"{percent(min_fail_rate)}: {reproduction['regression']}"
+    )
