@@ -1,27 +1,33 @@
-"""The failure database: minimal failures saved as JSON, one file per test, replayed first next time.
+"""The failure database: minimal failures saved per test node id, replayed first next time.
 
-Plain JSON only (nothing is unpickled or evaluated); every write goes to a temporary file in the
-same directory and is renamed into place, so a reader never sees half a file. One file per test
-node id means two processes (pytest-xdist workers) never write the same file. A file is read only
-when it is a regular file of at most :data:`MAX_BYTES` bytes of UTF-8 JSON; anything else is a
-:class:`DatabaseProblem`, never an error of the test. Entries are kept oldest first: a new failure
-is appended, and the newest ``max_saved`` are replayed, newest first (:func:`replayed`).
+A :class:`FailureStore` (after Hypothesis' ``ExampleDatabase``) keeps each test's failures:
+:class:`DirectoryFailureStore` (also :data:`FailureDatabase`) as JSON files, one per test,
+:class:`ReadOnlyFailureStore` reads another store and never writes, :class:`InMemoryFailureStore`
+keeps them in a dict.
+
+The directory store writes plain JSON only (nothing is unpickled or evaluated); every write goes
+to a temporary file in the same directory and is renamed into place, so a reader never sees half a
+file. One file per test node id means two processes (pytest-xdist workers) never write the same
+file. A file is read only when it is a regular file of at most :data:`MAX_BYTES` bytes of UTF-8
+JSON; anything else is a :class:`DatabaseProblem`, never an error of the test. Entries are kept
+oldest first: a new failure is appended, and the newest ``max_saved`` are replayed, newest first
+(:func:`replayed`).
 """
 
 from __future__ import annotations
 
+import abc
 import contextlib
 import hashlib
 import json
 import os
 import reprlib
 import stat
-import tempfile
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from .files import file_type, not_regular
+from .files import file_type, not_regular, write_atomically
 from .kinds import FAILING_KINDS
 from .records import Reproduction
 from .result import Result
@@ -67,18 +73,46 @@ class SavedFailure:
 
 
 class DatabaseProblem(Exception):
-    """A file of the database that cannot be used; the message names the file and why."""
+    """An entry of the failure database that cannot be used; the message names its file and why."""
 
 
-class FailureDatabase:
-    """Saved failures under ``directory``, one JSON file per test node id."""
+class FailureStore(abc.ABC):
+    """Where saved failures live, by test node id, oldest first (after Hypothesis' ExampleDatabase).
+
+    :meth:`load` raises DatabaseProblem for an entry it cannot use, and :meth:`save` raises OSError
+    or DatabaseProblem when it cannot write; the plugin warns about either and goes on.
+    """
+
+    @abc.abstractmethod
+    def load(self, nodeid: str) -> list[SavedFailure]:
+        """The saved failures of ``nodeid``, oldest first (none when there are none)."""
+
+    @abc.abstractmethod
+    def save(self, nodeid: str, failures: list[SavedFailure]) -> None:
+        """Replace the saved failures of ``nodeid`` (oldest first); no failures removes its entry."""
+
+    @abc.abstractmethod
+    def location(self, nodeid: str) -> str:
+        """Where the entry of ``nodeid`` lives, for messages (``failures of NODEID in LOCATION``)."""
+
+
+class DirectoryFailureStore(FailureStore):
+    """Saved failures under ``directory``, one JSON file per test node id; the directory is
+    created on the first save."""
 
     def __init__(self, directory: Path) -> None:
         self.directory = Path(directory)
 
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({str(self.directory)!r})"
+
     def path(self, nodeid: str) -> Path:
+        """The file of ``nodeid``: a blake2b digest of it, so any node id makes a short, safe name."""
         digest = hashlib.blake2b(nodeid.encode("utf-8"), digest_size=12).hexdigest()
         return self.directory / f"{digest}.json"
+
+    def location(self, nodeid: str) -> str:
+        return str(self.path(nodeid))
 
     def load(self, nodeid: str) -> list[SavedFailure]:
         """The saved failures of ``nodeid``, oldest first (none when there is no file).
@@ -124,14 +158,56 @@ class FailureDatabase:
             return
         data = {"format": FORMAT, "version": VERSION, "nodeid": nodeid, "failures": [f.to_dict() for f in failures]}
         self.directory.mkdir(parents=True, exist_ok=True)
-        descriptor, temporary = tempfile.mkstemp(dir=self.directory, prefix=".", suffix=".tmp")
-        try:
-            with os.fdopen(descriptor, "w", encoding="utf-8") as handle:
-                json.dump(data, handle, indent=1)
-            os.replace(temporary, path)
-        except BaseException:
-            Path(temporary).unlink(missing_ok=True)
-            raise
+        write_atomically(path, json.dumps(data, indent=1))
+
+
+FailureDatabase = DirectoryFailureStore
+"""The directory store's first name, kept so that code written against it goes on working."""
+
+
+class ReadOnlyFailureStore(FailureStore):
+    """Loads from ``store`` and never writes to it: :meth:`save` does nothing (a pull-request job
+    replays a shared database without changing it)."""
+
+    def __init__(self, store: FailureStore) -> None:
+        if not isinstance(store, FailureStore):
+            raise TypeError(f"ReadOnlyFailureStore wraps a FailureStore, got {store!r}")
+        self.store = store
+
+    def __repr__(self) -> str:
+        return f"ReadOnlyFailureStore({self.store!r})"
+
+    def load(self, nodeid: str) -> list[SavedFailure]:
+        return self.store.load(nodeid)
+
+    def save(self, nodeid: str, failures: list[SavedFailure]) -> None:
+        pass
+
+    def location(self, nodeid: str) -> str:
+        return self.store.location(nodeid)
+
+
+class InMemoryFailureStore(FailureStore):
+    """Saved failures in a dict, ``entries`` (node id -> failures, oldest first), gone with the
+    process: for tests, and for engine users who keep failures their own way."""
+
+    def __init__(self) -> None:
+        self.entries: dict[str, list[SavedFailure]] = {}
+
+    def __repr__(self) -> str:
+        return f"InMemoryFailureStore({len(self.entries)} tests)"
+
+    def load(self, nodeid: str) -> list[SavedFailure]:
+        return list(self.entries.get(nodeid, ()))
+
+    def save(self, nodeid: str, failures: list[SavedFailure]) -> None:
+        if failures:
+            self.entries[nodeid] = list(failures)
+        else:
+            self.entries.pop(nodeid, None)
+
+    def location(self, nodeid: str) -> str:
+        return "an in-memory store"
 
 
 def _read(path: Path) -> bytes | None:

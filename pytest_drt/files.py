@@ -1,9 +1,12 @@
-"""What a path is when it is not a regular file, in the words messages use."""
+"""Files: what a path is when it is not a regular file, in the words messages use, and the one
+way pytest-drt writes a file (whole or not at all)."""
 
 from __future__ import annotations
 
 import os
+import secrets
 import stat
+from collections.abc import Callable
 from pathlib import Path
 
 FILE_TYPES = (
@@ -30,3 +33,32 @@ def not_regular(path: Path, *, follow_links: bool = False) -> str | None:
     except FileNotFoundError:
         return None
     return None if stat.S_ISREG(mode) else file_type(mode)
+
+
+def write_atomically(target: Path, text: str, *, before_rename: Callable[[], None] | None = None) -> None:
+    """Write ``text`` to ``target`` whole or not at all: into a new temporary file beside it
+    (created exclusively, so nothing that already has its name is written through; with the mode a
+    new file gets, 0o666 less the umask), then renamed over it. ``before_rename`` may raise to
+    leave ``target`` as it is (a check made again at the last moment). Raises OSError; the
+    temporary file does not outlive a failure."""
+    temporary, descriptor = _temporary(target)
+    try:
+        with os.fdopen(descriptor, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        if before_rename is not None:
+            before_rename()
+        os.replace(temporary, target)
+    except BaseException:
+        temporary.unlink(missing_ok=True)
+        raise
+
+
+def _temporary(target: Path) -> tuple[Path, int]:
+    """A new empty file next to ``target``, open for writing: its name and descriptor."""
+    for _ in range(10):
+        temporary = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
+        try:
+            return temporary, os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name next to {target}")

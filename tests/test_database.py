@@ -5,19 +5,28 @@ import socket
 import threading
 
 import pytest
-from helpers import below
+from helpers import share_planners
+from planners import below, pair_planner
 
 from pytest_drt import Example, falsify
-from pytest_drt.database import MAX_BYTES, DatabaseProblem, FailureDatabase, SavedFailure, replayed, updated
-from pytest_drt.plugin.fixture import DrtDatabaseWarning, SavedFailures
+from pytest_drt.database import (
+    MAX_BYTES,
+    DatabaseProblem,
+    DirectoryFailureStore,
+    FailureDatabase,
+    FailureStore,
+    InMemoryFailureStore,
+    ReadOnlyFailureStore,
+    SavedFailure,
+    newest,
+    replayed,
+    updated,
+)
+from pytest_drt.plugin.saved import DrtDatabaseWarning, SavedFailures
 from pytest_drt.settings import make_settings
 
 NODE = "tests/test_nav.py::test_voyage"
 PAIR = SavedFailure(((4, 4), (4, 5)), 123, "no_path", (9, 9), one_minimal=True)
-
-
-def pair_planner(scenario):
-    return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else below(scenario)
 
 
 def test_save_and_load(tmp_path):
@@ -347,3 +356,234 @@ def test_saved_failures_warn_when_the_file_is_not_a_regular_file(tmp_path):
     with pytest.warns(DrtDatabaseWarning, match="could not save failures of .* is a directory, not a regular file"):
         saved.record(falsify(below, budget=1000, iterations=3))
     assert db.path(NODE).is_dir()
+
+
+def test_the_in_memory_store_keeps_copies_by_node_id():
+    store = InMemoryFailureStore()
+    assert isinstance(store, FailureStore) and store.load(NODE) == []
+    failures = [PAIR]
+    store.save(NODE, failures)
+    failures.append(PAIR)  # the store kept a copy
+    loaded = store.load(NODE)
+    loaded.clear()  # and hands out copies
+    assert store.load(NODE) == [PAIR] and store.load("other.py::test") == []
+    assert store.entries == {NODE: [PAIR]} and store.location(NODE) == "an in-memory store"
+    store.save(NODE, [])
+    assert store.entries == {}
+
+
+def test_an_engine_user_replays_and_keeps_failures_in_any_store():
+    store = InMemoryFailureStore()
+    first = falsify(pair_planner, budget=1000, iterations=500, seed=1)
+    store.save("pair", newest(updated(store.load("pair"), first), 20))
+    assert [entry.obstacles for entry in store.load("pair")] == [((4, 4), (4, 5))]
+    examples = [entry.example() for entry in replayed(store.load("pair"), 20)]
+    again = falsify(pair_planner, budget=1000, iterations=500, seed=2, examples=examples)
+    assert again.failure.origin == "database" and again.replays[0].seed == first.failure.seed
+    fixed = falsify(below, budget=1000, iterations=3, examples=examples)
+    store.save("pair", newest(updated(store.load("pair"), fixed), 20))
+    assert store.entries == {}  # the saved failure passed: dropped
+
+
+def test_saved_failures_live_in_an_in_memory_store():
+    store = InMemoryFailureStore()
+    store.save(NODE, [SavedFailure(((4, 4),), 3, "no_path", (5, 5)), PAIR])
+    with pytest.warns(DrtDatabaseWarning, match="dropped a saved failure of .* in an in-memory store: saved for a"):
+        saved = SavedFailures(store, NODE, make_settings(budget=1000))
+    assert store.load(NODE) == [PAIR]  # the other grid's entry was dropped from the store
+    saved.record(falsify(below, budget=1000, iterations=3, examples=saved.examples()))
+    assert store.entries == {}
+
+
+def test_the_read_only_wrapper_loads_and_never_writes(tmp_path):
+    directory = DirectoryFailureStore(tmp_path)
+    directory.save(NODE, [PAIR])
+    before = directory.path(NODE).read_bytes()
+    store = ReadOnlyFailureStore(directory)
+    assert store.load(NODE) == [PAIR] and store.location(NODE) == str(directory.path(NODE))
+    store.save(NODE, [])
+    store.save(NODE, [PAIR, SavedFailure(((1, 1),), 7, "budget", (9, 9))])
+    store.save("other.py::test", [PAIR])
+    assert directory.path(NODE).read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == [directory.path(NODE).name]
+
+    saved = SavedFailures(store, NODE, make_settings(budget=1000))
+    assert [example.seed for example in saved.examples()] == [123]
+    saved.record(falsify(below, budget=1000, iterations=3, examples=saved.examples()))
+    assert saved.examples() == [] and directory.path(NODE).read_bytes() == before  # dropped for this run only
+    with pytest.raises(TypeError, match="ReadOnlyFailureStore wraps a FailureStore, got"):
+        ReadOnlyFailureStore(tmp_path)
+
+
+def test_failure_database_is_the_directory_store():
+    assert FailureDatabase is DirectoryFailureStore and issubclass(FailureDatabase, FailureStore)
+    with pytest.raises(TypeError):
+        FailureStore()
+
+
+PLANNER = """
+import pytest
+from planners import below, pair_planner
+"""
+
+PAIR_TEST = """
+@pytest.mark.drt(budget=1000, iterations=500, seed={seed})
+def test_pair_{seed}(drt_scenarios):
+    drt_scenarios.check(pair_planner)
+"""
+REPLAYED = "verdict: no_path at saved failure #1 (replayed before the search)"
+
+
+def write_tests(pytester, *seeds):
+    share_planners(pytester)
+    pytester.makepyfile(test_pair=PLANNER + "".join(PAIR_TEST.format(seed=seed) for seed in seeds))
+
+
+def saved_files(directory):
+    """Every file under ``directory``, by name, with its bytes."""
+    return {path.name: path.read_bytes() for path in directory.iterdir()}
+
+
+def test_a_shared_directory_carries_failures_from_one_session_to_the_next(pytester, tmp_path_factory):
+    shared = tmp_path_factory.mktemp("team") / "drt-failures"  # outside the project; created on the first save
+    write_tests(pytester, 1)
+    first = pytester.runpytest("-p", "no:cacheprovider", f"--drt-database={shared}")  # no cache needed
+    first.assert_outcomes(failed=1)
+    first.stdout.fnmatch_lines([f"drt: base seed 0 (--drt-seed=0), failure database {shared}"])
+    store = DirectoryFailureStore(shared)
+    [entry] = store.load("test_pair.py::test_pair_1")
+    assert entry.obstacles == ((4, 4), (4, 5)) and list(shared.iterdir()) == [store.path("test_pair.py::test_pair_1")]
+
+    second = pytester.runpytest(f"--drt-database={shared}")  # a new session: replays from the directory
+    second.assert_outcomes(failed=1)
+    text = second.stdout.str()
+    assert "A saved failure layout still breaks the planner; the search did not run." in text and REPLAYED in text
+    line = f"regression (paste above the test): @pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={entry.seed})"
+    assert line in text
+    assert not (pytester.path / ".pytest_cache" / "d" / "pytest-drt").exists()  # not in pytest's cache
+    cache_only = pytester.runpytest()  # the default stays pytest's cache, where nothing was saved
+    assert REPLAYED not in cache_only.stdout.str()
+    assert (pytester.path / ".pytest_cache" / "d" / "pytest-drt").is_dir()
+
+
+def test_database_paths_are_relative_to_the_invocation_directory_or_the_rootdir(pytester, monkeypatch):
+    write_tests(pytester, 1)
+    pytester.makeini(
+        """
+        [pytest]
+        drt_database = ci/drt-failures
+        """
+    )
+    monkeypatch.chdir(pytester.mkdir("elsewhere"))
+    node = "test_pair.py::test_pair_1"
+    from_ini = pytester.runpytest(str(pytester.path / "test_pair.py"))
+    from_ini.assert_outcomes(failed=1)
+    ini_dir = pytester.path / "ci" / "drt-failures"  # beside the ini file, not under "elsewhere"
+    from_ini.stdout.fnmatch_lines([f"drt: base seed 0 (--drt-seed=0), failure database {ini_dir}"])
+    assert [path.name for path in ini_dir.iterdir()] == [DirectoryFailureStore(ini_dir).path(node).name]
+    from_command_line = pytester.runpytest(str(pytester.path / "test_pair.py"), "--drt-database=mine")
+    from_command_line.assert_outcomes(failed=1)  # the command line wins over the ini
+    assert REPLAYED not in from_command_line.stdout.str()
+    assert DirectoryFailureStore(pytester.path / "elsewhere" / "mine").load(node) != []
+
+
+@pytest.mark.parametrize("how", ["option", "ini"])
+def test_a_read_only_database_replays_and_never_writes(pytester, monkeypatch, how):
+    shared = pytester.path / "shared"
+    write_tests(pytester, 1)
+    pytester.runpytest("--drt-database=shared").assert_outcomes(failed=1)
+    before = saved_files(shared)
+    assert len(before) == 1
+    if how == "ini":
+        pytester.makeini("[pytest]\ndrt_database = shared\ndrt_database_readonly = true\n")
+        args = ()
+    else:
+        args = ("--drt-database=shared", "--drt-database-readonly")
+    write_tests(pytester, 1, 2)  # test_pair_2 is new: its failure is found by the search
+    result = pytester.runpytest(*args)
+    result.assert_outcomes(failed=2)
+    text = result.stdout.str()
+    assert f"failure database {shared} (read-only: failures are replayed, not saved)" in text
+    assert REPLAYED in text and "verdict: no_path at iteration" in text  # test_pair_2's, reported
+    assert saved_files(shared) == before  # no new file, the old one byte-identical
+
+    monkeypatch.setenv("FIXED", "1")  # the saved failure passes now: a writable database would drop it
+    pytester.runpytest(*args).assert_outcomes(passed=2)
+    assert saved_files(shared) == before
+
+
+def test_a_read_only_database_in_pytest_s_cache_replays_and_never_writes(pytester, monkeypatch):
+    write_tests(pytester, 1)
+    pytester.runpytest().assert_outcomes(failed=1)
+    cache = pytester.path / ".pytest_cache" / "d" / "pytest-drt"
+    before = saved_files(cache)
+    result = pytester.runpytest("--drt-database-readonly")
+    result.assert_outcomes(failed=1)
+    assert "failure database in pytest's cache (read-only: failures are replayed, not saved)" in result.stdout.str()
+    assert REPLAYED in result.stdout.str()
+    monkeypatch.setenv("FIXED", "1")  # passes now: a writable database would remove the file
+    pytester.runpytest("--drt-database-readonly").assert_outcomes(passed=1)
+    assert saved_files(cache) == before
+
+
+def test_xdist_workers_write_their_own_tests_files_in_the_database_directory(pytester):
+    pytest.importorskip("xdist")
+    write_tests(pytester, 0, 1, 2, 3)
+    result = pytester.runpytest_subprocess("-n", "2", "-p", "no:cacheprovider", "--drt-database=shared")
+    result.assert_outcomes(failed=4)
+    store = DirectoryFailureStore(pytester.path / "shared")
+    nodes = [f"test_pair.py::test_pair_{k}" for k in range(4)]
+    assert all([entry.obstacles for entry in store.load(node)] == [((4, 4), (4, 5))] for node in nodes)
+    assert sorted(saved_files(store.directory)) == sorted(store.path(node).name for node in nodes)
+
+
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (
+            ("--drt-no-db", "--drt-database=shared"),
+            "--drt-no-db cannot be used with --drt-database: --drt-no-db neither replays nor saves failures",
+        ),
+        (("--drt-database-readonly", "--drt-no-db"), "--drt-no-db cannot be used with --drt-database-readonly: "),
+        (
+            ("--drt-no-db", "--drt-database=x", "--drt-database-readonly"),
+            "--drt-no-db cannot be used with --drt-database and --drt-database-readonly: ",
+        ),
+        (("--drt-database=afile",), "--drt-database=afile: {path}/afile is a regular file, not a directory: give a"),
+        (("--drt-database=afile/db",), "--drt-database=afile/db: {path}/afile/db cannot be used (Not a directory)"),
+        (("--drt-database=null",), "--drt-database=null: {path}/null is a character device, not a directory"),
+    ],
+    ids=["no-db-and-database", "no-db-and-readonly", "no-db-and-both", "a-file", "below-a-file", "a-device"],
+)
+def test_database_options_that_cannot_work_are_usage_errors(pytester, args, expected):
+    write_tests(pytester, 1)
+    (pytester.path / "afile").write_text("x")
+    (pytester.path / "null").symlink_to(os.devnull)
+    result = pytester.runpytest(*args)
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert expected.format(path=pytester.path) in result.stderr.str()
+    assert (pytester.path / "afile").read_text() == "x" and not (pytester.path / "x").exists()
+
+
+@pytest.mark.parametrize(
+    "ini, expected",
+    [
+        ("drt_database = afile", "ini option drt_database = 'afile' is not allowed: {path}/afile is a regular file"),
+        ("drt_database_readonly = maybe", "ini option drt_database_readonly = 'maybe' is not allowed: it must be true"),
+    ],
+)
+def test_bad_database_ini_options_are_usage_errors(pytester, ini, expected):
+    write_tests(pytester, 1)
+    (pytester.path / "afile").write_text("x")
+    pytester.makeini(f"[pytest]\n{ini}\n")
+    result = pytester.runpytest()
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    assert expected.format(path=pytester.path) in result.stderr.str()
+
+
+def test_no_db_wins_over_the_ini_database_settings(pytester):
+    write_tests(pytester, 1)
+    pytester.makeini("[pytest]\ndrt_database = shared\ndrt_database_readonly = true\n")
+    result = pytester.runpytest("--drt-no-db")
+    result.assert_outcomes(failed=1)
+    assert "failure database" not in result.stdout.str() and not (pytester.path / "shared").exists()

@@ -9,6 +9,7 @@ import json
 import os
 
 import pytest
+from helpers import share_planners
 
 from pytest_drt.database import MAX_BYTES, FailureDatabase
 
@@ -19,15 +20,7 @@ NODE = "test_pair.py::test_pair"
 
 PLANNER = """
 import pytest
-
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
-
-def pair_planner(scenario):
-    # fails exactly when cells (4, 4) and (4, 5) both hold obstacles
-    return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else below(scenario)
+from planners import below, pair_planner
 """
 
 TEST = """
@@ -38,6 +31,7 @@ def test_pair(drt_scenarios):
 
 
 def write(pytester, settings="", body=TEST):
+    share_planners(pytester)
     pytester.makepyfile(test_pair=PLANNER + body.format(settings=settings))
 
 

@@ -10,10 +10,11 @@ import stat
 import numpy as np
 import pytest
 
+from pytest_drt import files
 from pytest_drt.oracle import judge
+from pytest_drt.outcome import PATH_POINTS, TEXT_CAP, cap_text, drawn_path, scenario_data
 from pytest_drt.plugin import reporting
 from pytest_drt.records import ScenarioRecord, TrialRecord
-from pytest_drt.report.data import PATH_POINTS, TEXT_CAP, cap_text, drawn_path, scenario_data
 from pytest_drt.scenario import Workspace
 from pytest_drt.settings import make_settings
 
@@ -21,10 +22,7 @@ OPTIONS = ("--drt-report", "--drt-report-json")
 
 PASSING = """
 import pytest
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
+from planners import below, straight
 
 @pytest.mark.drt(budget=250, iterations=5)
 def test_passes(drt_scenarios):
@@ -34,7 +32,7 @@ def test_passes(drt_scenarios):
 FAILING = """
 @pytest.mark.drt(budget=130, iterations=5)
 def test_collides(drt_scenarios):
-    drt_scenarios.check(lambda scenario: [scenario.start, scenario.goal])
+    drt_scenarios.check(straight)
 """
 
 
@@ -57,7 +55,7 @@ def assert_refused_at_start(result, option, given, what):
 
 @pytest.mark.skipif(not os.path.exists("/dev/null"), reason="needs /dev/null")
 @pytest.mark.parametrize("option", OPTIONS)
-def test_dev_null_is_refused_at_start_and_stays_a_device(pytester, dev_null, option):
+def test_dev_null_is_refused_at_start_and_stays_a_device(pytester, shared_planners, dev_null, option):
     pytester.makepyfile(test_drt=PASSING)
     result = pytester.runpytest(f"{option}={dev_null}", "--drt-no-db")
     assert_refused_at_start(result, option, dev_null, "a character device")
@@ -66,7 +64,7 @@ def test_dev_null_is_refused_at_start_and_stays_a_device(pytester, dev_null, opt
 
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
 @pytest.mark.parametrize("option", OPTIONS)
-def test_a_fifo_is_refused_at_start(pytester, option):
+def test_a_fifo_is_refused_at_start(pytester, shared_planners, option):
     pytester.makepyfile(test_drt=PASSING)
     os.mkfifo(pytester.path / "pipe")
     result = pytester.runpytest(f"{option}=pipe", "--drt-no-db")
@@ -75,7 +73,7 @@ def test_a_fifo_is_refused_at_start(pytester, option):
 
 
 @pytest.mark.parametrize("option", OPTIONS)
-def test_a_directory_is_refused_at_start(pytester, option):
+def test_a_directory_is_refused_at_start(pytester, shared_planners, option):
     pytester.makepyfile(test_drt=PASSING)
     pytester.mkdir("out")
     result = pytester.runpytest(f"{option}=out", "--drt-no-db")
@@ -84,7 +82,7 @@ def test_a_directory_is_refused_at_start(pytester, option):
 
 
 @pytest.mark.skipif(not hasattr(socket, "AF_UNIX"), reason="needs Unix sockets")
-def test_a_socket_is_refused_at_start(pytester):
+def test_a_socket_is_refused_at_start(pytester, shared_planners):
     pytester.makepyfile(test_drt=PASSING)
     with socket.socket(socket.AF_UNIX) as listening:
         listening.bind("s.sock")  # relative: pytester runs in its directory, and socket paths are short
@@ -93,7 +91,7 @@ def test_a_socket_is_refused_at_start(pytester):
 
 
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
-def test_a_symlink_is_written_through_to_its_target_but_never_to_a_fifo(pytester):
+def test_a_symlink_is_written_through_to_its_target_but_never_to_a_fifo(pytester, shared_planners):
     """The documented choice: a symlink is followed, the report replaces its target (a regular
     file, or none yet) and the link stays; a link to something else is refused like the thing."""
     pytester.makepyfile(test_drt=PASSING)
@@ -141,7 +139,7 @@ def test_write_leaves_no_temporary_file_and_never_writes_through_one(tmp_path, m
     bystander = tmp_path / "bystander"
     bystander.write_text("keep")
     names = iter(["taken", "free"])
-    monkeypatch.setattr(reporting.secrets, "token_hex", lambda size: next(names))
+    monkeypatch.setattr(files.secrets, "token_hex", lambda size: next(names))
     (tmp_path / ".report.json.taken.tmp").symlink_to(bystander)  # the first temporary name is taken
     reporting._write(report, "new")
     assert report.read_text() == "new" and bystander.read_text() == "keep"
@@ -161,6 +159,7 @@ def test_zz_sabotage():
 """
 
 
+@pytest.mark.usefixtures("shared_planners")
 @pytest.mark.parametrize("how", ["remove", "fifo"])
 @pytest.mark.parametrize("failing", [False, True], ids=["all-pass", "one-fails"])
 def test_a_report_that_cannot_be_written_at_the_end_is_said_after_the_summary(pytester, monkeypatch, how, failing):
@@ -197,11 +196,11 @@ def test_a_report_that_cannot_be_written_at_the_end_is_said_after_the_summary(py
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
-def test_a_full_disk_at_the_end_is_said_after_the_summary(pytester, monkeypatch):
+def test_a_full_disk_at_the_end_is_said_after_the_summary(pytester, shared_planners, monkeypatch):
     """Writing the temporary file fails as on a full disk: /dev/full stands in for it."""
     pytester.makepyfile(test_drt=PASSING + FAILING)
     temporary = pytester.path / ".report.json.tmp"
-    monkeypatch.setattr(reporting, "_temporary", lambda target: (temporary, os.open("/dev/full", os.O_WRONLY)))
+    monkeypatch.setattr(files, "_temporary", lambda target: (temporary, os.open("/dev/full", os.O_WRONLY)))
     result = pytester.runpytest("--drt-report-json=report.json", "--drt-no-db")
     assert result.ret == pytest.ExitCode.TESTS_FAILED
     lines = result.stdout.lines
