@@ -44,6 +44,9 @@ _EXPORTS = {
     "judge": "oracle",
     "Result": "result",
     "failure_message": "message",
+    "register_strategy": "strategy_registry",
+    "Strategy": "strategies",
+    "SearchStrategy": "strategies",
 }
 
 _SUBMODULES = ("ompl",)
@@ -65,8 +68,10 @@ __all__ = [
     "Runner",
     "Scenario",
     "ScenarioRecord",
+    "SearchStrategy",
     "Settings",
     "SettingsError",
+    "Strategy",
     "Trial",
     "TrialRecord",
     "Verdict",
@@ -78,6 +83,7 @@ __all__ = [
     "falsify",
     "judge",
     "make_settings",
+    "register_strategy",
     "run_campaign",
 ]
 
@@ -90,6 +96,8 @@ if TYPE_CHECKING:
     from .runner import Call, InProcessRunner, Runner, Trial, call_planner
     from .scenario import Circle, Example, Occupancy, Scenario, Workspace
     from .settings import DrtVacuousWarning, Settings, SettingsError, make_settings
+    from .strategies import SearchStrategy, Strategy
+    from .strategy_registry import register_strategy
     from .worker import PlannerNotPicklable, WorkerRunner
 
 

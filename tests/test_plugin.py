@@ -3,21 +3,16 @@ import sys
 import textwrap
 
 import pytest
-from helpers import failure_text
+from helpers import failure_text, share_planners
 
 PLANNERS = """
 import pytest
-
-def straight(scenario):
-    return [scenario.start, scenario.goal]
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
+from planners import below, straight
 """
 
 
 def write(pytester: pytest.Pytester, body: str, name: str = "test_planner") -> None:
+    share_planners(pytester)
     pytester.makepyfile(**{name: PLANNERS + textwrap.dedent(body)})
 
 

@@ -1,84 +1,27 @@
-"""The ``drt_scenarios`` fixture's object, and the glue between a test and its saved failures."""
+"""The ``drt_scenarios`` fixture and the object it gives a test: one campaign per ``check()``,
+its result handed to the sinks (report, failure database, JUnit, other plugins' hooks)."""
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import pytest
 
 from ..settings import Settings
+from .keys import CAMPAIGNS_KEY, CONFIG_KEY, DASK_KEY, EXAMPLES_KEY, SETTINGS_KEY
+from .markers import marker_options
+from .options import OPTION_DASK, rerun_hint
+from .progress import ProgressDisplay
+from .saved import SavedFailures, failure_store
+from .sinks import DatabaseSink, HookSink, JUnitSink, ReportSink, Sink
 
 if TYPE_CHECKING:
-    from ..database import FailureDatabase, SavedFailure
+    from ..executors import DaskSession
     from ..result import Result
     from ..scenario import Example
-    from .sinks import Sink
 
-
-class DrtDatabaseWarning(pytest.PytestWarning):
-    """A file of the failure database could not be used and was ignored."""
-
-
-class SavedFailures:
-    """This test's entries in the failure database: loaded when the fixture starts, updated after
-    each campaign (so an interrupted session keeps what it found). At most ``max_saved`` of them
-    are replayed, the newest first, and at most ``max_saved`` are kept."""
-
-    def __init__(self, database: FailureDatabase, nodeid: str, settings: Settings) -> None:
-        from ..database import DatabaseProblem
-        from ..scenario import Workspace
-
-        self.database = database
-        self.nodeid = nodeid
-        self.max_saved = settings.max_saved
-        self.entries: list[SavedFailure] = []
-        """Oldest first, as in the file."""
-        try:
-            loaded = database.load(nodeid)
-        except DatabaseProblem as problem:
-            _warn(f"ignored: {problem}")
-            loaded = []
-        workspace = Workspace.from_settings(settings)
-        for entry in loaded:
-            try:
-                if entry.grid != settings.grid:
-                    raise ValueError(f"saved for a {entry.grid} grid, the test now has {settings.grid}")
-                workspace.matrix(entry.obstacles)
-            except ValueError as error:
-                _warn(f"dropped a saved failure of {nodeid} in {database.path(nodeid)}: {error}")
-                continue
-            self.entries.append(entry)
-        if len(self.entries) != len(loaded):
-            self.save(self.entries)
-
-    def examples(self) -> list[Example]:
-        """The saved failures to replay: the newest ``max_saved``, newest first."""
-        from ..database import replayed
-
-        return [entry.example() for entry in replayed(self.entries, self.max_saved)]
-
-    def record(self, result: Result) -> None:
-        from ..database import updated
-
-        self.save(updated(self.entries, result))
-
-    def save(self, entries: list[SavedFailure]) -> None:
-        """Write ``entries`` (oldest first), the newest ``max_saved`` of them; warn if that fails."""
-        from ..database import DatabaseProblem, newest
-
-        entries = newest(entries, self.max_saved)
-        try:
-            self.database.save(self.nodeid, entries)
-        except (OSError, DatabaseProblem) as error:
-            _warn(f"could not save failures of {self.nodeid} in {self.database.path(self.nodeid)}: {error}")
-            return
-        self.entries = entries
-
-
-def _warn(text: str) -> None:
-    warnings.warn(DrtDatabaseWarning(f"pytest-drt failure database: {text}"), stacklevel=3)
+FIXTURE = "drt_scenarios"
 
 
 class DrtScenarios:
@@ -91,9 +34,9 @@ class DrtScenarios:
         examples: list[Example],
         saved: SavedFailures | None,
         sinks: list[Sink],
-        compare: str | None = None,
-        progress: Callable[[Any], None] | None = None,
-        dask: Any = None,
+        compare: str | None,
+        progress: ProgressDisplay,
+        dask: DaskSession | None = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -123,8 +66,8 @@ class DrtScenarios:
         """
         __tracebackhide__ = True
         self.checked = True
-        from ..campaign import compare_with_random, make_runner, partial_result, run_campaign
-        from ..message import failure_message
+        from ..campaign import compare_with_random, make_runner, run_campaign
+        from ..message import failure_text
         from ..worker import PlannerNotPicklable
 
         if not callable(planner):
@@ -140,28 +83,67 @@ class DrtScenarios:
         except PlannerNotPicklable as error:
             pytest.fail(f"usage error: {error}", pytrace=False)
         try:
-            result = run_campaign(runner, self.settings, replays, self._progress)
-        except BaseException as stopped:  # Ctrl-C, SIGTERM, pytest-timeout: nothing found is lost
-            partial = partial_result(stopped)  # what the campaign found before it stopped
-            if partial is not None:
-                from .stopping import signals_held
-
-                with signals_held():
-                    self._keep(partial)
-            raise
+            result = run_campaign(runner, self.settings, replays, self._progress, on_stopped=self._keep_stopped)
         finally:
-            finish = getattr(self._progress, "finish", None)
-            if finish is not None:
-                finish()
-        self._keep(result)
+            self._progress.finish()
+        data = self._keep(result)
         if self._compare == "random" and result.history:
             self._keep(compare_with_random(runner, result), "comparison")
         if not result.passed:
-            pytest.fail(failure_message(result, rerun=self.rerun), pytrace=False)
+            pytest.fail(failure_text(data), pytrace=False)
         return result
 
-    def _keep(self, result: Result, role: str = "main") -> None:
-        """Hand a finished (or stopped) campaign to the sinks: report, database, JUnit."""
+    def _keep_stopped(self, partial: Result) -> None:
+        """Ctrl-C, SIGTERM, pytest-timeout: what the campaign found before it stopped is not lost."""
+        from .stopping import signals_held
+
+        with signals_held():
+            self._keep(partial)
+
+    def _keep(self, result: Result, role: str = "main") -> dict[str, Any]:
+        """Turn a finished (or stopped) campaign into plain data, once, and hand both to the sinks:
+        report, JUnit, database, other plugins' hooks."""
+        from ..outcome import campaign_data
+
         self.results.append(result)
+        data = campaign_data(result, role, rerun=self.rerun)
         for sink in self.sinks:
-            sink.receive(result, role)
+            sink.receive(result, data, role)
+        return data
+
+
+@pytest.fixture
+def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
+    """This test's DRT campaign, set by its ``@pytest.mark.drt`` marker: ``drt_scenarios.check(planner)``."""
+    item = request.node
+    settings = item.stash.get(SETTINGS_KEY, None)
+    if settings is None:
+        pytest.fail(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker", pytrace=False)
+    drt = request.config.stash[CONFIG_KEY]
+    store = failure_store(drt)
+    saved = None if store is None else SavedFailures(store, item.nodeid, settings)
+    campaigns: list[dict[str, Any]] = []
+    item.stash[CAMPAIGNS_KEY] = campaigns
+    rerun = rerun_hint(item.nodeid, "seed" in marker_options(item), drt)
+    sinks: list[Sink] = [ReportSink(campaigns), JUnitSink(item.user_properties)]
+    if saved is not None:
+        sinks.append(DatabaseSink(saved))
+    sinks.append(HookSink(item))
+    progress = ProgressDisplay(request.config, item.nodeid)
+    dask = dask_session(request.config) if drt.dask else None
+    return DrtScenarios(settings, rerun, item.stash[EXAMPLES_KEY], saved, sinks, drt.compare, progress, dask)
+
+
+def dask_session(config: pytest.Config) -> DaskSession:
+    """The session's Dask client, connected on the first drt test that needs it (closed at unconfigure)."""
+    session = config.stash.get(DASK_KEY, None)
+    if session is None:
+        from ..executors import DaskSession
+
+        drt = config.stash[CONFIG_KEY]
+        try:
+            session = DaskSession(str(drt.dask))
+        except (ImportError, OSError) as error:
+            raise pytest.UsageError(f"{OPTION_DASK}={drt.dask}: {error}") from None
+        config.stash[DASK_KEY] = session
+    return session

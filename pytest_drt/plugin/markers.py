@@ -8,15 +8,45 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 from ..seeds import campaign_seed, example_seed
-from ..settings import Settings, SettingsError, check_names, make_settings, strategy_defaults
+from ..settings import (
+    INI_PREFIX,
+    REQUIRED,
+    SETTINGS,
+    Setting,
+    Settings,
+    SettingsError,
+    check_names,
+    make_settings,
+    strategy_defaults,
+)
 
 if TYPE_CHECKING:
     from ..scenario import Example
 
 MARKER = "drt"
 EXAMPLE_MARKER = "drt_example"
-INI_PREFIX = "drt_"
 EXAMPLE_SHAPE = "obstacles=[(row, col), ...], a list of pairs of whole numbers, and optionally seed=N (N >= 0)"
+
+
+def _keyword(entry: Setting) -> str:
+    """``name=default`` as the marker's help writes it."""
+    if entry.default is REQUIRED or entry.default_text:
+        return f"{entry.name}=..."
+    if entry.name == "fail_on":
+        return f"{entry.name}=(every failing kind)"
+    value = entry.default
+    return f"{entry.name}={value:g}" if isinstance(value, float) else f"{entry.name}={value!r}"
+
+
+MARKER_HELP = (
+    f"{MARKER}({', '.join(_keyword(entry) for entry in SETTINGS.values())}): run a Dynamic Random Testing "
+    "campaign through the drt_scenarios fixture (pytest-drt)"
+)
+"""``pytest --markers``: every keyword of the drt marker, with its default."""
+EXAMPLE_MARKER_HELP = (
+    f"{EXAMPLE_MARKER}(obstacles=[(row, col), ...], seed=N): replay this obstacle layout with planner seed N "
+    "before the drt search; stackable, replayed as written (pytest-drt)"
+)
 
 
 def usage(item: pytest.Item, text: str) -> pytest.UsageError:

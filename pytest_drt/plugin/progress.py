@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import pytest
 
 if TYPE_CHECKING:
-    from ..campaign import Progress
+    from ..progress import Progress
 
 QUIET_SECONDS = 2.0
 """A campaign shows its progress once it has run this long."""

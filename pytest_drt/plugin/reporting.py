@@ -7,13 +7,12 @@ from __future__ import annotations
 
 import json
 import os
-import secrets
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-from ..files import not_regular
+from ..files import not_regular, write_atomically
 
 REPORT_ATTRIBUTE = "drt_json"
 """Name of the test report attribute carrying a drt test's campaigns as a JSON string."""
@@ -197,31 +196,10 @@ def _write(path: Path, text: str) -> None:
     (:class:`NotRegularFile`). Raises OSError; the temporary file does not outlive a failure."""
     target = report_target(path)
     _refuse_not_regular(target)
-    temporary, descriptor = _temporary(target)
-    try:
-        with os.fdopen(descriptor, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        _refuse_not_regular(target)
-        os.replace(temporary, target)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
+    write_atomically(target, text, before_rename=lambda: _refuse_not_regular(target))
 
 
 def _refuse_not_regular(target: Path) -> None:
     what = not_regular(target)
     if what is not None:
         raise NotRegularFile(f"{target} is {what}, not a regular file: left as it is")
-
-
-def _temporary(target: Path) -> tuple[Path, int]:
-    """A new empty file next to ``target``, open for writing (its name and descriptor), with the
-    mode a new file gets (0o666 less the umask). Created exclusively (O_EXCL): a name that exists,
-    even as a dangling symlink, is never written through."""
-    for _ in range(10):
-        temporary = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
-        try:
-            return temporary, os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-        except FileExistsError:
-            continue
-    raise FileExistsError(f"no free temporary name next to {target}")

@@ -1,4 +1,5 @@
-"""Where a finished campaign goes: the report, the failure database and JUnit, as listeners.
+"""Where a finished campaign goes: the report, the failure database, JUnit and other plugins'
+``pytest_drt_campaign_finished`` hooks, as listeners.
 
 The ``drt_scenarios`` fixture runs a campaign through the engine and hands every result, with its
 role (``"main"``: the test's own campaign; ``"comparison"``: the random-testing one beside it), to
@@ -9,28 +10,29 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Protocol
 
+from ..wording import number
+
 if TYPE_CHECKING:
+    import pytest
+
     from ..result import Result
-    from .fixture import SavedFailures
+    from .saved import SavedFailures
 
 
 class Sink(Protocol):
-    def receive(self, result: Result, role: str) -> None:
-        """Take one finished (or stopped) campaign."""
+    def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
+        """Take one finished (or stopped) campaign: its result and its plain data (built once)."""
         ...
 
 
 class ReportSink:
     """The campaigns as report data: carried to the session's reports on the test report."""
 
-    def __init__(self, campaigns: list[dict[str, Any]], rerun: str) -> None:
+    def __init__(self, campaigns: list[dict[str, Any]]) -> None:
         self.campaigns = campaigns
-        self.rerun = rerun
 
-    def receive(self, result: Result, role: str) -> None:
-        from ..report.data import campaign_data
-
-        self.campaigns.append(campaign_data(result, role, rerun=self.rerun))
+    def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
+        self.campaigns.append(data)
 
 
 class DatabaseSink:
@@ -39,7 +41,7 @@ class DatabaseSink:
     def __init__(self, saved: SavedFailures) -> None:
         self.saved = saved
 
-    def receive(self, result: Result, role: str) -> None:
+    def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
         if role == "main":
             self.saved.record(result)
 
@@ -51,22 +53,31 @@ class JUnitSink:
     def __init__(self, properties: list[tuple[str, object]]) -> None:
         self.properties = properties
 
-    def receive(self, result: Result, role: str) -> None:
+    def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
         if role != "main":
             return
-        from ..report.data import longest
-
-        path = longest(result.history)
-        failure = result.failure
+        longest, failure, budget = data["longest"], data["failure"], data["settings"]["budget"]
         self.properties += [
-            ("drt_scenarios", len(result.history)),
-            ("drt_worst_length", "" if path is None else f"{path.length:.6g}"),
-            ("drt_budget", f"{result.settings.budget:g}"),
-            ("drt_verdict", "ok" if failure is None else failure.kind),
+            ("drt_scenarios", data["scenarios"]),
+            ("drt_worst_length", "" if longest is None else f"{longest['length']:.6g}"),
+            ("drt_budget", number(budget)),
+            ("drt_verdict", "ok" if failure is None else failure["kind"]),
         ]
-        reproduction = result.reproduction
-        if reproduction is not None and reproduction.confirmation is not None:
-            confirmation = reproduction.confirmation
-            self.properties.append(("drt_confirmed", f"{confirmation.failures}/{confirmation.runs}"))
-        if result.waived:
-            self.properties.append(("drt_waived", len(result.waived)))
+        reported = [reproduction for reproduction in data["reproductions"] if not reproduction["waived"]]
+        confirmation = reported[0]["confirmation"] if reported else None
+        if confirmation is not None:
+            self.properties.append(("drt_confirmed", f"{confirmation['failures']}/{confirmation['runs']}"))
+        waived = sum(reproduction["waived"] for reproduction in data["reproductions"])
+        if waived:
+            self.properties.append(("drt_waived", waived))
+
+
+class HookSink:
+    """The test's own campaigns to other plugins: ``pytest_drt_campaign_finished(item, result)``."""
+
+    def __init__(self, item: pytest.Item) -> None:
+        self.item = item
+
+    def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
+        if role == "main":
+            self.item.config.hook.pytest_drt_campaign_finished(item=self.item, result=result)

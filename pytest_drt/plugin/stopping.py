@@ -28,6 +28,9 @@ from typing import Any
 
 import pytest
 
+SPOOL = "drt_spool"
+"""workerinput key: the directory where pytest-xdist workers leave an interrupted test's campaigns."""
+
 HANDLERS_KEY = pytest.StashKey[dict[int, Any]]()
 
 GRACE_SECONDS = 1.0
@@ -92,17 +95,15 @@ def signals_held() -> Iterator[None]:
 
 def spool_unfinished(config: pytest.Config, unfinished: list[tuple[str, list[dict[str, Any]]]]) -> None:
     """In a pytest-xdist worker: leave the stopped tests' campaigns for the controller."""
-    from . import SPOOL
-
     directory = getattr(config, "workerinput", {}).get(SPOOL)
     if not directory:
         return
+    from ..files import write_atomically
+
     path = Path(directory) / f"worker-{os.getpid()}.json"
-    temporary = path.with_suffix(".tmp")
     entries = [{"nodeid": nodeid, "campaigns": campaigns} for nodeid, campaigns in unfinished]
     with contextlib.suppress(OSError):
-        temporary.write_text(json.dumps(entries, allow_nan=False), encoding="utf-8")
-        os.replace(temporary, path)
+        write_atomically(path, json.dumps(entries, allow_nan=False))
 
 
 def read_spool(directory: Path) -> list[dict[str, Any]]:
