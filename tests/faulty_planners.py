@@ -11,11 +11,7 @@ import threading
 import time
 
 import numpy as np
-
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+from planners import below
 
 
 def segfaults(scenario):
@@ -47,6 +43,13 @@ def sleeps_forever(scenario):
     if scenario.matrix[4, 4]:
         time.sleep(10_000)
     return below(scenario)
+
+
+def says_its_pid_and_sleeps_forever(scenario):
+    """Prints its worker's process id on every call (so a test can tell which worker made it),
+    then sleeps forever with (4, 4)."""
+    print(f"pid {os.getpid()}", flush=True)
+    return sleeps_forever(scenario)
 
 
 def spins_forever(scenario):

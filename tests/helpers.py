@@ -1,15 +1,19 @@
-"""Planners and helpers shared by the tests."""
+"""Helpers shared by the tests (the planners they share are in planners.py)."""
+
+from pathlib import Path
+
+SHARED = ("planners.py", "faulty_planners.py")
+"""The planner modules of tests/ that the test files pytester writes may import."""
 
 
-def below(scenario):
-    """Along the region's lowest edge: never collides; length 200 on the default region."""
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    ymin = scenario.bounds[1]
-    return [(x0, y0), (x0, ymin), (x1, ymin), (x1, y1)]
-
-
-def straight(scenario):
-    return [scenario.start, scenario.goal]
+def share_planners(pytester):
+    """Copy tests/planners.py and tests/faulty_planners.py beside the test files pytester writes,
+    so that those files can ``from planners import below`` (and ``from faulty_planners import
+    exits_0``) in in-process runs, subprocess runs, pytest-xdist workers and isolated workers."""
+    here = Path(__file__).parent
+    for name in SHARED:
+        (pytester.path / name).write_text((here / name).read_text())
+    return pytester
 
 
 def failure_text(result):

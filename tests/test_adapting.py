@@ -3,8 +3,6 @@
 import importlib.util
 import math
 import random
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
@@ -273,20 +271,13 @@ def test_bad_occupancy_arguments_say_what_is_allowed(arguments, message):
         full(workspace()).occupancy(*arguments)
 
 
-def test_occupancy_takes_milliseconds():
+def test_occupancy_of_a_full_map_at_the_benchmarks_resolutions():
+    """What they cost is a benchmark's figure, not an assertion: python benchmarks/throughput.py."""
     scenario = full(workspace())  # 81 obstacles
-
-    def seconds(resolution):
-        runs = []
-        for _ in range(5):
-            begin = time.perf_counter()
-            scenario.occupancy(resolution)
-            runs.append(time.perf_counter() - begin)
-        return statistics.median(runs)
-
-    assert scenario.occupancy(0.5).shape == (200, 200)
-    assert seconds(0.5) < 0.02  # about 0.6 ms on a laptop
-    assert seconds(0.1) < 0.5  # about 14 ms
+    for resolution, side in ((0.5, 200), (0.1, 1000)):
+        occupancy = scenario.occupancy(resolution)
+        assert occupancy.shape == (side, side) and occupancy.free[occupancy.start] and occupancy.free[occupancy.goal]
+        assert occupancy.blocked[occupancy.cell(*scenario.workspace.centres[4, 4])]  # an obstacle's centre is blocked
 
 
 def test_the_grid_astar_adapter_never_gives_up_and_meets_115():

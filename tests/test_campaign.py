@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import below, straight
+from planners import below, straight
 
 from pytest_drt import SettingsError, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
@@ -184,9 +184,13 @@ def test_a_campaign_of_chains_stopped_in_a_later_chain_keeps_the_finished_chains
             raise stop("stopped in chain 1")
         return below(scenario)
 
+    kept = []
     with pytest.raises(stop) as caught:
-        falsify(stopped_in_chain_1, budget=250, iterations=4, chains=3, shrink=False, confirm=0)
-    partial = caught.value.drt_result  # one attribute, whatever stopped the campaign
+        falsify(stopped_in_chain_1, budget=250, iterations=4, chains=3, shrink=False, confirm=0, on_stopped=kept.append)
+    (partial,) = kept  # heard once, whatever stopped the campaign; the exception itself is left as it was
+    assert not hasattr(caught.value, "drt_result")
+    if stop is KeyboardInterrupt:
+        assert caught.value.result is partial
     finished = [(0, iteration) for iteration in range(1, 5)]
     assert [(record.chain, record.iteration) for record in partial.history] == [*finished, (1, 1), (1, 2)]
     assert partial.interrupted and partial.settings.chains == 3
@@ -203,7 +207,7 @@ def test_settings_are_validated():
 def test_to_dict_is_the_reports_campaign_format_with_every_scenario():
     import jsonschema
 
-    from pytest_drt.report.data import campaign_data
+    from pytest_drt.outcome import campaign_data
 
     result = falsify(straight, budget=130, iterations=6, explore=True, grid=(4, 3))
     data = json.loads(json.dumps(result.to_dict()))
@@ -220,7 +224,31 @@ def test_to_dict_is_the_reports_campaign_format_with_every_scenario():
     )
 
 
-def test_failure_message_is_deterministic():
-    first = failure_message(falsify(straight, budget=130, iterations=20, seed=3))
-    assert first == failure_message(falsify(straight, budget=130, iterations=20, seed=3))
-    assert "seed=3" in first
+def round_4_4(scenario):
+    """Straight, or along the bottom edge when cell (4, 4) holds an obstacle: the verdicts ok,
+    collision (another obstacle in row 4) and budget (length 200 against a budget of 150)."""
+    return below(scenario) if scenario.matrix[4, 4] else straight(scenario)
+
+
+def campaign_and_message(seed):
+    """A campaign of several failing kinds, what it found (timings aside), and its message."""
+    result = falsify(round_4_4, budget=150, iterations=20, explore=True, initial=0.2, confirm=5, seed=seed)
+    found = (
+        [(r.iteration, r.seed, r.kind, r.length, r.matrix.tolist()) for r in result.history],
+        [(r.kind, r.layout.cells, r.layout.seed, r.minimal.calls, r.confirmation.kinds) for r in result.reproductions],
+    )
+    return result, found, failure_message(result)
+
+
+def test_the_same_seed_gives_the_same_campaign_and_message_and_another_seed_another():
+    result, found, message = campaign_and_message(3)
+    assert {"ok", "collision", "budget"} <= {record.kind for record in result.history}
+    assert campaign_and_message(3)[1:] == (found, message)
+    assert "falsify(planner, budget=150, seed=3, ...)" in message
+    for reproduction in result.reproductions:  # the message is this campaign's, not a constant text
+        cells, seed = list(reproduction.layout.cells), reproduction.layout.seed
+        assert f"@pytest.mark.drt_example(obstacles={cells}, seed={seed})" in message
+    _, other, other_message = campaign_and_message(4)
+    assert [scenario[-1] for scenario in other[0]] != [scenario[-1] for scenario in found[0]]  # other matrices
+    assert other_message != message
+    assert "falsify(planner, budget=150, seed=4, ...)" in other_message

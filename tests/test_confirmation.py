@@ -3,7 +3,7 @@
 import random
 
 import pytest
-from helpers import below
+from planners import below
 
 from pytest_drt import Example, SettingsError, failure_message, falsify
 from pytest_drt.seeds import confirmation_seed
@@ -49,7 +49,7 @@ def test_confirmation_uses_fresh_seeds_and_replans_the_own_seed_once():
 
 
 def test_the_paper_example_rate_reads_as_the_issue_says():
-    from pytest_drt.message import rate_text
+    from pytest_drt.wording import rate_text
 
     assert rate_text(7, 20, "fresh seeds") == "7 of 20 fresh seeds (35 %, 95 % CI 15-59 %)"
 

@@ -11,6 +11,7 @@ import pytest
 
 from pytest_drt import PlannerNotPicklable, WorkerRunner, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted, make_runner
+from pytest_drt.reproduction import CONFIRM_BATCH
 from pytest_drt.runner import OUTPUT_LINES, Call, InProcessRunner
 from pytest_drt.scenario import Workspace
 from pytest_drt.settings import make_settings
@@ -160,17 +161,41 @@ def test_max_time_ends_the_campaign_with_what_it_found():
     assert "stopped at max_time=0.5s" in failure_message(result)
 
 
-def test_max_time_stops_shrinking_and_confirmation_too():
-    def slow_pair(scenario):
-        time.sleep(0.03)
-        return None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else faulty.below(scenario)
+def slow_after_the_failure(seconds):
+    """A planner with no path when (4, 4) and (4, 5) hold obstacles, quick but for the first call
+    after its first failure (the first call of shrinking, or of confirmation with shrink=False),
+    which sleeps ``seconds``: the campaign's time limit falls in that phase, whatever the machine."""
+    calls = []
 
-    result = falsify(slow_pair, budget=1000, iterations=500, seed=4, max_time=0.4)
-    assert result.stopped == "max_time" and not result.passed
+    def planner(scenario):
+        if calls and calls[-1] is None and None not in calls[:-1]:
+            time.sleep(seconds)
+        answer = None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else faulty.below(scenario)
+        calls.append(answer)
+        return answer
+
+    return planner
+
+
+def test_max_time_stops_shrinking():
+    result = falsify(slow_after_the_failure(0.5), budget=1000, iterations=500, seed=4, max_time=0.5)
+    assert result.stopped == "max_time" and not result.passed and result.failure.kind == "no_path"
+    assert result.minimal.bound == "max_time" and result.minimal.calls == 1  # the sleeping call, then no more
+    assert result.minimal.cells == result.failure.cells  # cut short before anything was removed
+    assert result.reproduction.confirmation is None  # no time left to confirm
+    message = failure_message(result)
+    assert "shrinking stopped at the campaign's max_time=0.5s" in message
+    assert "note: the campaign stopped at max_time=0.5s" in message
+
+
+def test_max_time_stops_confirmation():
+    result = falsify(slow_after_the_failure(0.5), budget=1000, iterations=500, seed=4, max_time=0.5, shrink=False)
+    assert result.stopped == "max_time" and not result.passed and result.minimal is None
     confirmation = result.reproduction.confirmation
-    cut_short = result.minimal.bound == "max_time" or confirmation is None or confirmation.runs < 20
-    assert cut_short  # shrinking or confirmation ended at the time limit
-    assert "note: the campaign stopped at max_time=0.4s" in failure_message(result)
+    assert confirmation.runs == CONFIRM_BATCH - 1 < result.settings.confirm  # the first batch (the recheck in it)
+    message = failure_message(result)
+    assert f"confirmation: fails in {confirmation.runs} of {confirmation.runs} fresh seeds" in message
+    assert "note: the campaign stopped at max_time=0.5s" in message
 
 
 def test_a_seed_too_large_for_numpy_still_seeds_it():

@@ -1,5 +1,6 @@
 """Campaigns that spread: a pool of worker processes, any executor, Dask; the same results as serial."""
 
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 
@@ -66,17 +67,33 @@ def test_a_segfault_under_a_pool_is_a_crash_not_a_hung_pool():
 
 
 def test_a_timeout_kills_only_its_worker():
-    runner = make_runner(faulty.sleeps_forever, make_settings(budget=250, workers=2, timeout=0.5))
+    """The other worker of the pool lives through the timeout: the same process answers before,
+    during and after it, and only the hung worker's process is gone and replaced."""
     from pytest_drt import Workspace
     from pytest_drt.runner import Call
 
+    def pids(trials):
+        return [int(trial.output.split()[-1]) for trial in trials]  # the planner prints "pid N"
+
+    runner = make_runner(faulty.says_its_pid_and_sleeps_forever, make_settings(budget=250, workers=2, timeout=0.5))
     workspace = Workspace.from_settings(make_settings(budget=250))
     hang = workspace.scenario(workspace.matrix([(4, 4)]), 1)
     free = workspace.scenario(workspace.matrix([]), 1)
     with runner:
-        trials = runner.run([Call(hang, 1), Call(free, 2), Call(free, 3)])
-    assert [t.status for t in trials] == ["timeout", "returned", "returned"]
-    assert runner.starts <= 3  # the hung worker was replaced, the other kept its process
+        started = runner.run([Call(free, 1), Call(free, 2)])  # both workers start
+        assert [t.status for t in started] == ["returned", "returned"] and len(set(pids(started))) == 2
+        trials = runner.run([Call(hang, 3), Call(free, 4), Call(free, 5)])
+        assert [t.status for t in trials] == ["timeout", "returned", "returned"]
+        (hung,) = set(pids(trials[:1]))
+        (survivor,) = set(pids(trials[1:]))  # the free calls went to the other worker
+        assert {hung, survivor} == set(pids(started))
+        with pytest.raises(ProcessLookupError):
+            os.kill(hung, 0)  # killed (and reaped)
+        after = runner.run([Call(free, 6), Call(free, 7)])
+        assert [t.status for t in after] == ["returned", "returned"]
+        assert survivor in pids(after) and hung not in pids(after)  # the survivor still answers
+        os.kill(survivor, 0)  # still running
+        assert runner.starts == 3  # the hung worker was replaced, the other kept its process
 
 
 def test_a_lost_executor_call_is_a_crash():
@@ -89,8 +106,6 @@ def test_a_lost_executor_call_is_a_crash():
 
 def test_auto_workers_share_the_cores_with_xdist(monkeypatch):
     monkeypatch.setenv("PYTEST_XDIST_WORKER_COUNT", "2")
-    import os
-
     cores = len(os.sched_getaffinity(0))
     assert worker_count("auto") == max(1, cores // 2) and worker_count(3) == 3
     monkeypatch.delenv("PYTEST_XDIST_WORKER_COUNT")

@@ -11,20 +11,11 @@ from pytest_drt.database import FailureDatabase
 EMPTY_MAPS_ARE_MEANT = ("-W", "ignore::pytest_drt.settings.DrtVacuousWarning")
 """These runs use initial=0 (empty maps) on purpose: only the database warnings count."""
 
+pytestmark = pytest.mark.usefixtures("shared_planners")  # the test files below import tests/planners.py
+
 PLANNER = """
-import os
 import pytest
-
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
-
-def pair_planner(scenario):
-    # fails exactly when cells (4, 4) and (4, 5) both hold obstacles, unless FIXED is set
-    if scenario.matrix[4, 4] and scenario.matrix[4, 5] and not os.environ.get("FIXED"):
-        return None
-    return below(scenario)
+from planners import below, pair_planner
 """
 
 TEST = """

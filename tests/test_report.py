@@ -11,21 +11,17 @@ from pathlib import Path
 
 import jsonschema
 import pytest
+from planners import below
 
-from pytest_drt.report.data import SCHEMA_VERSION, comparison, finite
+from pytest_drt.outcome import finite
+from pytest_drt.report.data import SCHEMA_VERSION, comparison
 from pytest_drt.report.summary import summary_lines
 
 SCHEMA = json.loads((Path(__file__).resolve().parent.parent / "pytest_drt" / "report" / "schema.json").read_text())
 
 TESTS = """
 import pytest
-
-def straight(scenario):
-    return [scenario.start, scenario.goal]
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, scenario.bounds[1]), (x1, scenario.bounds[1]), (x1, y1)]
+from planners import below, straight
 
 @pytest.mark.drt(budget=250, iterations=20)
 def test_passes(drt_scenarios):
@@ -62,7 +58,7 @@ NODES = (
 
 
 @pytest.fixture
-def project(pytester):
+def project(pytester, shared_planners):
     pytester.makepyfile(test_drt=TESTS)
     return pytester
 
@@ -125,7 +121,7 @@ def test_html_report_is_self_contained_with_a_section_per_test(project):
     assert not re.search(r"fetch|XMLHttpRequest|import|https?:|src\s*=|WebSocket|eval", script)
     assert "Path length per scenario" in page and "minimal reproduction" in page
     assert "fails in 20 of 20 fresh seeds (100 %, 95 % CI 83-100 %)" in page
-    assert "flaky: it failed with its own seed only" in page and "waived: below min_fail_rate" in page
+    assert "flaky, it failed with its own seed only" in page and "waived: below min_fail_rate" in page
 
 
 def test_compare_runs_random_testing_beside_drt(project):
@@ -249,7 +245,7 @@ def test_xdist_gives_one_merged_report_and_one_summary(project):
     assert [t["nodeid"] for t in json.loads((project.path / "plain.json").read_text())["tests"]] == list(NODES)
 
 
-def test_an_interrupted_run_still_writes_the_report_of_finished_tests(pytester):
+def test_an_interrupted_run_still_writes_the_report_of_finished_tests(pytester, shared_planners):
     pytester.makepyfile(
         test_drt=TESTS
         + """
@@ -354,14 +350,11 @@ def test_the_report_renders_in_headless_chromium(project, tmp_path):
 
 def test_a_failed_replay_shows_its_verdict_and_length_in_the_summary():
     from pytest_drt import Example, falsify
-    from pytest_drt.report.data import campaign_data, report_entry
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import report_entry
     from pytest_drt.report.summary import summary_rows
 
-    def long_way(scenario):
-        (x0, y0), (x1, y1) = scenario.start, scenario.goal
-        return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
-
-    result = falsify(long_way, budget=130, examples=[Example(((4, 4),), 3, "drt_example")], confirm=0)
+    result = falsify(below, budget=130, examples=[Example(((4, 4),), 3, "drt_example")], confirm=0)
     assert not result.history and result.failure.origin == "drt_example"
     test = report_entry("t.py::test_replay", "failed", 0.1, [campaign_data(result)])
     (row,) = summary_rows({"tests": [test]})[1:]

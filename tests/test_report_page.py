@@ -1,15 +1,15 @@
 """What the report shows of a campaign: each failure with why, its regression line, the rerun
 command, the planner's traceback and output and its rates; every failure of an explore campaign;
 maps and heat maps labelled by cell, row 0 at the bottom; length plots that show every scenario;
-the A12 in plain words with its interval; folded passed tests; the size and drawing time of a
-200 x 200 test; one vocabulary (worst = lowest quality, longest = longest path)."""
+the A12 in plain words with its interval; folded passed tests; the size of a 200 x 200 test's
+page (its drawing time: benchmarks/report.py); one vocabulary (worst = lowest quality, longest =
+longest path)."""
 
 import html
 import json
 import re
 import shutil
 import subprocess
-import time
 import urllib.parse
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
@@ -17,15 +17,16 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
-from helpers import below, straight
+from planners import below, straight
 
 from pytest_drt import falsify
 from pytest_drt.campaign import compare_with_random, make_runner
 from pytest_drt.oracle import judge
+from pytest_drt.outcome import TEXT_CAP, campaign_data, longest, scenario_data
 from pytest_drt.records import ScenarioRecord, TrialRecord
 from pytest_drt.report import html as page_module
 from pytest_drt.report import plots
-from pytest_drt.report.data import TEXT_CAP, campaign_data, document, longest, report_entry, scenario_data
+from pytest_drt.report.data import document, report_entry
 from pytest_drt.report.html import render
 from pytest_drt.scenario import Workspace
 from pytest_drt.settings import make_settings
@@ -306,19 +307,15 @@ def through_cells(scenario):
     return [(x0, y0), (x0, y), (x1, y), (x1, y1)]
 
 
-def test_a_200_by_200_test_is_drawn_in_2_seconds_within_2_megabytes():
-    started = time.perf_counter()
+def test_a_200_by_200_test_is_drawn_within_2_megabytes():
+    """Its drawing time is a benchmark's figure, not an assertion: python benchmarks/report.py."""
     main = falsify(through_cells, 150, iterations=3, grid=(200, 200), shrink_calls=40, confirm=2)
     random = compare_with_random(make_runner(through_cells, main.settings), main)
     campaigns = [campaign_data(main, rerun=RERUN), campaign_data(random, "comparison")]
     doc = document([report_entry("t.py::big", "failed", 1.0, campaigns)], 0, False)
-    assert time.perf_counter() - started < 60
     assert len(doc["tests"][0]["campaigns"][0]["failure"]["obstacles"]) > 15_000
-    begin = time.perf_counter()
     page = render(doc)
-    seconds = time.perf_counter() - begin
     assert len(page.encode()) < 2_000_000
-    assert seconds < 2.0 * 2  # measured about 1 s here; twice that on a loaded CI machine
     assert len(images(page)) >= 5
 
 

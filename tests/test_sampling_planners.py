@@ -6,18 +6,20 @@ import textwrap
 import pytest
 from helpers import failure_text
 
+pytestmark = pytest.mark.usefixtures("shared_planners")  # the test files below import tests/planners.py
+
 RANDOM_PLANNER = """
 import random
 
 import pytest
+from planners import below
 
 
 def wanders(scenario):
     # draws only from Python's global generator: breaks the budget on some seeds when (4, 4) is blocked
     if scenario.matrix[4, 4] and random.random() < 0.4:
         return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (100.0, 50.0)]
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+    return below(scenario)
 
 """
 
@@ -57,15 +59,13 @@ def test_a_flaky_layout_is_waived_by_min_fail_rate_and_listed_in_the_summary(pyt
     pytester.makepyfile(
         test_lucky="""
         import pytest
+        from planners import below
 
         LUCKY = []
 
         def lucky(scenario):  # no path for exactly one seed: the first it is given
             LUCKY.append(LUCKY[0] if LUCKY else scenario.seed)
-            if scenario.seed == LUCKY[0]:
-                return None
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+            return None if scenario.seed == LUCKY[0] else below(scenario)
 
         @pytest.mark.drt(budget=250, min_fail_rate=0.5, iterations=30)
         def test_lucky(drt_scenarios):
@@ -184,12 +184,10 @@ def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester):
     pytester.makepyfile(
         test_gives_up="""
         import pytest
+        from planners import below
 
         def gives_up(scenario):
-            if scenario.matrix.sum() > 30:
-                return None
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+            return None if scenario.matrix.sum() > 30 else below(scenario)
 
         @pytest.mark.drt(budget=250, iterations=30, fail_on=("collision", "error", "invalid", "endpoints", "bounds"))
         def test_gives_up(drt_scenarios):

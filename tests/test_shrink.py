@@ -2,9 +2,9 @@ import json
 
 import numpy as np
 import pytest
-from helpers import below
 from hypothesis import given
 from hypothesis import strategies as st
+from planners import below
 
 from pytest_drt import failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
@@ -103,12 +103,12 @@ def test_shrink_time_bounds_shrinking():
     assert "shrinking stopped at shrink_time=1e-09s after 0 planner calls" in message
     assert "note: this layout depends on the machine's speed (shrink_time is a safety stop): to make it" in message
     assert "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls" in message
-    from pytest_drt.report.data import campaign_data, reproduction_data
-    from pytest_drt.report.html import _shrinking_parts
+    from pytest_drt.outcome import campaign_data, reproduction_data
+    from pytest_drt.wording import shrinking_brief
 
     data = campaign_data(result, "drt")
     assert data["minimal"]["bound"] == "shrink_time" and "depends on the machine's speed" in data["minimal"]["note"]
-    assert "depends on the machine's speed" in "; ".join(_shrinking_parts(reproduction_data(result.reproduction)))
+    assert "depends on the machine's speed" in "; ".join(shrinking_brief(reproduction_data(result.reproduction)))
 
 
 def test_shrink_off():
@@ -235,7 +235,7 @@ def test_a_replayed_layout_is_drawn_once():
 
 
 def test_worst_means_lowest_quality_in_the_result_the_message_and_the_report():
-    from pytest_drt.report.data import campaign_data
+    from pytest_drt.outcome import campaign_data
 
     def sometimes(scenario):  # long paths, and no path with (4, 4)
         if scenario.matrix[4, 4]:

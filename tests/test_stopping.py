@@ -15,21 +15,29 @@ import pytest
 
 from pytest_drt.database import FailureDatabase
 
+pytestmark = pytest.mark.usefixtures("shared_planners")  # the test files below import tests/planners.py
+
 SLOW = """
 import os
 import time
 from pathlib import Path
 
 import pytest
+from planners import below
 
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+CALLS = {}
 
 
 def slow_pair(scenario):
-    # 0.2 s a call; no path when (4, 4) and (4, 5) hold obstacles; says when it first found one
+    # 0.2 s a call; no path when (4, 4) and (4, 5) hold obstacles. It leaves files for the tests to
+    # wait on: "judged-TEST" when TEST's second call begins (its first scenario is judged), "found"
+    # when it first finds no path, and "after" on every call after that (shrinking, confirming).
+    test = os.environ.get("PYTEST_CURRENT_TEST", "").split("::")[-1].split(" ")[0]
+    CALLS[test] = CALLS.get(test, 0) + 1
+    if CALLS[test] == 2:
+        Path(f"judged-{test}").touch()
+    if Path("found").exists():
+        Path("after").touch()
     time.sleep(0.2)
     if scenario.matrix[4, 4] and scenario.matrix[4, 5]:
         Path("found").touch()
@@ -63,8 +71,7 @@ def test_pair(drt_scenarios):
 
 def test_sigterm_keeps_the_report_the_database_and_the_summary(pytester):
     process = start(pytester, "--drt-report-json=report.json", "-p", "no:randomly", body=ONE_TEST)
-    wait_for(pytester.path / "found")
-    time.sleep(0.5)  # shrinking or confirming
+    wait_for(pytester.path / "after")  # shrinking (or confirming)
     process.send_signal(signal.SIGTERM)
     output, _ = process.communicate(timeout=60)
     assert process.returncode == pytest.ExitCode.INTERRUPTED, output
@@ -77,11 +84,29 @@ def test_sigterm_keeps_the_report_the_database_and_the_summary(pytester):
     assert saved and {(4, 4), (4, 5)} <= set(saved[0].obstacles)
 
 
-def test_two_ctrl_c_50_ms_apart_leave_a_truthful_report(pytester):
-    process = start(pytester, "--drt-report-json=report.json", body=ONE_TEST)
-    wait_for(pytester.path / "found")
+STUCK_AFTER_THE_FAILURE = """
+def stuck_after_the_failure(scenario):
+    # slow_pair until it found no path; the next call (shrinking) waits for Ctrl-C and says it came
+    if not Path("found").exists():
+        return slow_pair(scenario)
+    try:
+        Path("stuck").touch()
+        time.sleep(600)
+    except KeyboardInterrupt:
+        Path("interrupted").touch()
+        raise
+
+@pytest.mark.drt(budget=1000, iterations=500, seed=4)
+def test_pair(drt_scenarios):
+    drt_scenarios.check(stuck_after_the_failure)
+"""
+
+
+def test_a_second_ctrl_c_while_the_first_is_handled_leaves_a_truthful_report(pytester):
+    process = start(pytester, "--drt-report-json=report.json", body=STUCK_AFTER_THE_FAILURE)
+    wait_for(pytester.path / "stuck")
     os.killpg(process.pid, signal.SIGINT)
-    time.sleep(0.05)
+    wait_for(pytester.path / "interrupted")  # the first is being handled
     os.killpg(process.pid, signal.SIGINT)
     output, _ = process.communicate(timeout=60)
     document = json.loads((pytester.path / "report.json").read_text())
@@ -119,8 +144,8 @@ def test_under_xdist_ctrl_c_keeps_the_stopped_tests_campaigns(pytester):
         drt_scenarios.check(slow_pair)
     """
     process = start(pytester, "-n", "2", "--drt-report-json=report.json", body=body)
-    wait_for(pytester.path / "found")
-    time.sleep(1.0)
+    wait_for(pytester.path / "judged-test_one")  # each test has judged a scenario
+    wait_for(pytester.path / "judged-test_two")
     os.killpg(process.pid, signal.SIGINT)
     output, _ = process.communicate(timeout=60)
     document = json.loads((pytester.path / "report.json").read_text())
@@ -171,16 +196,8 @@ def test_pytest_timeout_thread_method_kills_the_process_and_keeps_only_finished_
 
 
 CRASHING = """
-import os
-
 import pytest
-
-
-def exits_0(scenario):
-    if scenario.matrix[4, 4]:
-        os._exit(0)
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+from faulty_planners import exits_0
 
 
 @pytest.mark.drt(budget=250, iterations=30, confirm=2)
@@ -229,19 +246,12 @@ def test_a_lambda_under_isolation_is_a_usage_error_not_a_pickling_traceback(pyte
 def test_the_timeout_option_and_marker(pytester):
     pytester.makepyfile(
         test_hang="""
-        import time
-
         import pytest
-
-        def hangs(scenario):
-            if scenario.matrix[4, 4]:
-                time.sleep(600)
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+        from faulty_planners import sleeps_forever
 
         @pytest.mark.drt(budget=250, iterations=20, confirm=1)
         def test_hang(drt_scenarios):
-            drt_scenarios.check(hangs)
+            drt_scenarios.check(sleeps_forever)
         """
     )
     result = pytester.runpytest_subprocess("--drt-timeout=0.3", timeout=120)
@@ -265,13 +275,7 @@ def test_fifty_drt_tests_under_xdist_lose_nothing_and_duplicate_nothing(pytester
     pytester.makepyfile(
         test_many="""
 import pytest
-
-def straight(scenario):
-    return [scenario.start, scenario.goal]
-
-def below(scenario):
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+from planners import below, straight
 """
         + tests
     )
@@ -297,11 +301,11 @@ def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
         import time
 
         import pytest
+        from planners import below
 
         def slow(scenario):
             time.sleep(0.05)
-            (x0, y0), (x1, y1) = scenario.start, scenario.goal
-            return [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+            return below(scenario)
 
         @pytest.mark.drt(budget=250, iterations=60)
         def test_long(drt_scenarios):
@@ -328,15 +332,25 @@ def test_under_xdist_an_isolated_crash_is_a_verdict_in_the_report(pytester):
 
 def test_sigterm_stops_a_pool_and_keeps_the_report(pytester):
     process = start(pytester, "--drt-workers=2", "--drt-report-json=report.json", body=ONE_TEST)
-    wait_for(pytester.path / "found")
-    time.sleep(0.5)
+    wait_for(pytester.path / "after")  # shrinking (or confirming)
     process.send_signal(signal.SIGTERM)
     output, _ = process.communicate(timeout=60)
     assert process.returncode == pytest.ExitCode.INTERRUPTED, output
     (test,) = json.loads((pytester.path / "report.json").read_text())["tests"]
     assert test["outcome"] == "interrupted" and test["campaigns"][0]["failure"]["kind"] == "no_path"
-    time.sleep(1.0)  # the workers watch their parent too; the pool stops them at once
-    left = subprocess.run(["pgrep", "-f", "pytest_drt.worker import serve"], capture_output=True, text=True)
-    assert str(pytester.path) not in left.stdout and not [
-        pid for pid in left.stdout.split() if Path(f"/proc/{pid}/cwd").resolve() == pytester.path.resolve()
-    ]
+    # pytest has exited: its pool stopped the workers before, at once (their own watch on their
+    # parent would end them only up to 0.5 s later, so no wait here)
+    assert not workers_in(pytester.path)
+
+
+def workers_in(directory: Path) -> list[str]:
+    """The process ids of the drt worker processes running in ``directory``."""
+    found = subprocess.run(["pgrep", "-f", "pytest_drt.worker import serve"], capture_output=True, text=True)
+    return [pid for pid in found.stdout.split() if _cwd(pid) == directory.resolve()]
+
+
+def _cwd(pid: str) -> Path | None:
+    try:
+        return Path(f"/proc/{pid}/cwd").resolve(strict=True)
+    except OSError:  # gone meanwhile
+        return None

@@ -6,7 +6,7 @@ import statistics
 
 import numpy as np
 import pytest
-from helpers import below, straight
+from planners import below, straight
 
 from pytest_drt import failure_message, falsify
 from pytest_drt.seeds import scenario_seed, trial_seed
