@@ -304,6 +304,7 @@ def summary_text(campaign: Data) -> str:
     if waived:
         outcome += f", {plural(waived, 'waived layout')}"
     stopped = f" (stopped at max_time={number(settings['max_time'])}s)" if campaign["stopped"] else ""
+    stopped += " (interrupted: what it had found by then)" if campaign["interrupted"] else ""
     scenarios = plural(campaign["scenarios"], "scenario")
     return f"{name}: {scenarios}{stopped}, {worst_text} (budget {number(settings['budget'])}), {outcome}."
 

@@ -373,7 +373,11 @@ class Setting:
         try:
             return self.rule.check(value)
         except ValueError:
-            raise SettingsError(self.name, value, self.allowed) from None
+            allowed = self.allowed
+            if isinstance(self.rule, StrategyName) and isinstance(value, str):
+                close = difflib.get_close_matches(value, strategy_names(), n=1)
+                allowed += f"; did you mean {close[0]!r}?" if close else ""
+            raise SettingsError(self.name, value, allowed) from None
 
     def parse(self, text: str) -> Any:
         """An ini or command-line text as a value (checked after)."""

@@ -172,6 +172,9 @@ def test_keyboard_interrupt_stops_the_campaign_and_keeps_what_it_found():
     partial = caught.value.result
     assert partial.interrupted and [record.iteration for record in partial.history] == [1, 2]
     assert [record.matrix.tolist() for record in partial.history] == [s.matrix.tolist() for s in calls[:2]]
+    from pytest_drt.message import summary
+
+    assert summary(partial).startswith("DRT campaign: 2 scenarios (interrupted: what it had found by then), worst ")
 
 
 @pytest.mark.parametrize("stop", [pytest.fail.Exception, KeyboardInterrupt], ids=["harness", "ctrl-c"])

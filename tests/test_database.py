@@ -460,6 +460,10 @@ def test_a_shared_directory_carries_failures_from_one_session_to_the_next(pytest
     assert "A saved failure layout still breaks the planner; the search did not run." in text and REPLAYED in text
     line = f"regression (paste above the test): @pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={entry.seed})"
     assert line in text
+    assert (
+        f"rerun: pytest 'test_pair.py::test_pair_1' (the marker fixes the campaign seed) --drt-database={shared}"
+        in text
+    )
     assert not (pytester.path / ".pytest_cache" / "d" / "pytest-drt").exists()  # not in pytest's cache
     cache_only = pytester.runpytest()  # the default stays pytest's cache, where nothing was saved
     assert REPLAYED not in cache_only.stdout.str()

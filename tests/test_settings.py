@@ -193,3 +193,8 @@ def test_every_setting_kind_and_strategy_is_in_the_generated_tables():
     assert "'crash', 'timeout', 'error', 'no_path', 'invalid', 'endpoints', 'bounds', 'collision', 'budget'" in (
         settings_table()
     )
+
+
+def test_a_misspelt_strategy_suggests_the_closest():
+    with pytest.raises(SettingsError, match=r"strategy must be one of 'drt', .*; did you mean 'cem'\?"):
+        make_settings(budget=1, strategy="cme")

@@ -30,7 +30,9 @@ EXAMPLE_SHAPE = "obstacles=[(row, col), ...], a list of pairs of whole numbers, 
 
 def _keyword(entry: Setting) -> str:
     """``name=default`` as the marker's help writes it."""
-    if entry.default is REQUIRED or entry.default_text:
+    if entry.default is REQUIRED:
+        return f"{entry.name}=<required>"
+    if entry.default_text:
         return f"{entry.name}=..."
     if entry.name == "fail_on":
         return f"{entry.name}=(every failing kind)"

@@ -337,7 +337,8 @@ def header(drt: DrtConfig) -> str:
 
 def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
     """The command that repeats a test's campaign: its node id, the base seed (unless its marker
-    fixes the campaign seed), the iterations override and the settings' command-line twins given."""
+    fixes the campaign seed), the iterations override, the settings' command-line twins given and
+    the failure database's folder (its saved failures are replayed first)."""
     command = f"pytest '{nodeid}'"
     if seed_in_marker:
         command += " (the marker fixes the campaign seed)"
@@ -348,6 +349,8 @@ def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
     for option, name in TWINS.items():
         if name in drt.command_line:
             command += f" {option}" + _as_text(drt.command_line[name], SETTINGS[name])
+    if drt.database is not None:
+        command += f" {OPTION_DATABASE}={drt.database}"
     return command
 
 

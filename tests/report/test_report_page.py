@@ -31,7 +31,7 @@ from pytest_drt.report.html import render
 from pytest_drt.scenario import Workspace
 from pytest_drt.settings import make_settings
 
-SCHEMA = json.loads((Path(__file__).resolve().parent.parent / "pytest_drt" / "report" / "schema.json").read_text())
+SCHEMA = json.loads((Path(__file__).resolve().parents[2] / "pytest_drt" / "report" / "schema.json").read_text())
 RERUN = "pytest 'test_x.py::test_x' --drt-seed=0"
 
 

@@ -17,7 +17,7 @@ from pytest_drt.outcome import finite
 from pytest_drt.report.data import SCHEMA_VERSION, comparison
 from pytest_drt.report.summary import summary_lines
 
-SCHEMA = json.loads((Path(__file__).resolve().parent.parent / "pytest_drt" / "report" / "schema.json").read_text())
+SCHEMA = json.loads((Path(__file__).resolve().parents[2] / "pytest_drt" / "report" / "schema.json").read_text())
 
 TESTS = """
 import pytest
