@@ -109,7 +109,7 @@ def compare_with_random(runner: Runner, result: Result) -> Result:
 
 def falsify(
     planner: Planner,
-    budget: float,
+    budget: float | None = None,
     *,
     examples: Sequence[Example] = (),
     runner: Runner | None = None,
@@ -119,7 +119,7 @@ def falsify(
 ) -> Result:
     """Run a DRT campaign against ``planner`` and return what it found.
 
-    ``budget`` is the longest acceptable path; ``settings`` takes the names of
+    ``budget`` is the longest acceptable path (required unless ``ratio`` is given); ``settings`` takes the names of
     :class:`pytest_drt.Settings` (``iterations``, ``grid``, ``region``, ``start``, ``goal``,
     ``seed`` (default 0), ``strategy``, ``explore``, ``fail_on``, ``repeats``, ``confirm``,
     ``workers``, ... : the README's settings table). ``examples`` are layouts replayed before the
@@ -129,7 +129,7 @@ def falsify(
     ``on_stopped`` hears what the campaign had found if something stops it early (see
     :func:`run_campaign`). Raises :class:`pytest_drt.SettingsError` for a bad setting.
     """
-    chosen = make_settings(budget=budget, **settings)
+    chosen = make_settings(**settings) if budget is None else make_settings(budget=budget, **settings)
     if runner is None:
         runner = make_runner(planner, chosen, executor)
     return run_campaign(runner, chosen, examples, on_stopped=on_stopped)

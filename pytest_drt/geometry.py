@@ -30,32 +30,40 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-TOUCHING = 0.0
-"""The touching tolerance, a fraction of r: a point or segment coming within ``TOUCHING * r`` inside a
-circle would still only touch it. 0: entering is coming strictly closer than r, exactly. Read by
-:func:`reach2` and :func:`oracle_reach2` only, so that giving it a value (about 1e-9) changes the
-oracle, :meth:`Scenario.segment_is_free <pytest_drt.Scenario.segment_is_free>` and the OMPL
-adapter together."""
+TOUCHING = 1e-9
+"""The touching tolerance, a fraction of r: a point or segment that comes at most ``TOUCHING * r``
+inside a circle only touches it (rounding puts a path drawn along a tangent, or along the
+polygons of ``scenario.geometry``, that far inside). Entering is coming closer than
+r (1 - TOUCHING) (plus the robot's radius, or a planner's clearance) to the centre. Read by
+:func:`reach2` only: the oracle, :meth:`Scenario.is_free <pytest_drt.Scenario.is_free>`,
+:meth:`Scenario.segment_is_free <pytest_drt.Scenario.segment_is_free>`, the occupancy grid and the
+OMPL adapter share it."""
 
 
 def reach2(radius: float, clearance: float = 0.0) -> float:
-    """The squared distance from a centre below which a point or segment enters, keeping ``clearance``:
-    (r + clearance)^2, squared by a multiplication. For the planner-side checks (``is_free``,
-    ``segment_is_free``, the OMPL adapter, the occupancy grid's inflated circles)."""
+    """The squared distance from a centre below which a point or segment enters, keeping ``clearance``
+    (the robot's radius for the oracle; a planner's own clearance for the planner-side checks):
+    (r (1 - TOUCHING) + clearance)^2."""
     reach = radius - TOUCHING * radius + clearance
     return reach * reach
 
 
-def oracle_reach2(radius: float) -> float:
-    """The oracle's squared reach: r^2, squared by ``**``. That is libm's ``pow``, which for about one
-    radius in a thousand differs from :func:`reach2`'s ``r * r`` in the last bit; each side keeps the
-    number it always used, so no verdict moves (the touching tolerance will make them one)."""
-    return (radius - TOUCHING * radius) ** 2
+def blocking_reach2(radius: float, inflate: float = 0.0) -> float:
+    """(r + inflate)^2 exactly, without the touching tolerance: the occupancy grid blocks every cell
+    that comes within it of a centre, so that a grid planner's path stays out of the circles."""
+    reach = radius + inflate
+    return reach * reach
+
+
+def oracle_reach2(radius: float, robot_radius: float = 0.0) -> float:
+    """The oracle's squared reach for a disc robot of ``robot_radius``: :func:`reach2`."""
+    return reach2(radius, robot_radius)
 
 
 def depth(radius: float, gap2: float) -> float:
-    """How far inside a circle of ``radius`` a segment whose squared closest distance is ``gap2`` went:
-    r minus that distance (r for a segment through the centre, near 0 for a grazing one)."""
+    """How far inside a circle of ``radius`` (the reach: r plus the robot's radius) a segment whose
+    squared closest distance is ``gap2`` went: the radius minus that distance (the radius for a
+    segment through the centre, near 0 for a grazing one)."""
     return radius - math.sqrt(gap2)
 
 

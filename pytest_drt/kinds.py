@@ -26,6 +26,8 @@ class VerdictKind:
     of the points kept when a long path is thinned for drawing."""
     needs_isolation: bool = False
     """Only a planner call in a worker process can end this way (``isolate`` or ``workers`` > 1)."""
+    failing: bool = True
+    """A failure unless ``fail_on`` leaves it out; ``ok`` and ``unsolvable`` never are."""
 
 
 KINDS: tuple[VerdictKind, ...] = (
@@ -43,17 +45,34 @@ KINDS: tuple[VerdictKind, ...] = (
         "included; the traceback is kept, cut to 20 kB)",
         has_length=False,
     ),
-    VerdictKind("no_path", "it returned `None` or an empty path", has_length=False),
+    VerdictKind(
+        "unsolvable",
+        "it returned `None` or an empty path, and rightly: no path exists for the robot (its disc cannot get "
+        "from start to goal); not a failure",
+        has_length=False,
+        failing=False,
+    ),
+    VerdictKind(
+        "no_path",
+        "it returned `None` or an empty path where a path exists (the message gives its length)",
+        has_length=False,
+    ),
     VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False),
     VerdictKind("endpoints", "first or last point further than 1e-6 x max(width, height) from start or goal"),
     VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,)),
     VerdictKind(
         "collision",
-        "a segment passes strictly closer than r to a circle's centre: exact segment-to-point distance, not sampled",
+        "a segment passes strictly closer than r + `robot_radius` to a circle's centre (beyond the touching "
+        "tolerance): exact segment-to-point distance, not sampled",
         kept_points=(0, 1),
     ),
     VerdictKind("budget", "polyline length > budget", scored=True),
-    VerdictKind("ok", "none of the above", scored=True),
+    VerdictKind(
+        "suboptimal",
+        "with `ratio=k`: polyline length > k x the layout's shortest path for the robot",
+        scored=True,
+    ),
+    VerdictKind("ok", "none of the above", scored=True, failing=False),
 )
 """Every verdict kind, in the order they are checked: how the call ended (``crash``, ``timeout``,
 ``error``), then the oracle's checks of the answer."""
@@ -64,8 +83,8 @@ KIND = {kind.name: kind for kind in KINDS}
 VERDICT_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS)
 """Every verdict kind's name, in the order they are checked."""
 
-FAILING_KINDS: tuple[str, ...] = tuple(name for name in VERDICT_KINDS if name != "ok")
-"""Every kind but ``ok``: the kinds ``fail_on`` chooses from (all of them by default)."""
+FAILING_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS if kind.failing)
+"""Every kind but ``ok`` and ``unsolvable``: the kinds ``fail_on`` chooses from (all of them by default)."""
 
 SCORED_KINDS = frozenset(kind.name for kind in KINDS if kind.scored)
 """Verdicts whose quality is 1/length; every other verdict has quality 0 (or, when accepted, none)."""

@@ -128,8 +128,16 @@ class OmplPlanner:
         bounds.setHigh(1, ymax)
         space.setBounds(bounds)
         setup = geometric.SimpleSetup(space)
-        layout, reach2, point_is_free = scenario.layout, geometry.reach2(scenario.radius), geometry.point_is_free
-        setup.setStateValidityChecker(lambda state: point_is_free(state[0], state[1], layout, reach2))  # is_free
+        layout = scenario.layout
+        robot = scenario.robot_radius
+        if robot == 0:  # a point robot: is_free, O(1)
+            reach2, point_is_free = geometry.reach2(scenario.radius), geometry.point_is_free
+            setup.setStateValidityChecker(lambda state: point_is_free(state[0], state[1], layout, reach2))
+        else:  # a disc robot: its centre keeps r + robot_radius from every centre, near cells included
+            reach2, segment_is_free = geometry.reach2(scenario.radius, robot), geometry.segment_is_free
+            setup.setStateValidityChecker(
+                lambda state: segment_is_free(state[0], state[1], state[0], state[1], layout, reach2, robot)
+            )
         information = setup.getSpaceInformation()
         information.setMotionValidator(modules["validator"](information, scenario))
         start, goal = space.allocState(), space.allocState()
@@ -155,7 +163,7 @@ def _validator_class(base: Any) -> type:
 
         def __init__(self, information: Any, scenario: Scenario) -> None:
             super().__init__(information)
-            clearance = CLEARANCE * max(scenario.workspace.width, scenario.workspace.height)
+            clearance = CLEARANCE * max(scenario.workspace.width, scenario.workspace.height) + scenario.robot_radius
             self._layout = scenario.layout
             self._reach2 = geometry.reach2(scenario.radius, clearance)
             self._clearance = clearance

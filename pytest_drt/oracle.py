@@ -1,10 +1,13 @@
 """The path oracle: one verdict per planner answer, checked in a documented order.
 
-``error`` (the planner raised), ``no_path`` (None or empty), ``invalid`` (not a finite k x 2 array
-of numbers, k >= 2), ``endpoints`` (first or last point further than the tolerance from start or
-goal), ``bounds`` (a point outside the region), ``collision`` (a segment passes strictly closer
-than r to an obstacle's centre: exact segment-to-point distance, :mod:`pytest_drt.geometry`'s),
-``budget`` (length > budget), otherwise ``ok``. The first that applies is the verdict.
+``error`` (the planner raised), ``unsolvable`` (None or empty, and no path exists for the robot:
+the right answer) or ``no_path`` (None or empty where one exists), ``invalid`` (not a finite
+k x 2 array of numbers, k >= 2), ``endpoints`` (first or last point further than the tolerance
+from start or goal), ``bounds`` (a point outside the region), ``collision`` (a segment passes
+closer than r + robot_radius to an obstacle's centre, beyond the touching tolerance: exact
+segment-to-point distance, :mod:`pytest_drt.geometry`'s), ``budget`` (length > budget),
+``suboptimal`` (with ``ratio=k``: length > k x the layout's shortest path for the robot),
+otherwise ``ok``. The first that applies is the verdict.
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .geometry import cell_index, cell_indices, depth, first_entered, oracle_reach2, segment_gap2, segments_enter
-from .kinds import SCORED_KINDS, VERDICT_KINDS
+from .kinds import KIND, SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario
 
 __all__ = ["SCORED_KINDS", "VERDICT_KINDS", "Verdict", "examine", "judge", "path_length"]
@@ -42,12 +45,16 @@ class Verdict:
     point: int | None = None
     """For ``bounds``: the index of the first point outside the region."""
     depth: float | None = None
-    """For ``collision``: how far inside the circle that segment went, r minus the closest distance
-    from the centre to the segment (r for a segment through the centre, near 0 for a grazing one)."""
+    """For ``collision``: how far inside the reach (r + robot_radius) that segment went, the reach
+    minus the closest distance from the centre to the segment (the reach for a segment through the
+    centre, near 0 for a grazing one)."""
+    optimum: float | None = None
+    """The length of the layout's shortest path for the robot, when the verdict needed it
+    (``ratio``, ``quality="ratio"``, a planner that found no path); None otherwise."""
 
     @property
     def failed(self) -> bool:
-        return self.kind != "ok"
+        return KIND[self.kind].failing
 
     @property
     def quality(self) -> float:
@@ -156,7 +163,13 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
         x, y = points[:-1, 0, None], points[:-1, 1, None]
         sx, sy = points[1:, 0, None] - x, points[1:, 1, None] - y
         hits = segments_enter(
-            x, y, sx, sy, obstacles[None, :, 0], obstacles[None, :, 1], oracle_reach2(scenario.radius)
+            x,
+            y,
+            sx,
+            sy,
+            obstacles[None, :, 0],
+            obstacles[None, :, 1],
+            oracle_reach2(scenario.radius, scenario.robot_radius),
         )
         struck = hits.any(axis=1)
         if not struck.any():
@@ -167,7 +180,8 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     rows, cols = scenario.grid
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
-    r2 = oracle_reach2(scenario.radius)
+    pad = scenario.robot_radius  # a disc robot reaches circles up to its radius beyond the box
+    r2 = oracle_reach2(scenario.radius, pad)
     # the grid, flat, with empty rows and columns past its last: any block from any cell fits in it
     width = 2 * cols - 1
     padded = np.zeros((2 * rows - 1, width, 3))
@@ -180,10 +194,10 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
         chunk = points[first : first + SEGMENT_CHUNK + 1]
         x, y = chunk[:-1, 0], chunk[:-1, 1]
         sx, sy = chunk[1:, 0] - x, chunk[1:, 1] - y
-        col_low = cell_indices(np.minimum(x, chunk[1:, 0]), xmin, bx, cols)
-        col_high = cell_indices(np.maximum(x, chunk[1:, 0]), xmin, bx, cols)
-        row_low = cell_indices(np.minimum(y, chunk[1:, 1]), ymin, by, rows)
-        row_high = cell_indices(np.maximum(y, chunk[1:, 1]), ymin, by, rows)
+        col_low = cell_indices(np.minimum(x, chunk[1:, 0]) - pad, xmin, bx, cols)
+        col_high = cell_indices(np.maximum(x, chunk[1:, 0]) + pad, xmin, bx, cols)
+        row_low = cell_indices(np.minimum(y, chunk[1:, 1]) - pad, ymin, by, rows)
+        row_high = cell_indices(np.maximum(y, chunk[1:, 1]) + pad, ymin, by, rows)
         lowest = row_low * width + col_low
         keys = _block_power(row_low, row_high) * 64 + _block_power(col_low, col_high)  # one per block shape
         hit: int | None = None
@@ -217,16 +231,32 @@ def _block_power(low: np.ndarray, high: np.ndarray) -> np.ndarray:
     return power
 
 
-def judge(path: Any, scenario: Scenario, budget: float, *, traceback: str | None = None) -> Verdict:
-    """The verdict on ``path`` (the planner's answer) for ``scenario`` under ``budget``.
+def judge(
+    path: Any,
+    scenario: Scenario,
+    budget: float,
+    *,
+    traceback: str | None = None,
+    ratio: float | None = None,
+    optimum: bool = False,
+) -> Verdict:
+    """The verdict on ``path`` (the planner's answer) for ``scenario`` under ``budget`` (and
+    ``ratio``, a bound relative to the layout's shortest path for the robot; with ``optimum`` the
+    verdict carries that length even when no ratio needs it).
 
     Pass ``traceback`` when the planner raised instead of answering.
     """
-    return examine(path, scenario, budget, traceback=traceback)[0]
+    return examine(path, scenario, budget, traceback=traceback, ratio=ratio, optimum=optimum)[0]
 
 
 def examine(
-    path: Any, scenario: Scenario, budget: float, *, traceback: str | None = None
+    path: Any,
+    scenario: Scenario,
+    budget: float,
+    *,
+    traceback: str | None = None,
+    ratio: float | None = None,
+    optimum: bool = False,
 ) -> tuple[Verdict, np.ndarray | None]:
     """Like :func:`judge`, also returning the path as a float array (k, 2) when it is well formed."""
     if traceback is not None:
@@ -238,11 +268,56 @@ def examine(
         except Exception:
             pass  # as_points says why
     if is_empty(path):
-        return Verdict("no_path", detail="the planner found no path"), None
+        return no_path(scenario), None
     points, reason = as_points(path)
     if points is None:
         return Verdict("invalid", detail=reason), None
-    return _judge_points(points, scenario, budget), points
+    verdict = _judge_points(points, scenario, budget)
+    if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
+        verdict = against_optimum(verdict, scenario, budget, ratio)
+    return verdict, points
+
+
+def no_path(scenario: Scenario) -> Verdict:
+    """The verdict on a planner that found no path: ``unsolvable`` when none exists for the robot
+    (the right answer), else ``no_path``, naming the shortest path's length."""
+    best = scenario.shortest_path()
+    if best is None:
+        robot = f"a robot of radius {scenario.robot_radius:g}" if scenario.robot_radius else "a point robot"
+        return Verdict("unsolvable", detail=f"no path exists for {robot}: the planner rightly found none")
+    return Verdict(
+        "no_path",
+        detail=f"the planner found no path, but one of length {best.length:.4f} exists",
+        optimum=best.length,
+    )
+
+
+def length_verdict(length: float, budget: float, ratio: float | None, optimum: float | None) -> Verdict:
+    """A collision-free path of ``length`` against ``budget`` and, with ``ratio``, ``ratio`` x the
+    layout's ``optimum``: ``budget``, ``suboptimal`` or ``ok``, in that order."""
+    if length > budget:
+        return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}", optimum=optimum)
+    if ratio is not None and optimum is not None:
+        bound = ratio * optimum
+        if length > bound * (1 + RATIO_TOLERANCE):
+            detail = f"path length {length:.4f} > {ratio:g} x optimum {optimum:.4f} = {bound:.4f}"
+            return Verdict("suboptimal", length, detail, optimum=optimum)
+        detail = f"path length {length:.4f} <= budget {budget:g} and <= {ratio:g} x optimum {optimum:.4f}"
+        return Verdict("ok", length, detail, optimum=optimum)
+    return Verdict("ok", length, f"path length {length:.4f} <= budget {budget:g}", optimum=optimum)
+
+
+RATIO_TOLERANCE = 1e-9
+"""A path within this relative amount above ``ratio`` x optimum is not ``suboptimal`` (the optimum
+is exact up to floating point; ``ratio=1`` then asks for an optimal path)."""
+
+
+def against_optimum(verdict: Verdict, scenario: Scenario, budget: float, ratio: float | None) -> Verdict:
+    """A ``budget`` or ``ok`` verdict judged again with the layout's shortest path for the robot."""
+    best = scenario.shortest_path()
+    length = verdict.length
+    assert length is not None
+    return length_verdict(length, budget, ratio, None if best is None else best.length)
 
 
 SMALL_PATH = 64
@@ -262,15 +337,28 @@ def _small_first_collision(points: list[list[float]], scenario: Scenario) -> tup
     centres = workspace.centre_rows
     xmin, ymin = workspace.bounds[0], workspace.bounds[1]
     bx, by = workspace.cell_size
-    r2 = oracle_reach2(scenario.radius)
+    pad = scenario.robot_radius
+    r2 = oracle_reach2(scenario.radius, pad)
     x2, y2 = points[0]
-    i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
-    for segment in range(len(points) - 1):
-        x1, y1, i1, j1 = x2, y2, i2, j2
-        x2, y2 = points[segment + 1]
+    if pad == 0:  # a point robot: the box's cells are its corners' cells
         i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
-        i_low, i_high = (i1, i2) if i1 <= i2 else (i2, i1)  # the cells of the bounding box's corners
-        j_low, j_high = (j1, j2) if j1 <= j2 else (j2, j1)
+        for segment in range(len(points) - 1):
+            x1, y1, i1, j1 = x2, y2, i2, j2
+            x2, y2 = points[segment + 1]
+            i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
+            i_low, i_high = (i1, i2) if i1 <= i2 else (i2, i1)  # the cells of the bounding box's corners
+            j_low, j_high = (j1, j2) if j1 <= j2 else (j2, j1)
+            hit = first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, r2)
+            if hit is not None:
+                return segment, (hit[0], hit[1]), hit[2]
+        return None
+    for segment in range(len(points) - 1):  # a disc robot: the box grown by its radius
+        x1, y1 = x2, y2
+        x2, y2 = points[segment + 1]
+        i_low = cell_index(min(y1, y2) - pad, ymin, by, rows)
+        i_high = cell_index(max(y1, y2) + pad, ymin, by, rows)
+        j_low = cell_index(min(x1, x2) - pad, xmin, bx, cols)
+        j_high = cell_index(max(x1, x2) + pad, xmin, bx, cols)
         hit = first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, r2)
         if hit is not None:
             return segment, (hit[0], hit[1]), hit[2]
@@ -317,18 +405,19 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
     if hit is not None:
         segment, cell, gap2 = hit
         centre = scenario.workspace.centre(*cell)
+        robot = scenario.robot_radius
+        radius = f"radius {scenario.radius:.4g}" + (f" + robot radius {robot:g}" if robot else "")
+        deep = depth(scenario.radius + robot, gap2)
         return Verdict(
             "collision",
             length,
             f"segment {segment} {_fmt(rows[segment])} -> {_fmt(rows[segment + 1])} enters the obstacle"
-            f" of cell {cell} (centre {_fmt(centre)}, radius {scenario.radius:.4g})",
+            f" of cell {cell} (centre {_fmt(centre)}, {radius}) by {deep:.3g}",
             segment=segment,
             cell=cell,
-            depth=depth(scenario.radius, gap2),
+            depth=deep,
         )
-    if length > budget:
-        return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}")
-    return Verdict("ok", length, f"path length {length:.4f} <= budget {budget:g}")
+    return length_verdict(length, budget, None, None)
 
 
 def _first_outside(

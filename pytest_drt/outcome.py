@@ -98,6 +98,8 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         "scenario_seed": record.scenario_seed,
         "kind": record.kind,
         "length": record.length,
+        "optimum": verdict.optimum,
+        "ratio": None if not (verdict.optimum and record.length) else record.length / verdict.optimum,
         "detail": cap_text(detail),
         "traceback": None if not verdict.traceback else cap_text(verdict.traceback),
         "output": cap_text(output) if output else None,
@@ -165,6 +167,28 @@ def reproduction_data(reproduction: Reproduction, scenario: ScenarioData = scena
     }
 
 
+OPTIMUM_CELLS = 1_600
+"""The report draws a failure's shortest path on grids of at most this many cells (40 x 40), or
+when its verdict computed it anyway (``ratio``, ``quality="ratio"``, a planner that found no path)."""
+
+
+def with_optimum(data: dict[str, Any], record: ScenarioRecord, workspace: Workspace) -> None:
+    """Give a failure's drawn scenario the layout's shortest path for the robot (``optimum_path``,
+    thinned like the planner's, and ``optimum``): the report draws it on the failure's map. Computed
+    here, for the failures a report shows, when the verdict did not need it."""
+    if "optimum_path" in data:
+        return
+    rows, cols = workspace.grid
+    if rows * cols > OPTIMUM_CELLS and data["optimum"] is None:  # too dear for a drawing
+        data["optimum_path"] = None
+        return
+    best = workspace.scenario(record.matrix, record.seed).shortest_path()
+    data["optimum_path"] = None if best is None else drawn_path(np.asarray(best.points), "ok").tolist()
+    if best is not None and data["optimum"] is None:
+        data["optimum"] = best.length
+        data["ratio"] = None if not data["length"] else data["length"] / best.length
+
+
 def longest(records: tuple[ScenarioRecord, ...]) -> ScenarioRecord | None:
     """The scenario with the longest path (the paper's worst case, measured by length only); the
     earliest among equals. The campaign's ``worst`` is :attr:`Result.worst`, of lowest quality."""
@@ -216,6 +240,13 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     worst = result.worst
     first_failure = result.first_failure
     waived = result.waived_ids
+    for shown in (failure, minimal.record if minimal is not None else None):
+        if shown is not None:
+            with_optimum(scenario(shown), shown, workspace)
+    for reproduction in result.reproductions:
+        with_optimum(scenario(reproduction.failure), reproduction.failure, workspace)
+        if reproduction.minimal is not None:
+            with_optimum(scenario(reproduction.minimal.record), reproduction.minimal.record, workspace)
     return {
         "label": settings.strategy,
         "role": role,

@@ -76,6 +76,8 @@ class ScenarioRecord:
     from, which replays the layout the same way. None for search scenarios."""
     chain: int = 0
     """With ``chains``: the chain (0-based) whose campaign planned this scenario."""
+    by_ratio: bool = False
+    """``quality="ratio"``: Q = optimum/length instead of 1/length."""
 
     @property
     def kind(self) -> str:
@@ -87,11 +89,16 @@ class ScenarioRecord:
 
     @property
     def quality(self) -> float | None:
-        """What the strategy learns from: Q = 1/length for ``ok`` and ``budget``, 0 for a failure,
-        None (no signal: the profile stays put) for an accepted verdict without a length score."""
-        if self.accepted and self.kind not in SCORED_KINDS:
+        """What the strategy learns from: Q = 1/length for ``ok``, ``budget`` and ``suboptimal``
+        (optimum/length with ``quality="ratio"``: the verdict then carries the optimum), 0 for a
+        failure, None (no signal: the profile stays put) for an accepted verdict without a length
+        score and for ``unsolvable``."""
+        if self.kind == "unsolvable" or (self.accepted and self.kind not in SCORED_KINDS):
             return None
-        return self.verdict.quality
+        verdict = self.verdict
+        if self.by_ratio and verdict.optimum is not None and verdict.kind in SCORED_KINDS and verdict.length:
+            return verdict.optimum / verdict.length
+        return verdict.quality
 
     @property
     def seed(self) -> int:

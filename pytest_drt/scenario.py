@@ -26,15 +26,20 @@ import numpy as np
 
 from . import geometry
 from .geometry import Layout, cell_index
-from .settings import Bounds, Point, Settings, check_clearance
+from .settings import Bounds, Point, Settings, check_clearance, check_value
 
 if TYPE_CHECKING:
     from shapely.geometry.base import BaseGeometry
+
+    from .optimal import ShortestPath
 
 Cell = tuple[int, int]
 
 CIRCLE_QUAD_SEGMENTS = 16
 """Segments per quarter circle of the polygons in :attr:`Scenario.geometry`."""
+GEOMETRY_MARGIN = 1e-7
+"""How far outside its circle each edge of ``scenario.geometry``'s polygons lies, as a fraction of r:
+rounding puts a point on an edge within about 1e-15 r of it, never inside the circle."""
 
 MAX_OCCUPANCY_CELLS = 10**8
 """The most fine cells :meth:`Scenario.occupancy` builds (a bool each)."""
@@ -77,19 +82,25 @@ class Workspace:
     """A cell holds no obstacle when its centre lies within r + clearance of the start or the goal,
     so every circle keeps more than ``clearance`` from both (0: the paper's rule). A finite number
     >= 0, else :class:`pytest_drt.SettingsError`."""
+    robot_radius: float = 0.0
+    """The robot is a disc of this radius: the oracle's collision verdict asks whether its centre's
+    path comes closer than r + robot_radius to a centre (0: a point robot, the paper's)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "clearance", check_clearance(self.clearance))
+        object.__setattr__(self, "robot_radius", check_value("robot_radius", self.robot_radius))
 
     @classmethod
     def from_settings(cls, settings: Settings) -> Workspace:
-        """The workspace of ``settings`` (one per distinct region, grid, ends and clearance, with
-        its cached arrays: a campaign, its strategy and its reports share it)."""
-        return _workspace(settings.region, settings.grid, settings.start, settings.goal, settings.clearance)
+        """The workspace of ``settings`` (one per distinct region, grid, ends, clearance and robot
+        radius, with its cached arrays: a campaign, its strategy and its reports share it)."""
+        return _workspace(
+            settings.region, settings.grid, settings.start, settings.goal, settings.clearance, settings.robot_radius
+        )
 
     def __reduce__(self) -> tuple[Any, ...]:
         # without the cached arrays
-        return Workspace, (self.bounds, self.grid, self.start, self.goal, self.clearance)
+        return Workspace, (self.bounds, self.grid, self.start, self.goal, self.clearance, self.robot_radius)
 
     @property
     def width(self) -> float:
@@ -186,8 +197,10 @@ class Workspace:
 
 
 @functools.lru_cache(maxsize=64)
-def _workspace(region: Bounds, grid: tuple[int, int], start: Point, goal: Point, clearance: float) -> Workspace:
-    return Workspace(region, grid, start, goal, clearance)
+def _workspace(
+    region: Bounds, grid: tuple[int, int], start: Point, goal: Point, clearance: float, robot_radius: float
+) -> Workspace:
+    return Workspace(region, grid, start, goal, clearance, robot_radius)
 
 
 class Scenario:
@@ -250,6 +263,21 @@ class Scenario:
     def radius(self) -> float:
         return self._r
 
+    @property
+    def robot_radius(self) -> float:
+        """The robot's radius (``robot_radius``): a planner for a disc robot keeps its path's
+        centre at least r + robot_radius from every centre (``segment_is_free(..., clearance=
+        scenario.robot_radius)``, ``occupancy(resolution, inflate=scenario.robot_radius)``)."""
+        return self.workspace.robot_radius
+
+    def shortest_path(self) -> ShortestPath | None:
+        """The exact shortest path for the robot (a disc of ``robot_radius``) on this layout, or None
+        when none exists (:func:`pytest_drt.optimal.shortest_path`; cached per layout): ``length``
+        and ``points``, a polyline that itself passes the oracle. A reference planner, too."""
+        from .optimal import shortest_path
+
+        return shortest_path(self, self.robot_radius)
+
     @cached_property
     def cells(self) -> tuple[Cell, ...]:
         """(row, col) of every obstacle, row-major."""
@@ -265,15 +293,17 @@ class Scenario:
     def geometry(self) -> BaseGeometry:
         """The obstacles as one shapely MultiPolygon.
 
-        Each circle becomes a regular polygon drawn *around* it (circumscribed), so a path that
-        avoids this geometry never comes closer than r to a centre.
+        Each circle becomes a regular polygon drawn *around* it, its edges :data:`GEOMETRY_MARGIN`
+        x r outside the circle (far beyond the touching tolerance), so a path that avoids this
+        geometry, or runs along its edges, never enters a circle. For a disc robot, buffer it by
+        ``scenario.robot_radius``.
         """
         import shapely
 
         if not self.obstacles:
             return shapely.MultiPolygon()
         sides = 4 * CIRCLE_QUAD_SEGMENTS
-        outer = self._r / math.cos(math.pi / sides)
+        outer = self._r * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
         centres = shapely.points([(c.x, c.y) for c in self.obstacles])
         return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=CIRCLE_QUAD_SEGMENTS))
 
@@ -362,7 +392,8 @@ def _blocked(
     x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, radius: float, inflate: float
 ) -> np.ndarray:
     """Bool (ny, nx): True for every closed fine cell whose closest point to some centre lies at
-    distance <= radius + inflate (its square at most :func:`geometry.reach2 <pytest_drt.geometry.reach2>`).
+    distance <= radius + inflate (its square at most :func:`geometry.blocking_reach2
+    <pytest_drt.geometry.blocking_reach2>`: exact, no touching tolerance, so the grid stays conservative).
 
     The closest point's offsets are computed as ``is_free`` computes a point's (a difference, then
     squares summed), and rounding is monotone: a cell found free has every point free.
@@ -374,7 +405,7 @@ def _blocked(
     reach = radius + inflate
     x_first, width = _window(centres[:, 0], x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
     y_first, height = _window(centres[:, 1], y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
-    reach2 = geometry.reach2(radius, inflate)
+    reach2 = geometry.blocking_reach2(radius, inflate)
     step = max(1, _CHUNK // (width * height))
     for begin in range(0, len(centres), step):
         part = slice(begin, begin + step)

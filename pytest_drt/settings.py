@@ -123,15 +123,21 @@ class Number(Rule):
     high_open: bool = False
     unit: str = ""
     infinite: str = ""
+    none: bool = False
+    """None is allowed too (the setting is off)."""
 
     def words(self) -> str:
         noun = f"a number of {self.unit}" if self.unit else "a number"
         if self.high is None:
-            return f"{noun} {'>' if self.low_open else '>='} {self.low:g}"
-        left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
-        return f"{noun} in {left}{self.low:g}, {self.high:g}{right}"
+            words = f"{noun} {'>' if self.low_open else '>='} {self.low:g}"
+        else:
+            left, right = "(" if self.low_open else "[", ")" if self.high_open else "]"
+            words = f"{noun} in {left}{self.low:g}, {self.high:g}{right}"
+        return words + (" or None" if self.none else "")
 
-    def check(self, value: Any) -> float:
+    def check(self, value: Any) -> float | None:
+        if value is None and self.none:
+            return None
         if not _is_number(value) or math.isnan(value):
             raise ValueError(value)
         if math.isinf(value) and not (self.infinite and value > 0):
@@ -143,10 +149,13 @@ class Number(Rule):
             raise ValueError(value)
         return float(value)
 
+    def parse(self, text: str) -> Any:
+        return None if self.none and text.lower() == "none" else parse_number(text)
+
     def schema(self) -> dict[str, Any]:
         if self.infinite:
             return {"$ref": "#/$defs/number_or_null"}
-        schema: dict[str, Any] = {"type": "number"}
+        schema: dict[str, Any] = {"type": ["number", "null"] if self.none else "number"}
         if self.low is not None:
             schema["exclusiveMinimum" if self.low_open else "minimum"] = self.low
         if self.high is not None:
@@ -319,6 +328,30 @@ class Aggregate(Rule):
 
 
 @dataclass(frozen=True)
+class Choice(Rule):
+    """One of a few names."""
+
+    names: tuple[str, ...]
+
+    def words(self) -> str:
+        return " or ".join(repr(name) for name in self.names)
+
+    def check(self, value: Any) -> str:
+        if value not in self.names:
+            raise ValueError(value)
+        return str(value)
+
+    def parse(self, text: str) -> Any:
+        return text
+
+    def schema(self) -> dict[str, Any]:
+        return {"enum": list(self.names)}
+
+    def metavar(self) -> str:
+        return "|".join(self.names)
+
+
+@dataclass(frozen=True)
 class Workers(Rule):
     def words(self) -> str:
         return "a whole number >= 1 or 'auto'"
@@ -426,7 +459,17 @@ class Settings:
     """Everything that defines a campaign. Build it with :func:`make_settings`, which validates.
     Each field is a registry entry (:data:`SETTINGS`)."""
 
-    budget: float = setting(Number(0, low_open=True, infinite="none"), REQUIRED, "the longest acceptable path length")
+    budget: float = setting(
+        Number(0, low_open=True, infinite="none"),
+        REQUIRED,
+        "the longest acceptable path length",
+        default_text="required, unless ratio is given (then math.inf)",
+    )
+    ratio: float | None = setting(
+        Number(1, none=True),
+        None,
+        "a path longer than ratio x the layout's shortest path for the robot fails, as suboptimal",
+    )
     iterations: int = setting(Whole(1), 200, "scenarios per campaign")
     grid: tuple[int, int] = setting(Grid(), (9, 9), "rows x cols of equal cells, one possible obstacle each")
     region: Bounds = setting(
@@ -434,8 +477,17 @@ class Settings:
     )
     start: Point = setting(Location(), (0.0, 50.0), "where paths start", default_text="mid-height of the left edge")
     goal: Point = setting(Location(), (100.0, 50.0), "where paths end", default_text="mid-height of the right edge")
+    robot_radius: float = setting(
+        Number(0),
+        0.0,
+        "the robot is a disc of this radius: a path that comes closer than r + robot_radius to a centre collides",
+        option="--drt-robot-radius",
+    )
     clearance: float = setting(
-        Number(0), 0.0, "keep every obstacle at least this far from the start and the goal; 0: the paper's rule"
+        Number(0),
+        0.0,
+        "keep every obstacle at least this far from the start and the goal; 0: the paper's rule",
+        default_text="robot_radius",
     )
     seed: int = setting(
         Whole(0),
@@ -445,6 +497,12 @@ class Settings:
         ini=False,
     )
     strategy: str = setting(StrategyName(), "drt", "the search strategy")
+    quality: str = setting(
+        Choice(("length", "ratio")),
+        "length",
+        "what a strategy learns from: length, Q = 1/length (the paper's); ratio, Q = optimum/length (how far "
+        "from the best possible path)",
+    )
     delta: float = setting(
         UNIT, 0.1, "DRT's profile step towards a cell that held an obstacle", strategy_parameter=True
     )
@@ -625,8 +683,10 @@ def make_settings(**options: Any) -> Settings:
     ``goal`` default to the mid-height points of the region's left and right edges.
     """
     check_names(options)
-    if "budget" not in options:
-        raise SettingsError("budget", None, "given: a number > 0, the longest acceptable path length")
+    if "budget" not in options and options.get("ratio") is None:
+        raise SettingsError(
+            "budget", None, "given: a number > 0, the longest acceptable path length (or give ratio=k instead)"
+        )
     values = {
         name: entry.check(options[name]) for name, entry in SETTINGS.items() if name in options and name not in POINTS
     }
@@ -642,6 +702,9 @@ def make_settings(**options: Any) -> Settings:
         if not (xmin <= x <= xmax and ymin <= y <= ymax):
             raise SettingsError(name, given, inside)
         values[name] = (x, y)
+    values.setdefault("budget", math.inf)  # ratio alone judges the paths
+    if "clearance" not in values:
+        values["clearance"] = values.get("robot_radius", Settings.robot_radius)
     _check_strategy_parameters(options, values.get("strategy", Settings.strategy))
     if values.get("min_fail_rate", 0.0) > 0 and values.get("confirm", Settings.confirm) == 0:
         raise SettingsError(

@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import statistics
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
 from .kinds import SCORED_KINDS
-from .oracle import Verdict, examine
+from .oracle import Verdict, examine, length_verdict
 from .records import ScenarioRecord, TrialRecord
 from .runner import Trial, Unpicklable
 from .scenario import Scenario
@@ -50,8 +51,11 @@ class Judge:
 
     def __init__(self, settings: Settings, chain: int = 0) -> None:
         self.budget = settings.budget
+        self.ratio = settings.ratio
         self.fail_on = frozenset(settings.fail_on)
         self.aggregate = settings.aggregate
+        self.by_ratio = settings.quality == "ratio"
+        """Q = optimum/length: every scored verdict carries the layout's optimum."""
         self.chain = chain
         """The chain the records belong to (``chains``)."""
 
@@ -65,7 +69,14 @@ class Judge:
             verdict, points = Verdict("invalid", detail=f"the planner returned {trial.answer.text}"), None
         else:
             try:
-                verdict, points = examine(trial.answer, scenario, self.budget, traceback=trial.traceback)
+                verdict, points = examine(
+                    trial.answer,
+                    scenario,
+                    self.budget,
+                    traceback=trial.traceback,
+                    ratio=self.ratio,
+                    optimum=self.by_ratio,
+                )
             except MemoryError:
                 raise MemoryError(
                     f"pytest-drt ran out of memory judging the answer to {scenario!r} (trial seed {trial.seed})"
@@ -90,7 +101,18 @@ class Judge:
         failed = self.counts(verdict)
         accepted = verdict.failed and not failed
         return ScenarioRecord(
-            iteration, scenario.matrix, profile, judged, verdict, failed, lead, origin, accepted, None, self.chain
+            iteration,
+            scenario.matrix,
+            profile,
+            judged,
+            verdict,
+            failed,
+            lead,
+            origin,
+            accepted,
+            None,
+            self.chain,
+            self.by_ratio,
         )
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
@@ -106,9 +128,11 @@ class Judge:
         lengths = [float(trial.length or 0.0) for _, trial in scored]
         length = aggregate_lengths(lengths, self.aggregate)
         lead = min(scored, key=lambda pair: (abs(float(pair[1].length or 0.0) - length), pair[0]))[0]
-        relation, kind = (">", "budget") if length > self.budget else ("<=", "ok")
-        detail = f"{aggregate_name(self.aggregate, len(scored))}, {length:.4f} {relation} budget {self.budget:g}"
-        return Verdict(kind, length, detail), lead
+        judged = length_verdict(length, self.budget, self.ratio, scored[0][1].verdict.optimum)
+        detail = judged.detail.replace(
+            f"path length {length:.4f}", f"{aggregate_name(self.aggregate, len(scored))}, {length:.4f}", 1
+        )
+        return replace(judged, detail=detail), lead
 
     def layout(
         self,
@@ -138,5 +162,16 @@ class Judge:
             failed = False
         accepted = verdict.failed and not self.counts(verdict)
         return ScenarioRecord(
-            iteration, scenario.matrix, None, judged, verdict, failed, lead, origin, accepted, base_seed, self.chain
+            iteration,
+            scenario.matrix,
+            None,
+            judged,
+            verdict,
+            failed,
+            lead,
+            origin,
+            accepted,
+            base_seed,
+            self.chain,
+            self.by_ratio,
         )

@@ -111,7 +111,18 @@ def test_collision_of_a_zero_length_segment_inside_a_circle():
 
 def test_verdicts_are_checked_in_the_documented_order():
     # the oracle's kinds close the list (how the call ended may come before: error, and others)
-    assert VERDICT_KINDS[-8:] == ("error", "no_path", "invalid", "endpoints", "bounds", "collision", "budget", "ok")
+    assert VERDICT_KINDS[-10:] == (
+        "error",
+        "unsolvable",
+        "no_path",
+        "invalid",
+        "endpoints",
+        "bounds",
+        "collision",
+        "budget",
+        "suboptimal",
+        "ok",
+    )
     # out of bounds *and* colliding *and* over budget: bounds comes first
     path = [(0.0, 50.0), (50.0, 50.0), (50.0, 200.0), (100.0, 50.0)]
     assert verdict(path, MIDDLE, budget=10).kind == "bounds"
@@ -191,7 +202,8 @@ def reference_first_collision(points, scenario):
         t = np.where(length2 > 0, (offsets * steps).sum(axis=-1) / length2, 0.0)
     t = np.clip(t, 0.0, 1.0)
     gaps = offsets - t[..., None] * steps
-    hits = (gaps**2).sum(axis=-1) < scenario.radius**2
+    reach = scenario.radius * (1 - 1e-9) + scenario.robot_radius  # the documented touching tolerance
+    hits = (gaps**2).sum(axis=-1) < reach * reach
     if not hits.any():
         return None
     segment, obstacle = np.argwhere(hits)[0]
@@ -305,7 +317,9 @@ def test_exactly_tangent_segments_do_not_collide():
     top = 45.0 + 4.5
     for path in ([(30.0, top), (60.0, top)], [(40.5, 30.0), (40.5, 60.0)], [(45.0, top), (45.0, top)]):
         assert first_collision(np.array(path), scenario) is None
-    inside = np.nextafter(top, 0.0)
+    touching = top - 4.5 * 0.5e-9  # within the touching tolerance: still touching
+    assert first_collision(np.array([(30.0, touching), (60.0, touching)]), scenario) is None
+    inside = top - 4.5 * 2e-9
     assert first_collision(np.array([(30.0, inside), (60.0, inside)]), scenario) == (0, (4, 4))
     assert first_collision(np.array([(45.0, inside), (45.0, inside)]), scenario) == (0, (4, 4))
 
@@ -375,7 +389,7 @@ def test_a_collision_through_the_centre_has_depth_r():
     assert result.kind == "collision" and (result.segment, result.cell) == (0, (1, 1))
     assert result.depth == R
     assert result.detail == (
-        "segment 0 (0, 50) -> (100, 50) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15)"
+        "segment 0 (0, 50) -> (100, 50) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15) by 15"
     )
 
 
@@ -386,7 +400,7 @@ def test_a_grazing_collision_has_a_small_depth():
     assert result.kind == "collision" and result.segment == 1
     assert result.depth == pytest.approx(1e-6, rel=1e-6)
     assert result.detail == (
-        "segment 1 (0, 65) -> (100, 65) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15)"
+        "segment 1 (0, 65) -> (100, 65) enters the obstacle of cell (1, 1) (centre (50, 50), radius 15) by 1e-06"
     )
 
 

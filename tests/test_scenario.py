@@ -323,12 +323,14 @@ def test_cell_of_is_the_cell_index_of_each_coordinate():
 EXACT = workspace(region=(0, 0, 90, 90), grid=(9, 9))  # B = 10, r = 4.5: distances to centres are exact
 
 
-def test_a_point_touching_a_circle_is_free_one_inside_is_not():
+def test_a_point_touching_a_circle_is_free_one_inside_beyond_the_tolerance_is_not():
     scenario = EXACT.scenario(EXACT.matrix([(4, 4)]), 1)  # centre (45, 45)
     assert EXACT.radius == 4.5
     for x, y in [(49.5, 45.0), (45.0, 40.5), (40.5, 45.0)]:
         assert scenario.is_free(x, y)
-        inside = (math.nextafter(x, 45.0), math.nextafter(y, 45.0))
+        touching = (x + (45.0 - x) * 0.5e-9, y + (45.0 - y) * 0.5e-9)  # 0.5e-9 r inside: touching
+        assert scenario.is_free(*touching)
+        inside = (x + (45.0 - x) * 2e-9, y + (45.0 - y) * 2e-9)  # 2e-9 r inside: entering
         assert not scenario.is_free(*inside)
         assert not geometry.point_is_free(*inside, scenario.layout, geometry.reach2(4.5))
     assert scenario.is_free(45.0, 45.0 + 4.5) and not scenario.is_free(45.0, 45.0)
@@ -410,11 +412,14 @@ def test_segment_is_free_looks_at_every_circle_it_could_reach(grid):
             assert geometry.segment_is_free(x1, y1, x2, y2, scenario.layout, limit, clearance) == (inside and clear)
 
 
-def test_the_reach_keeps_todays_numbers():
-    """Where the touching tolerance goes: today none, and each side squares as it always did."""
-    assert geometry.TOUCHING == 0.0
+def test_one_touching_tolerance_for_every_check():
+    """Touching within 1e-9 r is not entering, for the oracle, the planner-side checks and the OMPL
+    adapter alike (one function reads the tolerance); the occupancy grid stays exact (conservative)."""
+    assert geometry.TOUCHING == 1e-9
     for r in (15.0, 100 / 9 / 2 - 100 / 9 / 20, 0.05120689655172414, 4.536):
-        assert geometry.reach2(r) == r * r
-        assert geometry.reach2(r, 0.25) == (r + 0.25) * (r + 0.25)
-        assert geometry.oracle_reach2(r) == r**2
-    # (with glibc, r * r and pow(r, 2) differ in the last bit for r = 4.536: the oracle keeps pow's)
+        inner = r - 1e-9 * r
+        assert geometry.reach2(r) == inner * inner
+        assert geometry.reach2(r, 0.25) == (inner + 0.25) * (inner + 0.25)
+        assert geometry.oracle_reach2(r) == geometry.reach2(r)  # one number: no last-bit disagreement
+        assert geometry.oracle_reach2(r, 1.5) == geometry.reach2(r, 1.5)
+        assert geometry.blocking_reach2(r, 0.25) == (r + 0.25) * (r + 0.25)

@@ -86,11 +86,11 @@ def settings_for(
     defaults = {**ini, **(command_line or {})}
     strategy = marked.get("strategy", defaults.get("strategy", Settings.strategy))
     options = {**strategy_defaults(defaults, strategy), **marked}
-    if "budget" not in options:
+    if "budget" not in options and options.get("ratio") is None:
         raise usage(
             item,
-            "@pytest.mark.drt needs budget=<the longest acceptable path length>, a number > 0 "
-            f"(or set the ini option {INI_PREFIX}budget)",
+            "@pytest.mark.drt needs budget=<the longest acceptable path length>, a number > 0, or ratio=<k>, "
+            f"a bound relative to the layout's shortest path (or set the ini option {INI_PREFIX}budget)",
         )
     if "seed" not in options:
         options["seed"] = campaign_seed(base_seed, item.nodeid)

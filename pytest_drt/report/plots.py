@@ -325,6 +325,12 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             line.set_marker(".")
             line.set_markersize(3)
         handles.append(line)
+    best = scenario.get("optimum_path")
+    if best:
+        xs, ys = zip(*best)
+        label = f"shortest path for the robot ({scenario['optimum']:.1f})"
+        (shortest,) = axes.plot(xs, ys, "--", color="#2e7d32", linewidth=1.1, zorder=3, label=label)
+        handles.append(shortest)
     handles += endpoints(axes, geometry)
     collision = scenario.get("collision")
     if collision is not None:
