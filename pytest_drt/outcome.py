@@ -268,6 +268,7 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "scenarios": len(result.history),
         "failure_counts": result.failure_counts,
         "accepted_counts": result.accepted_counts,
+        "unsolvable": sum(record.kind == "unsolvable" for record in result.replays + result.history),
         "seconds": result.seconds,
         "planner_seconds": result.planner_seconds,
         "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),

@@ -159,3 +159,49 @@ def test_the_examples_planners_are_never_shorter_than_the_optimum():
             if verdict.kind == "ok":
                 assert verdict.length >= best.length - 1e-9
         assert judge(best.points, layout, math.inf).kind == "ok"
+
+
+def example(path, name):
+    """A function of an example module, loaded under a name of its own."""
+    import importlib.util
+    from pathlib import Path
+
+    file = Path(__file__).resolve().parent.parent / "examples" / path
+    spec = importlib.util.spec_from_file_location(f"example_{file.stem}", file)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return getattr(module, name)
+
+
+def test_the_examples_planners_never_beat_the_optimum():
+    """The shapely corner-graph planner and the grid A* adapter, on 100 layouts each: every path
+    they find that the oracle passes is at least as long as the exact optimum."""
+    planners = [
+        example("test_shapely_planner.py", "corner_graph_planner"),
+        example("adapters/test_grid_astar.py", "grid_planner"),
+    ]
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        cells = [tuple(cell) for cell in np.argwhere((rng.random((9, 9)) < 0.5) & SPACE.can_hold)]
+        layout = scenario(cells)
+        best = layout.shortest_path().length
+        for planner in planners:
+            verdict = judge(planner(layout), layout, math.inf)
+            if verdict.kind == "ok":
+                assert verdict.length >= best - 1e-9, (planner, cells)
+
+
+def test_unsolvable_layouts_are_counted_in_the_data_the_summary_and_the_page():
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.html import render
+    from pytest_drt.report.summary import summary_lines
+
+    result = falsify(lambda s: None, budget=1000, robot_radius=3.0, iterations=12, initial=0.95, seed=3, confirm=0)
+    count = sum(record.kind == "unsolvable" for record in result.history)
+    assert count > 0
+    data = campaign_data(result)
+    assert data["unsolvable"] == count
+    page_data = document([report_entry("t.py::t", "passed" if result.passed else "failed", 1.0, [data])], 0, False)
+    assert f"{count} unsolvable" in "\n".join(summary_lines(page_data, 200))
+    assert f"{count} layouts, for a robot of radius 3" in render(page_data)

@@ -194,6 +194,11 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
     accepted = campaign["accepted_counts"]
     if accepted:
         facts.append(("accepted (not in fail_on)", ", ".join(f"{k}: {n}" for k, n in sorted(accepted.items()))))
+    if campaign["unsolvable"]:
+        robot = campaign["settings"]["robot_radius"]
+        facts.append(
+            ("no path exists (unsolvable)", f"{campaign['unsolvable']} layouts, for a robot of radius {robot:g}")
+        )
     return _rows([(escape(name), escape(value)) for name, value in facts])
 
 

@@ -25,7 +25,9 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
     accepted = sum(n for c in drt for n in c["accepted_counts"].values())
+    unsolvable = sum(c["unsolvable"] for c in drt)
     notes = [f"{waived} waived"] * bool(waived) + [f"{accepted} accepted"] * bool(accepted)
+    notes += [f"{unsolvable} unsolvable"] * bool(unsolvable)
     if notes:
         verdict += f" ({', '.join(notes)})"
     if any(c["interrupted"] for c in drt):
