@@ -170,3 +170,24 @@ def test_the_plugin_leaves_nothing_heavy_imported(pytester):
 
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_robot_radius_and_ratio_from_the_command_line_and_ini(shared_planners):
+    shared_planners.makeini("[pytest]\ndrt_ratio = 1.5\n")
+    shared_planners.makepyfile(
+        """
+        import pytest
+        from planners import below
+
+        @pytest.mark.drt(iterations=3, confirm=0)
+        def test_below(drt_scenarios):
+            drt_scenarios.check(below)
+        """
+    )
+    result = shared_planners.runpytest("--drt-no-db", "--drt-robot-radius=0.5")
+    result.assert_outcomes(failed=1)  # 200 against an optimum of about 101: suboptimal under ratio 1.5
+    text = result.stdout.str()
+    assert "verdict: suboptimal at iteration 1" in text and "> 1.5 x optimum" in text
+    assert "--drt-robot-radius=0.5" in text  # the rerun command repeats it
+    bad = shared_planners.runpytest("--drt-no-db", "--drt-robot-radius=-1")
+    assert "--drt-robot-radius=-1 is not allowed: robot_radius must be a number >= 0" in bad.stderr.str()
