@@ -63,11 +63,19 @@ def ascii_map(obstacles: Sequence[Sequence[int]], settings: Data) -> str:
     return "\n".join(" ".join(marks[i]) for i in range(rows - 1, -1, -1))
 
 
-def length_line(scenario: Data, budget: float | None) -> str:
-    if scenario["length"] is None:
-        return f"no path length (budget {number(budget)})"
-    relation = ">" if budget is not None and scenario["length"] > budget else "<="
-    return f"path length {scenario['length']:.4f} {relation} budget {number(budget)}"
+def length_line(scenario: Data, settings: Data) -> str:
+    """The path's length against what judges it: the budget (when there is one) and, with
+    ``ratio``, ratio x the layout's optimum."""
+    budget, ratio, length, optimum = settings["budget"], settings["ratio"], scenario["length"], scenario["optimum"]
+    if length is None:
+        return "no path length" + (f" (budget {number(budget)})" if budget is not None else "")
+    parts = []
+    if budget is not None:
+        parts.append(f"{'>' if length > budget else '<='} budget {number(budget)}")
+    if ratio is not None and optimum is not None:
+        bound = ratio * optimum
+        parts.append(f"{'>' if length > bound else '<='} {ratio:g} x optimum {optimum:.4f} = {bound:.4f}")
+    return f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
 
 
 def seeds_line(scenario: Data, campaign: Data) -> str:
@@ -88,7 +96,7 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
     """One failing scenario in full: verdict, length vs budget, trials, seeds, rerun hint, map."""
     settings = campaign["settings"]
     rows, cols = settings["grid"]
-    length = length_line(scenario, settings["budget"])
+    length = length_line(scenario, settings)
     lines = [
         f"verdict: {scenario['kind']} at {where(scenario, settings)}",
         length,
@@ -142,9 +150,7 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     lines = [f"minimal: {counts} ({how})"]
     if minimal["bound"] == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
-    lines.append(
-        f"minimal verdict: {minimal['kind']}, {length_line(minimal, settings['budget'])}" + shrink_trials(minimal)
-    )
+    lines.append(f"minimal verdict: {minimal['kind']}, {length_line(minimal, settings)}" + shrink_trials(minimal))
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",
@@ -262,7 +268,7 @@ def failure_text(campaign: Data) -> str:
             listed.append(f"  ... and {len(failures) - FAILURE_LINES} more")
         parts.append("failures:\n" + "\n".join(listed))
     if campaign["accepted_counts"]:
-        parts.append(f"accepted (not in fail_on): {kind_counts(campaign['accepted_counts'])}")
+        parts.append(f"accepted (not in fail_on): {kind_counts(campaign['accepted_counts'], 'verdict')}")
     if campaign["stopped"]:
         parts.append(
             f"note: the campaign stopped at max_time={number(settings['max_time'])}s after "

@@ -307,9 +307,10 @@ def length_verdict(length: float, budget: float, ratio: float | None, optimum: f
     return Verdict("ok", length, f"path length {length:.4f} <= budget {budget:g}", optimum=optimum)
 
 
-RATIO_TOLERANCE = 1e-9
-"""A path within this relative amount above ``ratio`` x optimum is not ``suboptimal`` (the optimum
-is exact up to floating point; ``ratio=1`` then asks for an optimal path)."""
+RATIO_TOLERANCE = 1e-5
+"""A path within this relative amount above ``ratio`` x optimum is not ``suboptimal``: the optimum
+is exact up to floating point, and ``scenario.shortest_path().points``, drawn outside its arcs, is
+about 1e-6 longer, so with ``ratio=1`` the optimum's own polyline passes."""
 
 
 def against_optimum(verdict: Verdict, scenario: Scenario, budget: float, ratio: float | None) -> Verdict:

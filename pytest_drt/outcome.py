@@ -118,7 +118,10 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
 
 def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
     """One failing scenario in the list of every failure: where, what, its layout and seed, why
-    (cut to :data:`FAILURE_DETAIL`), its failing trials, and whether ``min_fail_rate`` waived it."""
+    (cut to :data:`FAILURE_DETAIL`), its failing trials, whether ``min_fail_rate`` waived it, and its
+    path (thinned for drawing, :data:`PATH_POINTS`, with its own number of points), so a failure
+    that was not shrunk can be checked again from the report."""
+    path = record.path
     return {
         "iteration": record.iteration,
         "origin": record.origin,
@@ -130,6 +133,8 @@ def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
         "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),
         "rate": rate_dict(record.failing_trials, len(record.trials)),
         "waived": waived,
+        "path": None if path is None else drawn_path(path, record.kind, named_index(record.verdict)).tolist(),
+        "path_points": None if path is None else len(path),
     }
 
 

@@ -657,6 +657,12 @@ def vacuous_reasons(settings: Settings) -> list[str]:
         )
     if settings.strategy == "drt" and settings.delta == 0 and settings.delta_prime == 0:
         reasons.append("delta = delta_prime = 0: the DRT profile never moves (this is random testing)")
+    chosen = settings.fail_on != FAILING_KINDS  # fail_on as given, not the default
+    if chosen and "crash" in settings.fail_on and not settings.isolate and settings.workers == 1:
+        reasons.append(
+            "fail_on names crash, which only a planner call in a worker process can give: set isolate=True "
+            "(or --drt-isolate), or a planner that crashes takes the session down"
+        )
     return reasons
 
 

@@ -55,9 +55,10 @@ def regression_line(cells: Iterable[Iterable[int]], seed: int) -> str:
     return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
 
 
-def kind_counts(counts: Mapping[str, int]) -> str:
-    """``budget: 3, collision: 1``, in name order."""
-    return ", ".join(f"{kind}: {count}" for kind, count in sorted(counts.items()))
+def kind_counts(counts: Mapping[str, int], noun: str = "failure") -> str:
+    """``3 budget failures, 1 collision failure``, in name order: counts that cannot be read as a
+    budget or a setting."""
+    return ", ".join(f"{count} {kind} {noun}" + ("" if count == 1 else "s") for kind, count in sorted(counts.items()))
 
 
 def origin_name(origin: str) -> str:
@@ -94,11 +95,12 @@ def shrinking_brief(reproduction: Mapping[str, Any]) -> list[str]:
     minimal = reproduction["minimal"]
     found = len(reproduction["failure"]["obstacles"])
     if minimal is None:
-        return [f"{found} obstacles, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
+        return [f"{plural(found, 'obstacle')}, not shrunk" + (": waived as found" if reproduction["screening"] else "")]
     if minimal["inherited"]:
-        return [f"{found} obstacles, saved 1-minimal: not shrunk again"]
+        return [f"{plural(found, 'obstacle')}, saved 1-minimal: not shrunk again"]
     how = "1-minimal" if minimal["one_minimal"] else f"stopped early ({minimal['bound']})"
-    parts = [f"{found} -> {len(minimal['obstacles'])} obstacles, {how}, {minimal['calls']} planner calls"]
+    shrunk = f"{found} -> {plural(len(minimal['obstacles']), 'obstacle')}"
+    parts = [f"{shrunk}, {how}, {plural(minimal['calls'], 'planner call')}"]
     if minimal["note"]:
         parts.append(minimal["note"])
     return parts

@@ -255,3 +255,18 @@ def test_the_same_seed_gives_the_same_campaign_and_message_and_another_seed_anot
     assert [scenario[-1] for scenario in other[0]] != [scenario[-1] for scenario in found[0]]  # other matrices
     assert other_message != message
     assert "falsify(planner, budget=150, seed=4, ...)" in other_message
+
+
+def test_every_failure_in_the_data_carries_its_path():
+    result = falsify(straight, budget=130, iterations=8, explore=True, shrink=False, confirm=0, seed=2)
+    data = result.to_dict()
+    assert len(data["failures"]) == len(result.failures) > 1
+    for entry, record in zip(data["failures"], result.failures):
+        assert entry["path"] == record.path.tolist() == [[0.0, 50.0], [100.0, 50.0]] and entry["path_points"] == 2
+
+
+def test_counts_by_kind_cannot_be_read_as_a_budget():
+    result = falsify(below, budget=115, iterations=5, explore=True, shrink=False, confirm=0)
+    message = failure_message(result)
+    assert "found 5 failing scenarios in 5 (5 budget failures)" in message
+    assert "(budget: 5)" not in message

@@ -205,3 +205,17 @@ def test_unsolvable_layouts_are_counted_in_the_data_the_summary_and_the_page():
     page_data = document([report_entry("t.py::t", "passed" if result.passed else "failed", 1.0, [data])], 0, False)
     assert f"{count} unsolvable" in "\n".join(summary_lines(page_data, 200))
     assert f"{count} layouts, for a robot of radius 3" in render(page_data)
+
+
+def test_the_optimums_own_points_meet_ratio_1_and_a_ratio_message_names_the_bound():
+    from pytest_drt import failure_message
+
+    result = falsify(lambda s: s.shortest_path().points, ratio=1.0, iterations=20, confirm=0, seed=3)
+    assert result.passed and all(record.kind == "ok" for record in result.history)
+    failed = falsify(below, ratio=1.2, iterations=3, confirm=0)
+    message = failure_message(failed)
+    assert "budget inf" not in message
+    best = failed.failure.verdict.optimum
+    line = f"path length 200.0000 > 1.2 x optimum {best:.4f} = {1.2 * best:.4f}"
+    assert f"\n{line}\n" in message  # the length line says it; no second "why" line repeats it
+    assert "minimal verdict: suboptimal, path length 200.0000 > 1.2 x optimum" in message

@@ -97,7 +97,8 @@ def test_fail_on_without_no_path_fails_with_the_collision_and_accepts_the_rest()
     assert accepted and all(r.kind == "no_path" and not r.failed for r in accepted)
     assert result.failures == (result.failure,) and result.accepted_counts == {"no_path": len(accepted)}
     assert [reproduction.kind for reproduction in result.reproductions] == ["collision"]  # accepted: not shrunk
-    assert f"accepted (not in fail_on): no_path: {len(accepted)}" in failure_message(result)
+    count = len(accepted)
+    assert f"accepted (not in fail_on): {count} no_path verdict{'' if count == 1 else 's'}" in failure_message(result)
     default = falsify(gives_up_or_collides, budget=250, seed=1)
     assert default.failure.kind == "no_path"  # without fail_on, giving up fires first and hides the collision
 

@@ -30,9 +30,11 @@ def progress_text(nodeid: str, progress: Progress) -> str:
         parts.append(f"longest {progress.longest:.1f}")
     if progress.phase in ("shrink", "confirm", "replay"):
         parts.append(
-            {"shrink": f"shrinking ({progress.calls} calls)", "confirm": "confirming", "replay": "replaying"}[
-                progress.phase
-            ]
+            {
+                "shrink": f"shrinking ({progress.calls} call{'' if progress.calls == 1 else 's'})",
+                "confirm": "confirming",
+                "replay": "replaying",
+            }[progress.phase]
         )
     parts.append(f"{progress.elapsed:.0f}s")
     if progress.remaining is not None:
@@ -48,6 +50,7 @@ class ProgressDisplay:
         self.capture: Any = config.pluginmanager.get_plugin("capturemanager")
         self.nodeid = nodeid
         self.quiet = config.get_verbosity() < 0 or self.terminal is None
+        self.verbose = config.get_verbosity() > 0
         self.interactive = bool(getattr(self.terminal, "isatty", False))
         self.every = TERMINAL_SECONDS if self.interactive else LOG_SECONDS
         self.shown = 0.0
@@ -64,12 +67,18 @@ class ProgressDisplay:
         with self._uncaptured():
             if self.interactive and self.written:
                 self.terminal.rewrite(text, erase=True)
-            else:
+            elif self.interactive:
                 self.terminal.write_line(text)
+            else:  # a log: a line of its own, and pytest's own line goes on below it
+                self.terminal.ensure_newline()
+                self.terminal.write(text)
+                if not self.verbose:  # pytest's "file.py " again (ending this line), for the result letter
+                    self.terminal.write_fspath_result(self.nodeid, "")
         self.written = True
 
     def finish(self) -> None:
-        """End the progress line, so that pytest's own output goes on below it."""
+        """End the progress line, so that pytest's own output goes on below it (in a log, pytest
+        ends it itself: its next output starts a line)."""
         if self.written and self.interactive and not self.quiet:
             with self._uncaptured():
                 self.terminal.write("\n")

@@ -317,6 +317,9 @@ def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
     lines = [line for line in shown.stdout.lines if line.startswith("drt test_long.py::test_long: scenario ")]
     assert lines and "0 failing" in lines[0] and "longest 200.0" in lines[0]
     assert len(lines) <= 2  # not a tty: a line at most every 10 seconds
+    # in a log the progress is a line of its own: pytest's result letter lands on its own "file.py " line
+    assert any(line.startswith("test_long.py .") for line in shown.stdout.lines)
+    assert "." not in [line.strip() for line in shown.stdout.lines]
     quiet = pytester.runpytest_subprocess("-q", "-p", "no:cacheprovider")
     assert not any("drt test_long.py::test_long: scenario" in line for line in quiet.stdout.lines)
 

@@ -17,6 +17,7 @@ from pytest_drt.settings import vacuous_reasons
         ({"start": (50, 50), "goal": (50, 50)}, "start == goal == (50.0, 50.0): every path is a point"),
         ({"budget": 80}, "budget=80 is below the straight-line distance 100 from start to goal"),
         ({"delta": 0.0, "delta_prime": 0.0}, "delta = delta_prime = 0: the DRT profile never moves"),
+        ({"fail_on": ("crash", "collision")}, "fail_on names crash, which only a planner call in a worker process"),
     ],
 )
 def test_a_vacuous_campaign_warns_why(settings, reason):
@@ -30,6 +31,7 @@ def test_a_vacuous_campaign_warns_why(settings, reason):
 def test_a_sound_campaign_does_not_warn(recwarn):
     falsify(below, budget=250, iterations=3)
     falsify(below, budget=80, iterations=3, fail_on=("collision",))  # the budget is not judged
+    falsify(below, budget=250, iterations=3, fail_on=("crash", "collision"), isolate=True)  # crash can happen
     assert not [w for w in recwarn if issubclass(w.category, DrtVacuousWarning)]
     # zero steps are DRT's only (as in a random comparison beside a zero-step DRT campaign)
     assert not vacuous_reasons(replace(make_settings(budget=250, delta=0.0, delta_prime=0.0), strategy="random"))
