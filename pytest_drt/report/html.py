@@ -3,6 +3,12 @@
 A small inline script adds copy buttons, a verdict filter for the failure tables and unfolds a
 folded section the address points at; the page reads the same without it. Passed tests are folded
 (``<details>``), every section links back to the summary table.
+
+What failed comes first: the counts of outcomes above the summary table, failed tests' rows (marked)
+and sections before interrupted and passed ones, and in a failing test's section its failures (why,
+the regression line, the rerun command, the maps) before the plots and statistics. A comparison
+campaign (``--drt-compare=random``) is shown as random testing beside the test: its failures are
+listed, never offered as the test's regression line.
 """
 
 from __future__ import annotations
@@ -11,6 +17,8 @@ import re
 from html import escape
 from typing import Any
 
+from ..settings import SETTINGS, STRATEGY_SETTINGS, Number, Whole
+from ..strategy_registry import strategies
 from ..wording import (
     confirmation_brief,
     percent,
@@ -21,7 +29,7 @@ from ..wording import (
     where_brief,
 )
 from . import plots
-from .summary import summary_rows
+from .summary import outcome_counts, page_order, summary_rows
 
 FAILURE_ROWS = 500
 """At most this many rows in a campaign's table of every failure (the JSON has them all)."""
@@ -69,6 +77,17 @@ p.meta { color: #555; margin: .2em 0 1em; }
 p.label { margin: .5em 0 0; font-size: .9em; color: #444; }
 table.failures td { font-size: .9em; } table.failures code { word-break: break-all; }
 label.filter { font-size: .9em; color: #444; }
+p.counts { font-size: 1.1em; margin: .6em 0 .3em; }
+p.counts span { font-weight: 600; } p.counts .n-failed { color: #c62828; }
+p.counts .n-interrupted { color: #ef6c00; } p.counts .n-passed { color: #2e7d32; }
+p.counts .none { color: #777; font-weight: 400; }
+#summary .badge { margin-left: 0; }
+#summary tr.row-failed td { background: #fdecea; }
+#summary tr.row-failed td:first-child { box-shadow: inset 5px 0 0 #c62828; padding-left: 1em; }
+#summary tr.row-interrupted td:first-child { box-shadow: inset 5px 0 0 #ef6c00; padding-left: 1em; }
+div.comparison { border-left: 4px solid #9e9e9e; padding: .1em 0 .1em 1em; margin: 1.2em 0; }
+div.comparison > h3 { margin-top: .3em; }
+p.note { color: #555; font-size: .9em; margin: .3em 0; }
 """
 
 SCRIPT = """
@@ -140,29 +159,75 @@ def anchor(nodeid: str) -> str:
     return "test-" + re.sub(r"[^A-Za-z0-9]+", "-", nodeid).strip("-")
 
 
+def _counts_line(tests: list[dict[str, Any]]) -> str:
+    """How many tests failed, passed and were interrupted (and had any other outcome), above the summary."""
+    counts = [
+        f'<span class="n-{escape(outcome)}{"" if count else " none"}">{count} {escape(outcome)}</span>'
+        for outcome, count in outcome_counts(tests)
+    ]
+    return f'<p class="counts" id="counts">{", ".join(counts)}</p>'
+
+
 def _summary_table(document: dict[str, Any]) -> str:
-    rows = summary_rows(document)
+    """One row per test, failed first (then interrupted, then passed), with its outcome as a badge;
+    a failing row is marked (``row-failed``: a red left edge)."""
+    tests = page_order(document["tests"])
+    rows = summary_rows({"tests": tests}, no_budget="inf")
     numeric = {1, 2, 5}
 
     def cell(tag: str, column: int, text: str) -> str:
         return f"<{tag}{' class=num' if column in numeric else ''}>{text}</{tag}>"
 
     header = "".join(cell("th", k, escape(title)) for k, title in enumerate(rows[0]))
+    header = header.replace("</th>", "</th><th>outcome</th>", 1)
     body = []
-    for test, row in zip(document["tests"], rows[1:]):
+    for test, row in zip(tests, rows[1:]):
+        outcome = escape(test["outcome"])
         link = f'<a href="#{anchor(test["nodeid"])}">{escape(row[0])}</a>'
-        cells = [cell("td", 0, link)] + [cell("td", k, escape(v)) for k, v in enumerate(row[1:], start=1)]
-        body.append("<tr>" + "".join(cells) + "</tr>")
+        badge = f'<td><span class="badge {outcome}">{outcome.upper()}</span></td>'
+        cells = [cell("td", 0, link), badge] + [cell("td", k, escape(v)) for k, v in enumerate(row[1:], start=1)]
+        body.append(f'<tr class="row-{outcome}" data-outcome="{outcome}">' + "".join(cells) + "</tr>")
     return f"<table id=summary><tr>{header}</tr>{''.join(body)}</table>"
 
 
+def setting_text(name: str, value: Any) -> str:
+    """A setting's value as the page shows it: JSON's null is ``inf`` for a setting where it stands
+    for infinity (budget, timeout, max_time, shrink_time), ``default`` for a whole number whose
+    default is the strategy's (batch), else ``none`` (ratio: off)."""
+    if value is not None:
+        return str(value)
+    rule = SETTINGS[name].rule if name in SETTINGS else None
+    if isinstance(rule, Number) and rule.infinite:
+        return "inf"
+    if isinstance(rule, Whole) and rule.none:
+        return "default"
+    return "none"
+
+
+def unread_parameters(campaign: dict[str, Any]) -> list[str]:
+    """The strategy parameters the campaign's strategy does not read (none known for a strategy
+    that is not registered here: then every setting is shown)."""
+    entry = strategies().get(campaign["strategy"])
+    if entry is None:
+        return []
+    return sorted(name for name in STRATEGY_SETTINGS & set(campaign["settings"]) if name not in entry.parameters)
+
+
 def _settings_table(campaign: dict[str, Any]) -> str:
-    settings = campaign["settings"]
-    shown = {**settings, "budget": "none" if settings["budget"] is None else settings["budget"]}
+    """The campaign's settings, without the strategy parameters its strategy does not read."""
+    unread = unread_parameters(campaign)
     cells = [
-        f"<tr><th>{escape(key)}</th><td><code>{escape(str(value))}</code></td></tr>" for key, value in shown.items()
+        f"<tr><th>{escape(key)}</th><td><code>{escape(setting_text(key, value))}</code></td></tr>"
+        for key, value in campaign["settings"].items()
+        if key not in unread
     ]
-    return f"<table>{''.join(cells)}</table>"
+    table = f"<table class=settings>{''.join(cells)}</table>"
+    if unread:
+        table += (
+            f'<p class="note">Not shown: {escape(", ".join(unread))} (strategy '
+            f"{escape(campaign['strategy'])} does not read them).</p>"
+        )
+    return table
 
 
 def _rows(facts: list[tuple[str, str]]) -> str:
@@ -277,20 +342,27 @@ class Drawer:
         return _figure(plots.scenario_plot(scenario, self.campaign["geometry"], self.budget), caption, caption)
 
 
+def same_layout(first: dict[str, Any], second: dict[str, Any]) -> bool:
+    """Whether two scenarios are one layout run with one planner seed (their maps would be the same)."""
+    cells = sorted(tuple(cell) for cell in first["obstacles"]) == sorted(tuple(cell) for cell in second["obstacles"])
+    return cells and first["seed"] == second["seed"]
+
+
 def _failure_block(
     campaign: dict[str, Any], reproduction: dict[str, Any] | None, failure: dict[str, Any], title: str, drawer: Drawer
 ) -> str:
-    """One failure: why, its length against the budget, its rates, how it was shrunk, the
+    """One failure: why, where, its length against the budget, its rates, how it was shrunk, the
     regression line and the rerun command (with copy buttons), the planner's traceback and output,
-    the map as found and the map of the layout the regression line replays."""
+    the map as found and the map of the layout the regression line replays (one map when the
+    minimal layout is the layout as found)."""
     budget = campaign["settings"]["budget"]
-    facts = [
+    facts = [("why", escape(failure["detail"]) or "-")]
+    facts.append(
         ("where", escape(where_brief(failure)) + f", planner seed {failure['seed']}, campaign seed {campaign['seed']}")
-    ]
-    facts.append(("why", escape(failure["detail"]) or "-"))
+    )
     if failure["length"] is not None:
         straight = campaign["geometry"]["straight_line"]
-        shown = "none" if budget is None else f"{budget:g}"
+        shown = "inf" if budget is None else f"{budget:g}"
         facts.append(("length", escape(f"{failure['length']:.4f} (budget {shown}, straight line {straight:.1f})")))
     rate = failure["rate"]
     if rate is not None and rate["runs"] > 1:
@@ -305,7 +377,7 @@ def _failure_block(
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
     parts = [
         f'<div class="failure{" waived" if reproduction and reproduction["waived"] else ""}">',
-        f"<h4>{escape(title)}</h4>",
+        f"<h3>{escape(title)}</h3>",
     ]
     parts.append(_rows(facts))
     if reproduction is not None:
@@ -346,33 +418,38 @@ def _failure_block(
         and reproduction is not None
         and [list(cell) for cell in reproduction["obstacles"]] == minimal["obstacles"]
     )
-    found_note = "" if replayed or reproduction is None else "the layout the regression line replays"
-    figures = [drawer.draw(f"{title.split(':')[0].lower()} as found", failure, found_note)]
-    if minimal is not None:
-        note = "the layout the regression line replays" if replayed else "not replayed: it fails less often"
-        figures.append(drawer.draw("minimal reproduction", minimal, note))
+    name = f"{title.split(':')[0].lower()} as found"
+    if minimal is not None and same_layout(minimal, failure):  # shrinking removed nothing: one map
+        found_note = "minimal: the layout as found" + ("; the layout the regression line replays" if replayed else "")
+        figures = [drawer.draw(name, failure, found_note)]
+        parts.append('<p class="label minimal-same">minimal: the layout as found (drawn once).</p>')
+    else:
+        found_note = "" if replayed or reproduction is None else "the layout the regression line replays"
+        figures = [drawer.draw(name, failure, found_note)]
+        if minimal is not None:
+            note = "the layout the regression line replays" if replayed else "not replayed: it fails less often"
+            figures.append(drawer.draw("minimal reproduction", minimal, note))
     parts.append('<div class="plots">' + "".join(figures) + "</div></div>")
     return "\n".join(parts)
 
 
 def _failures_table(campaign: dict[str, Any]) -> str:
-    """Every failing scenario of the campaign, one row each, with a replay line for small layouts."""
+    """Every failing scenario of the campaign, one row each, with a replay line for small layouts
+    (not for a comparison campaign's: they are random testing's, not the test's regression lines)."""
     failures = campaign.get("failures") or []
     if not failures:
         return ""
-    header = "".join(
-        f"<th{' class=num' if numeric else ''}>{name}</th>"
-        for name, numeric in (
-            ("scenario", False),
-            ("kind", False),
-            ("length", True),
-            ("obstacles", True),
-            ("seed", True),
-            ("failing trials", True),
-            ("why", False),
-            ("replay", False),
-        )
-    )
+    replays = campaign["role"] != "comparison"
+    columns = [
+        ("scenario", False),
+        ("kind", False),
+        ("length", True),
+        ("obstacles", True),
+        ("seed", True),
+        ("failing trials", True),
+        ("why", False),
+    ] + [("replay", False)] * replays
+    header = "".join(f"<th{' class=num' if numeric else ''}>{name}</th>" for name, numeric in columns)
     rows = []
     for entry in failures[:FAILURE_ROWS]:
         length = "-" if entry["length"] is None else f"{entry['length']:.1f}"
@@ -380,7 +457,9 @@ def _failures_table(campaign: dict[str, Any]) -> str:
         detail = entry["detail"]
         detail = detail if len(detail) <= SHOWN_DETAIL else detail[:SHOWN_DETAIL] + " ..."
         obstacles = entry["obstacles"]
-        if len(obstacles) <= REPLAY_CELLS:
+        if not replays:
+            replay = ""
+        elif len(obstacles) <= REPLAY_CELLS:
             replay = f"<code>{escape(regression_line(tuple((i, j) for i, j in obstacles), entry['seed']))}</code>"
         else:
             replay = "in the JSON report"
@@ -393,14 +472,13 @@ def _failures_table(campaign: dict[str, Any]) -> str:
             f"<td class=num>{entry['seed']}</td>",
             f"<td class=num>{rate['failures']}/{rate['runs']}</td>",
             f"<td>{escape(detail)}</td>",
-            f"<td>{replay}</td>",
-        ]
+        ] + [f"<td>{replay}</td>"] * replays
         rows.append(f'<tr data-kind="{escape(entry["kind"])}">' + "".join(cells) + "</tr>")
     more = len(failures) - FAILURE_ROWS
     tail = f"<p>... and {more} more failures (in the JSON report).</p>" if more > 0 else ""
     opened = " open" if len(failures) <= OPEN_ROWS else ""
     counts = ", ".join(f"{kind}: {count}" for kind, count in sorted(campaign["failure_counts"].items()))
-    summary = f"every failure: {len(failures)} ({counts})"
+    summary = f"every failure{'' if replays else ' of random testing'}: {len(failures)} ({counts})"
     return (
         f"<details{opened}><summary>{escape(summary)}</summary>"
         f'<table class="failures"><tr>{header}</tr>{"".join(rows)}</table>{tail}</details>'
@@ -420,26 +498,49 @@ def _waived_table(waived: list[dict[str, Any]]) -> str:
     )
 
 
-def _campaign_section(campaign: dict[str, Any]) -> str:
-    parts = [f"<h3>Campaign {escape(campaign['label'])}</h3>", _campaign_facts(campaign)]
-    parts.append(f"<details><summary>settings</summary>{_settings_table(campaign)}</details>")
-    drawer = Drawer(campaign)
+def _failure_blocks(campaign: dict[str, Any], drawer: Drawer, prefix: str = "") -> list[str]:
+    """The campaign's failures, each in its block (:func:`_failure_block`): its reproductions that
+    were not waived, else the failure still being shrunk when the run stopped. None for a
+    comparison campaign: its failures are random testing's, listed in its table of every failure."""
+    if campaign["role"] == "comparison":
+        return []
     reported = [r for r in campaign["reproductions"] if not r["waived"]]
-    waived = [r for r in campaign["reproductions"] if r["waived"]]
-    if reported:
-        for index, reproduction in enumerate(reported):
-            failure = reproduction["failure"]
-            count = f" {index + 1} of {len(reported)}" if len(reported) > 1 else ""
-            title = f"Failure{count}: {failure['kind']} at {where_brief(failure)}"
-            parts.append(_failure_block(campaign, reproduction, failure, title, drawer))
-    elif campaign["failure"] is not None:  # still being shrunk when the run stopped
+    blocks = []
+    for index, reproduction in enumerate(reported):
+        failure = reproduction["failure"]
+        count = f" {index + 1} of {len(reported)}" if len(reported) > 1 else ""
+        title = f"{prefix}Failure{count}: {failure['kind']} at {where_brief(failure)}"
+        blocks.append(_failure_block(campaign, reproduction, failure, title, drawer))
+    if not reported and campaign["failure"] is not None:  # still being shrunk when the run stopped
         failure = campaign["failure"]
-        parts.append(
-            _failure_block(campaign, None, failure, f"Failure: {failure['kind']} at {where_brief(failure)}", drawer)
-        )
+        title = f"{prefix}Failure: {failure['kind']} at {where_brief(failure)}"
+        blocks.append(_failure_block(campaign, None, failure, title, drawer))
+    return blocks
+
+
+def _campaign_section(campaign: dict[str, Any], drawer: Drawer, failures_above: bool) -> str:
+    """A campaign's facts, settings, waived layouts, table of every failure, its longest path and
+    worst scenario (unless a failure's map showed them) and its profile; the rerun command when no
+    failure block above (``failures_above``) gave it. A comparison campaign is labelled as random testing beside
+    the test and offers no regression line or rerun command."""
+    comparison = campaign["role"] == "comparison"
+    if comparison:
+        title = f"Campaign {campaign['label']}: random-testing comparison, not the test's campaign"
     else:
+        title = f"Campaign {campaign['label']}"
+    parts = [f"<h3>{escape(title)}</h3>"]
+    if comparison:
+        parts.append(
+            '<p class="note">Pure random testing of as many scenarios, from its own seeds, run beside the '
+            "test (--drt-compare=random) to compare with; it never changes the test's outcome, and its "
+            "failures are listed, not offered as the test's regression lines.</p>"
+        )
+    parts.append(_campaign_facts(campaign))
+    parts.append(f"<details><summary>settings</summary>{_settings_table(campaign)}</details>")
+    waived = [r for r in campaign["reproductions"] if r["waived"]]
+    if not comparison and not failures_above:
         parts.append('<p class="label">rerun:</p>' + _copyable(_rerun(campaign)))
-    if waived:
+    if waived and not comparison:
         parts.append(_waived_table(waived))
     parts.append(_failures_table(campaign))
     rest = drawer.rest()
@@ -450,7 +551,8 @@ def _campaign_section(campaign: dict[str, Any]) -> str:
     elif campaign["scenarios"] and campaign["profiles"]:
         profile = plots.profile_plot(campaign["profiles"], campaign["scenarios"], campaign["geometry"])
         parts.append('<div class="plots">' + _figure(profile, "test profile X") + "</div>")
-    return "\n".join(part for part in parts if part)
+    body = "\n".join(part for part in parts if part)
+    return f'<div class="comparison">{body}</div>' if comparison else body
 
 
 def _a12_text(comparison: dict[str, Any]) -> str:
@@ -475,6 +577,8 @@ def _a12_text(comparison: dict[str, Any]) -> str:
 
 
 def _test_section(test: dict[str, Any]) -> str:
+    """A test: first its campaigns' failures (why, regression line, rerun command, maps), then the
+    path lengths, the A12 and each campaign's facts, settings and profile."""
     campaigns = test["campaigns"]
     outcome = test["outcome"]
     folded = outcome == "passed"
@@ -488,6 +592,13 @@ def _test_section(test: dict[str, Any]) -> str:
     drt = [c for c in campaigns if c["role"] == "main"]
     main = drt[0] if drt else campaigns[0]
     budget = main["settings"]["budget"]
+    drawers = [Drawer(campaign) for campaign in campaigns]
+    hoisted = []
+    for campaign, drawer in zip(campaigns, drawers):
+        prefix = f"Campaign {campaign['label']}: " if len(drt) > 1 else ""
+        blocks = _failure_blocks(campaign, drawer, prefix)
+        hoisted.append(bool(blocks))
+        parts += blocks
     parts.append("<h3>Path length per scenario</h3>")
     if any(campaign["scenarios"] for campaign in campaigns):
         parts.append('<div class="plots">' + _figure(plots.lengths_plot(campaigns, budget), "path lengths") + "</div>")
@@ -497,8 +608,8 @@ def _test_section(test: dict[str, Any]) -> str:
         parts.append(_a12_text(test["comparison"]))
     elif any(campaign["role"] == "comparison" for campaign in campaigns):
         parts.append("<p>No A12: one of the campaigns measured no path length.</p>")
-    for campaign in campaigns:
-        parts.append(_campaign_section(campaign))
+    for campaign, drawer, shown in zip(campaigns, drawers, hoisted):
+        parts.append(_campaign_section(campaign, drawer, shown))
     parts.append("</details></section>")
     return "\n".join(parts)
 
@@ -531,12 +642,12 @@ def render(document: dict[str, Any]) -> str:
         )
         + (" (passed tests are folded: click to unfold)" if any(t["outcome"] == "passed" for t in tests) else "")
     )
-    body = "\n".join(_test_section(test) for test in tests) if tests else "<p id=summary>No drt test ran.</p>"
+    body = "\n".join(map(_test_section, page_order(tests))) if tests else "<p id=summary>No drt test ran.</p>"
     return (
         "<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8>"
         "<meta name=viewport content='width=device-width, initial-scale=1'>"
         f"<title>pytest-drt report</title><style>{STYLE}</style></head><body>"
         f"<h1>pytest-drt report</h1><p class=meta>{head}</p>"
-        f"{_summary_table(document) if tests else ''}{_session_comparison(document)}\n{body}\n"
+        f"{_counts_line(tests) + _summary_table(document) if tests else ''}{_session_comparison(document)}\n{body}\n"
         f"<script>{SCRIPT}</script>\n</body></html>\n"
     )

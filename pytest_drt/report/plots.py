@@ -44,6 +44,20 @@ RASTER_OBSTACLES = 1_500
 a 200 x 200 map stays a few hundred kB."""
 RASTER_DPI = 150
 """Resolution of what is embedded as an image: dense obstacles, heat maps are embedded pixel for cell."""
+MAP_RASTER_DPI = 100
+"""A map's dense obstacles are embedded at this resolution: about one image pixel per CSS pixel of the
+map on the page (its drawing time and size grow with the square)."""
+MAP_WIDTH = 10.0
+"""A map's width in inches (its SVG about 620 pt, 830 CSS pixels, wide): cells, row and column
+indices and the legend stay readable, on a 30 x 30 grid too."""
+MAP_FONT = 12.0
+"""Font size, in points, of a map's row and column indices and axis names (its legend is a point smaller)."""
+HEAT_MAP_WIDTH = 3.0
+"""Each heat map's width in inches; :data:`HEAT_MAP_COLUMNS` of them side by side fill the page's width."""
+HEAT_MAP_COLUMNS = 3
+"""Heat maps per row: the five snapshots of a campaign are two rows."""
+HEAT_MAP_FONT = 10.0
+"""Font size, in points, of a heat map's indices and title."""
 SVG_SALT = "pytest-drt"
 """matplotlib's SVG ids hash this fixed salt instead of a random one: the same data gives the same
 page. Text is written as text (``svg.fonttype`` none: DejaVu Sans, else the browser's sans-serif),
@@ -66,18 +80,19 @@ def compact_svg(svg: str) -> str:
     return _GEOMETRY.sub(lambda found: found.group(1) + _DECIMALS.sub(r"\1", found.group(2)) + '"', svg)
 
 
-def svg_of(figure: Figure) -> str:
+def svg_of(figure: Figure, dpi: float = RASTER_DPI) -> str:
+    """The figure as compact SVG; what is rasterized is embedded at ``dpi``."""
     buffer = io.BytesIO()
     with rc_context({"svg.hashsalt": SVG_SALT, "svg.fonttype": "none", "font.sans-serif": ["DejaVu Sans"]}):
-        figure.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None}, dpi=RASTER_DPI)
+        figure.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None}, dpi=dpi)
     return compact_svg(buffer.getvalue().decode("utf-8"))
 
 
-def data_uri(figure: Figure) -> str:
+def data_uri(figure: Figure, dpi: float = RASTER_DPI) -> str:
     """The figure as a ``data:`` URI of its SVG, ready for a double-quoted HTML attribute: the SVG
     is percent-encoded only where a URL or the attribute needs it (``%``, ``#``, ``"``, line breaks)
     and ``&`` written ``&amp;``; a third smaller than base64."""
-    encoded = re.sub(r'[%#"\n\t\r&]', lambda found: _ESCAPES[found.group(0)], svg_of(figure))
+    encoded = re.sub(r'[%#"\n\t\r&]', lambda found: _ESCAPES[found.group(0)], svg_of(figure, dpi))
     return "data:image/svg+xml;charset=utf-8," + encoded
 
 
@@ -217,7 +232,11 @@ def index_ticks(count: int, most: int = LABELLED_CELLS) -> list[int]:
 
 
 def cell_axes(
-    axes: Any, geometry: dict[str, Any], fontsize: float = 7, coordinates: bool = True, most: int = LABELLED_CELLS
+    axes: Any,
+    geometry: dict[str, Any],
+    fontsize: float = MAP_FONT,
+    coordinates: bool = True,
+    most: int = LABELLED_CELLS,
 ) -> None:
     """Label ``axes`` (in region coordinates) by cell: column indices below, row indices on the
     left (row 0 at the bottom); the region's x and y on the top and right when ``coordinates``."""
@@ -227,12 +246,12 @@ def cell_axes(
     columns, lines = index_ticks(cols, most), index_ticks(rows, most)
     axes.set_xticks([xmin + (j + 0.5) * bx for j in columns], [str(j) for j in columns], fontsize=fontsize)
     axes.set_yticks([ymin + (i + 0.5) * by for i in lines], [str(i) for i in lines], fontsize=fontsize)
-    axes.tick_params(length=2, pad=1.5)
-    axes.set_xlabel("column", fontsize=fontsize, labelpad=1)
-    axes.set_ylabel("row (0 = lowest y)", fontsize=fontsize, labelpad=1)
+    axes.tick_params(length=3, pad=2)
+    axes.set_xlabel("column", fontsize=fontsize, labelpad=2)
+    axes.set_ylabel("row (0 = lowest y)", fontsize=fontsize, labelpad=2)
     if coordinates:
         for side in (axes.secondary_xaxis("top"), axes.secondary_yaxis("right")):
-            side.tick_params(labelsize=fontsize - 1.5, colors="#777777", length=2, pad=1)
+            side.tick_params(labelsize=fontsize - 2, colors="#777777", length=3, pad=2)
 
 
 def endpoints(axes: Any, geometry: dict[str, Any], size: float = 1.0) -> list[Any]:
@@ -261,8 +280,8 @@ def endpoints(axes: Any, geometry: dict[str, Any], size: float = 1.0) -> list[An
 
 
 def scenario_plot(scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None) -> str:
-    """:func:`scenario_figure` as a data URI."""
-    return data_uri(scenario_figure(scenario, geometry, budget))
+    """:func:`scenario_figure` as a data URI (dense obstacles at :data:`MAP_RASTER_DPI`)."""
+    return data_uri(scenario_figure(scenario, geometry, budget), MAP_RASTER_DPI)
 
 
 def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None) -> Figure:
@@ -278,12 +297,12 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
     rows, cols = geometry["grid"]
     width, height = xmax - xmin, ymax - ymin
     radius = geometry["radius"]
-    figure = Figure(figsize=(4.0, 4.0 * height / width + 0.9))
+    figure = Figure(figsize=(MAP_WIDTH, MAP_WIDTH * height / width + 1.6))
     axes = figure.add_subplot()
-    axes.add_patch(Rectangle((xmin, ymin), width, height, fill=False, edgecolor="#555555", linewidth=0.8))
+    axes.add_patch(Rectangle((xmin, ymin), width, height, fill=False, edgecolor="#555555", linewidth=1.2))
     if max(rows, cols) <= GRID_LINES:
-        axes.vlines(np.linspace(xmin, xmax, cols + 1)[1:-1], ymin, ymax, colors=GRID_COLOUR, linewidth=0.5, zorder=0)
-        axes.hlines(np.linspace(ymin, ymax, rows + 1)[1:-1], xmin, xmax, colors=GRID_COLOUR, linewidth=0.5, zorder=0)
+        axes.vlines(np.linspace(xmin, xmax, cols + 1)[1:-1], ymin, ymax, colors=GRID_COLOUR, linewidth=0.8, zorder=0)
+        axes.hlines(np.linspace(ymin, ymax, rows + 1)[1:-1], xmin, xmax, colors=GRID_COLOUR, linewidth=0.8, zorder=0)
     cells = np.asarray(scenario["obstacles"], dtype=float).reshape(-1, 2)
     handles: list[Any] = []
     if len(cells):
@@ -300,7 +319,7 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             offset_transform=axes.transData,
             facecolors=OBSTACLE_EDGE if dense else OBSTACLE_FACE,
             edgecolors=OBSTACLE_EDGE,
-            linewidths=0.0 if dense else 0.6,
+            linewidths=0.0 if dense else 1.0,
             zorder=2,
         )
         circles.set_rasterized(dense)
@@ -311,7 +330,7 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             [],
             marker="o",
             linestyle="none",
-            markersize=8,
+            markersize=11,
             markerfacecolor=OBSTACLE_FACE,
             markeredgecolor=OBSTACLE_EDGE,
             label=f"obstacle ({len(cells)})",
@@ -320,18 +339,18 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
     path = scenario["path"]
     if path:
         xs, ys = zip(*path)
-        (line,) = axes.plot(xs, ys, "-", color=DRT_COLOUR, linewidth=1.4, zorder=4, label="planner's path")
+        (line,) = axes.plot(xs, ys, "-", color=DRT_COLOUR, linewidth=2.2, zorder=4, label="planner's path")
         if len(path) <= MARKED_POINTS:
             line.set_marker(".")
-            line.set_markersize(3)
+            line.set_markersize(5)
         handles.append(line)
     best = scenario.get("optimum_path")
     if best:
         xs, ys = zip(*best)
         label = f"shortest path for the robot ({scenario['optimum']:.1f})"
-        (shortest,) = axes.plot(xs, ys, "--", color="#2e7d32", linewidth=1.1, zorder=3, label=label)
+        (shortest,) = axes.plot(xs, ys, "--", color="#2e7d32", linewidth=1.6, zorder=3, label=label)
         handles.append(shortest)
-    handles += endpoints(axes, geometry)
+    handles += endpoints(axes, geometry, size=1.5)
     collision = scenario.get("collision")
     if collision is not None:
         (a, b), (i, j) = collision["points"], collision["cell"]
@@ -340,13 +359,13 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             [a[1], b[1]],
             "-",
             color=OFFENDING_COLOUR,
-            linewidth=3.2,
+            linewidth=4.8,
             solid_capstyle="round",
             zorder=5,
             label=f"segment {collision['segment']}: enters cell ({i}, {j})",
         )
         centre = (xmin + (j + 0.5) * width / cols, ymin + (i + 0.5) * height / rows)
-        axes.add_patch(Circle(centre, radius, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=2.0, zorder=5))
+        axes.add_patch(Circle(centre, radius, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=3.0, zorder=5))
         handles.append(hit)
     length = scenario["length"]
     if scenario["kind"] == "budget" and length is not None and budget is not None:
@@ -355,7 +374,7 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             *zip(geometry["start"], geometry["goal"]),
             ":",
             color="#555555",
-            linewidth=1.0,
+            linewidth=1.5,
             zorder=3,
             label=f"straight line {straight:.1f}",
         )
@@ -363,9 +382,9 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
         ratio = f" (path {length / straight:.2f} x)" if straight > 0 else ""
         axes.set_title(  # above the map, where it hides no obstacle
             f"path {length:.1f} > budget {budget:g}, straight line {straight:.1f}{ratio}",
-            fontsize=7,
+            fontsize=MAP_FONT,
             color=BUDGET_COLOUR,
-            pad=14,
+            pad=22,
         )
     axes.set_xlim(xmin - 0.02 * width, xmax + 0.02 * width)
     axes.set_ylim(ymin - 0.02 * height, ymax + 0.02 * height)
@@ -373,13 +392,13 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
     cell_axes(axes, geometry)
     axes.legend(
         handles=handles,
-        fontsize=6.5,
+        fontsize=MAP_FONT - 1,
         loc="upper center",
-        bbox_to_anchor=(0.5, -0.1),
+        bbox_to_anchor=(0.5, -0.08),
         ncol=3,
         frameon=False,
-        handlelength=1.6,
-        columnspacing=1.0,
+        handlelength=2.0,
+        columnspacing=1.4,
     )
     return figure
 
@@ -391,9 +410,24 @@ def profile_plot(snapshots: list[dict[str, Any]], scenarios: int, geometry: dict
 
 def profile_figure(snapshots: list[dict[str, Any]], scenarios: int, geometry: dict[str, Any] | None = None) -> Figure:
     """The test profile X as heat maps, at a few points of the campaign and at its end, in the
-    maps' orientation (row 0 at the bottom) with row and column indices and the start and goal."""
-    figure = Figure(figsize=(2.1 * len(snapshots) + 0.9, 2.7))
-    grid = figure.subplots(1, len(snapshots), squeeze=False)[0]
+    maps' orientation (row 0 at the bottom) with row and column indices and the start and goal;
+    :data:`HEAT_MAP_COLUMNS` to a row, large enough to read."""
+    count = max(len(snapshots), 1)
+    columns = min(count, HEAT_MAP_COLUMNS)
+    lines = -(-count // columns)
+    first = np.asarray(snapshots[0]["profile"]) if snapshots else np.zeros((1, 1))
+    if geometry is not None:
+        xmin, ymin, xmax, ymax = geometry["region"]
+        tall = (ymax - ymin) / (xmax - xmin)
+    else:
+        tall = first.shape[0] / first.shape[1]
+    figure = Figure(
+        figsize=(HEAT_MAP_WIDTH * columns + 1.0, (HEAT_MAP_WIDTH * tall + 0.9) * lines), layout="constrained"
+    )
+    grid = list(figure.subplots(lines, columns, squeeze=False).ravel())
+    for spare in grid[len(snapshots) :]:
+        figure.delaxes(spare)
+    grid = grid[: len(snapshots)]
     image = None
     for index, (axes, snapshot) in enumerate(zip(grid, snapshots)):
         profile = np.asarray(snapshot["profile"], dtype=float)
@@ -411,15 +445,17 @@ def profile_figure(snapshots: list[dict[str, Any]], scenarios: int, geometry: di
             aspect="equal",
         )
         at = f"after {scenarios} scenarios" if snapshot["iteration"] is None else f"at scenario {snapshot['iteration']}"
-        axes.set_title(f"X {at}", fontsize=8)
-        cell_axes(axes, shown, fontsize=6, coordinates=False, most=HEAT_MAP_LABELS)
-        if index:  # the rows are those of the first heat map
+        axes.set_title(f"X {at}", fontsize=HEAT_MAP_FONT + 1)
+        cell_axes(axes, shown, fontsize=HEAT_MAP_FONT, coordinates=False, most=HEAT_MAP_LABELS)
+        if index % columns:  # the rows are those of the row's first heat map
             axes.set_ylabel("")
             axes.tick_params(labelleft=False)
         if geometry is not None:
-            endpoints(axes, geometry, size=0.7)
+            endpoints(axes, geometry, size=1.0)
         axes.set_xlim(xmin, xmax)
         axes.set_ylim(ymin, ymax)
     if image is not None:
-        figure.colorbar(image, ax=list(grid), fraction=0.03, pad=0.02, label="P(obstacle)")
+        bar = figure.colorbar(image, ax=grid, fraction=0.03, pad=0.02)
+        bar.set_label("P(obstacle)", fontsize=HEAT_MAP_FONT)
+        bar.ax.tick_params(labelsize=HEAT_MAP_FONT)
     return figure

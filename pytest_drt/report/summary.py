@@ -11,9 +11,34 @@ WAIVED_LINES = 10
 
 HEADER = ("test", "scenarios", "longest / budget", "verdict", "obstacles", "time")
 """``longest`` is the longest path; ``verdict`` is the failure reported (a failure counts worst)."""
+OUTCOMES = ("failed", "interrupted", "passed", "skipped")
+"""The tests' outcomes in the order the page lists them: what failed first."""
+COUNTED = ("failed", "passed", "interrupted")
+"""Outcomes the page's counts line always names (other outcomes when a test has them)."""
 
 
-def _row(test: dict[str, Any]) -> tuple[str, ...]:
+def outcome_rank(outcome: str) -> int:
+    """Where tests of ``outcome`` come on the page: failed, interrupted, passed, skipped, then any other."""
+    return OUTCOMES.index(outcome) if outcome in OUTCOMES else len(OUTCOMES)
+
+
+def page_order(tests: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The tests as the page lists them: failed, then interrupted, then passed (then the rest),
+    each group in node id order."""
+    return sorted(tests, key=lambda test: (outcome_rank(test["outcome"]), test["nodeid"]))
+
+
+def outcome_counts(tests: list[dict[str, Any]]) -> list[tuple[str, int]]:
+    """How many tests had each outcome: failed, passed and interrupted always (0 too), other
+    outcomes when some test had them, in :func:`page_order`'s order for the rest."""
+    counts = {outcome: 0 for outcome in COUNTED}
+    for test in tests:
+        counts[test["outcome"]] = counts.get(test["outcome"], 0) + 1
+    others = sorted((o for o in counts if o not in COUNTED), key=lambda o: (outcome_rank(o), o))
+    return [(outcome, counts[outcome]) for outcome in (*COUNTED, *others)]
+
+
+def _row(test: dict[str, Any], no_budget: str = "none") -> tuple[str, ...]:
     drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
     replays = sum(len(c["replays"]) for c in drt)
@@ -40,14 +65,14 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         minimal = failing["minimal"]
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
     seconds = sum(c["seconds"] for c in test["campaigns"])
-    budget_text = "none" if budget is None else f"{budget:g}"
+    budget_text = no_budget if budget is None else f"{budget:g}"
     count = f"{scenarios} + {replays} replayed" if replays and not scenarios else str(scenarios)
     return (test["nodeid"], count, f"{longest} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
 
 
-def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
-    """The header and one row of text cells per test."""
-    return [HEADER] + [_row(test) for test in document["tests"]]
+def summary_rows(document: dict[str, Any], no_budget: str = "none") -> list[tuple[str, ...]]:
+    """The header and one row of text cells per test; an infinite budget (null) reads ``no_budget``."""
+    return [HEADER] + [_row(test, no_budget) for test in document["tests"]]
 
 
 def summary_lines(document: dict[str, Any], width: int | None = None) -> list[str]:

@@ -188,6 +188,7 @@ def campaign(lengths, budget, label="drt"):
         "minimal": None,
         "reproductions": [],
         "replays": [],
+        "unsolvable": 0,
         "accepted_counts": {},
         "interrupted": False,
         "seconds": 0.5,

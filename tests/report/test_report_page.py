@@ -145,6 +145,8 @@ def test_explore_puts_every_failure_in_the_json_and_a_folded_table():
         "detail": first.verdict.detail,
         "rate": {"failures": 1, "runs": 1, "rate": 1.0, "interval": [pytest.approx(0.025), 1.0]},
         "waived": False,
+        "path": None,  # an error: no path (a failure with one carries it, thinned)
+        "path_points": None,
     }
     _, page = page_of(("t.py::t", "failed", [campaign]))
     assert page.count("<tr data-kind=") == len(failures)
@@ -296,8 +298,8 @@ def test_passed_tests_are_folded_and_every_section_links_back_to_the_summary():
     sections = re.findall(r'<section class="test".*?</section>', page, flags=re.S)
     assert len(sections) == 2 and "<table id=summary>" in page
     assert all('<a class="back" href="#summary">back to summary</a>' in section for section in sections)
-    assert "<details><summary><h2>a.py::passes</h2>" in sections[0]
-    assert "<details open><summary><h2>b.py::fails</h2>" in sections[1]
+    assert "<details open><summary><h2>b.py::fails</h2>" in sections[0]  # what failed comes first
+    assert "<details><summary><h2>a.py::passes</h2>" in sections[1]
 
 
 def through_cells(scenario):
