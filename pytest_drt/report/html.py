@@ -21,6 +21,7 @@ from ..settings import SETTINGS, STRATEGY_SETTINGS, Number, Whole
 from ..strategy_registry import strategies
 from ..wording import (
     confirmation_brief,
+    kind_counts,
     percent,
     rate_text,
     regression_line,
@@ -258,7 +259,7 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
         )
     accepted = campaign["accepted_counts"]
     if accepted:
-        facts.append(("accepted (not in fail_on)", ", ".join(f"{k}: {n}" for k, n in sorted(accepted.items()))))
+        facts.append(("accepted (not in fail_on)", kind_counts(accepted, "verdict")))
     if campaign["unsolvable"]:
         robot = campaign["settings"]["robot_radius"]
         facts.append(

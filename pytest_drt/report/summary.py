@@ -49,7 +49,11 @@ def _row(test: dict[str, Any], no_budget: str = "none") -> tuple[str, ...]:
     failing = next((c for c in drt if c["failure"] is not None), None)
     verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
-    accepted = sum(n for c in drt for n in c["accepted_counts"].values())
+    counts: dict[str, int] = {}
+    for c in drt:
+        for kind, count in c["accepted_counts"].items():
+            counts[kind] = counts.get(kind, 0) + count
+    accepted = ", ".join(f"{count} {kind}" for kind, count in sorted(counts.items()))
     unsolvable = sum(c["unsolvable"] for c in drt)
     notes = [f"{waived} waived"] * bool(waived) + [f"{accepted} accepted"] * bool(accepted)
     notes += [f"{unsolvable} unsolvable"] * bool(unsolvable)

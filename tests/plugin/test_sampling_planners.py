@@ -196,4 +196,4 @@ def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester):
     )
     result = pytester.runpytest("--drt-no-db")
     result.assert_outcomes(passed=1)
-    assert re.search(r"test_gives_up +30 +200.0 / 250 +ok \(\d+ accepted\)", result.stdout.str())
+    assert re.search(r"test_gives_up +30 +200.0 / 250 +ok \(\d+ no_path accepted\)", result.stdout.str())
