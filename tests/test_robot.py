@@ -219,3 +219,17 @@ def test_the_optimums_own_points_meet_ratio_1_and_a_ratio_message_names_the_boun
     line = f"path length 200.0000 > 1.2 x optimum {best:.4f} = {1.2 * best:.4f}"
     assert f"\n{line}\n" in message  # the length line says it; no second "why" line repeats it
     assert "minimal verdict: suboptimal, path length 200.0000 > 1.2 x optimum" in message
+
+
+def test_the_report_shows_a_failures_optimum_and_ratio():
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.html import render
+
+    result = falsify(below, ratio=1.2, iterations=2, confirm=0, shrink=False)
+    data = campaign_data(result)
+    failure = data["failure"]
+    assert failure["optimum"] == result.failure.verdict.optimum and failure["ratio"] == 200 / failure["optimum"]
+    assert failure["optimum_path"][0] == [0.0, 50.0] and failure["optimum_path"][-1] == [100.0, 50.0]
+    page = render(document([report_entry("t.py::t", "failed", 1.0, [data])], 0, False))
+    assert f"{failure['optimum']:.4f} for a robot of radius 0; this path is {failure['ratio']:.3f} x it" in page

@@ -365,6 +365,12 @@ def _failure_block(
         straight = campaign["geometry"]["straight_line"]
         shown = "inf" if budget is None else f"{budget:g}"
         facts.append(("length", escape(f"{failure['length']:.4f} (budget {shown}, straight line {straight:.1f})")))
+    if failure.get("optimum") is not None:
+        robot = campaign["settings"]["robot_radius"]
+        best = f"{failure['optimum']:.4f} for a robot of radius {robot:g}"
+        if failure.get("ratio") is not None:
+            best += f"; this path is {failure['ratio']:.3f} x it"
+        facts.append(("shortest path", escape(best)))
     rate = failure["rate"]
     if rate is not None and rate["runs"] > 1:
         facts.append(
