@@ -22,17 +22,23 @@ def main_job_arguments():
 def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytester):
     arguments = main_job_arguments()
     assert arguments[0] == str(EXAMPLES) and "--drt-report" in arguments
-    result = pytester.runpytest_subprocess(*arguments, "-rf")
-    result.assert_outcomes(failed=1, passed=7)
+    result = pytester.runpytest_subprocess(*arguments, "-rfp")
+    result.assert_outcomes(failed=1, passed=9)
     result.stdout.fnmatch_lines(["FAILED *examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget*"])
+    result.stdout.fnmatch_lines(  # the ratio budgets hold: a correct A* and RRT* are within them
+        [
+            "PASSED *examples/test_ratio_budgets.py::test_grid_astar_stays_within_6_percent_of_the_optimum*",
+            "PASSED *examples/test_ratio_budgets.py::test_rrtstar_stays_within_40_percent_of_the_optimum*",
+        ]
+    )
     text = result.stdout.str()
     assert "rerun: pytest 'examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0" in text
     assert "verdict: budget at iteration" in text and "> budget 200" in text
     assert "nanobind" not in text + result.stderr.str()
     page = (pytester.path / "drt-report.html").read_text()
-    assert page.count('<section class="test"') == 6  # the comparison uses falsify() directly
+    assert page.count('<section class="test"') == 8  # the comparison uses falsify() directly
     assert "Vargha-Delaney A12" in page
-    assert len(page.encode()) <= 1_000_000  # the examples' report stays under 1 MB
+    assert len(page.encode()) <= 1_500_000  # the examples' report (maps 830 px wide since issue 17) stays under 1.5 MB
 
 
 def test_the_readme_shows_the_real_failure_message(pytester):
