@@ -84,6 +84,39 @@ def test_sigterm_keeps_the_report_the_database_and_the_summary(pytester):
     assert saved and {(4, 4), (4, 5)} <= set(saved[0].obstacles)
 
 
+SPINNING = """
+def spinning(scenario):
+    # two quick scenarios, then a pure-Python loop that never returns on its own (no sleep, no I/O)
+    calls = len(os.listdir("calls")) if os.path.isdir("calls") else 0
+    os.makedirs("calls", exist_ok=True)
+    Path("calls", str(calls)).touch()
+    if calls < 2:
+        return [scenario.start, (scenario.start[0], 0.0), (scenario.goal[0], 0.0), scenario.goal]
+    Path("spinning").touch()
+    count = 0
+    while True:
+        count += 1
+
+@pytest.mark.drt(budget=1000, iterations=50, seed=4)
+def test_spinning(drt_scenarios):
+    drt_scenarios.check(spinning)
+"""
+
+
+@pytest.mark.parametrize("where", [(), ("--drt-isolate",)], ids=["in process", "in a worker"])
+def test_sigterm_stops_a_planner_busy_in_a_python_loop_and_keeps_the_report(pytester, where):
+    """SIGTERM interrupts the call itself (in process: the loop raises; in a worker: it is killed);
+    the two judged scenarios reach the report, and the session ends well within CI's grace."""
+    process = start(pytester, "--drt-report-json=report.json", "-p", "no:randomly", *where, body=SPINNING)
+    wait_for(pytester.path / "spinning")
+    process.send_signal(signal.SIGTERM)
+    output, _ = process.communicate(timeout=60)  # a hang guard, not a measurement (benchmarks time it)
+    assert process.returncode == pytest.ExitCode.INTERRUPTED, output
+    (test,) = json.loads((pytester.path / "report.json").read_text())["tests"]
+    assert test["outcome"] == "interrupted" and test["campaigns"][0]["scenarios"] == 2
+    assert not workers_in(pytester.path)
+
+
 STUCK_AFTER_THE_FAILURE = """
 def stuck_after_the_failure(scenario):
     # slow_pair until it found no path; the next call (shrinking) waits for Ctrl-C and says it came
