@@ -170,12 +170,12 @@ class DrtReporter:
         if not self.tests and not self.written and not self.unwritten:
             return
         if self.tests:
-            from ..report.summary import summary_lines, waived_lines
+            from ..report.summary import replay_lines, summary_lines, waived_lines
 
             document = self.summary_document()
             terminalreporter.write_sep("-", "drt summary")
             width = getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
-            for line in summary_lines(document, width) + waived_lines(document):
+            for line in summary_lines(document, width) + waived_lines(document) + replay_lines(document):
                 terminalreporter.write_line(line)
         for path in self.written:
             terminalreporter.write_line(f"drt report: {path}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..wording import percent, rate_text
+from ..wording import percent, plural, rate_text
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -116,4 +116,19 @@ def waived_lines(document: dict[str, Any]) -> list[str]:
                     lines.append(f"waived: {test['nodeid']}: {found} < {threshold}: {reproduction['regression']}")
     if len(lines) > WAIVED_LINES:
         lines[WAIVED_LINES:] = [f"waived: ... and {len(lines) - WAIVED_LINES} more layouts (in the report)"]
+    return lines
+
+
+def replay_lines(document: dict[str, Any]) -> list[str]:
+    """One line per test whose replayed layouts (``drt_example`` markers, saved failures) all passed:
+    a pasted regression line that now passes says so."""
+    lines = []
+    for test in document["tests"]:
+        replays = [
+            replay for campaign in test["campaigns"] if campaign["role"] == "main" for replay in campaign["replays"]
+        ]
+        if replays and not any(replay["failed"] for replay in replays):
+            kinds = sorted({replay["origin"] for replay in replays})
+            named = " and ".join("saved failure" if kind == "database" else kind for kind in kinds)
+            lines.append(f"replayed: {test['nodeid']}: {plural(len(replays), 'layout')} ({named}): passes")
     return lines

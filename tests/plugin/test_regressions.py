@@ -248,3 +248,20 @@ def test_the_minimal_reproduction_and_message_are_the_same_in_two_processes(pyte
     first = message()
     assert "regression (paste above the test): @pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)]" in first
     assert first == message()
+
+
+def test_a_pasted_regression_line_that_passes_says_so_in_the_summary(pytester):
+    pytester.makepyfile(
+        test_fixed="""
+        import pytest
+        from planners import below
+
+        @pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed=7)
+        @pytest.mark.drt(budget=1000, iterations=3)
+        def test_fixed(drt_scenarios):
+            drt_scenarios.check(below)
+        """
+    )
+    result = pytester.runpytest("--drt-no-db")
+    result.assert_outcomes(passed=1)
+    result.stdout.fnmatch_lines(["replayed: test_fixed.py::test_fixed: 1 layout (drt_example): passes"])
