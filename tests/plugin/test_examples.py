@@ -48,3 +48,13 @@ def test_the_readme_shows_the_real_failure_message(pytester):
     lines = result.stdout.lines
     start = lines.index(shown[0])
     assert lines[start : start + len(shown)] == shown
+
+
+def test_the_main_job_installs_only_what_the_examples_need():
+    import tomllib
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    command = README.split("```bash", 1)[1].split("```", 1)[0]
+    assert '.venv/bin/pip install -e ".[examples]"' in command
+    assert extras["examples"] == ["pytest-drt[ompl,report]"]  # OMPL for the planners, matplotlib for the report
+    assert not {"mypy", "ruff", "jsonschema"} & {name.split(">")[0] for name in extras["examples"]}
