@@ -14,6 +14,7 @@ from .wording import (
     FLAKY,
     LEGEND,
     MACHINE_SPEED,
+    deterministic_text,
     kind_counts,
     not_reproduced,
     number,
@@ -179,6 +180,8 @@ def confirmation_lines(confirmation: Data) -> list[str]:
     line = f"confirmation: fails in {rate_text(confirmation['failures'], confirmation['runs'], 'fresh seeds')}"
     if confirmation["flaky"]:
         line += ": " + FLAKY
+    if confirmation["deterministic"]:
+        line += ": " + deterministic_text(confirmation)
     lines = [line]
     if not confirmation["reproduced"]:
         lines.append(not_reproduced(confirmation))

@@ -186,6 +186,10 @@ class Confirmation:
     """Time inside the planner."""
     own_seed: int | None = None
     """The seed ``own`` was planned with."""
+    deterministic: bool = False
+    """True when confirmation stopped after its first batch (the own seed, replanned, and 3 fresh
+    ones) because every trial gave the same path and the failure's verdict: the planner does not
+    depend on its seed, and ``seeds`` holds the fresh seeds actually run. Never without the own seed."""
 
     @property
     def runs(self) -> int:
@@ -226,6 +230,7 @@ class Confirmation:
             "own_seed": self.own_seed,
             "reproduced": self.reproduced,
             "flaky": self.flaky,
+            "deterministic": self.deterministic,
             "seconds": self.seconds,
         }
 

@@ -6,9 +6,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 from .kinds import FAILING_KINDS
 from .progress import StopControl
-from .records import Confirmation, Minimal, Reproduction, ScenarioRecord
+from .records import Confirmation, Minimal, Reproduction, ScenarioRecord, TrialRecord
 from .runner import Call, Runner
 from .scenario import Example, Workspace
 from .seeds import confirmation_seed
@@ -18,6 +20,13 @@ from .verdicts import Judge
 
 CONFIRM_BATCH = 8
 """Confirmation seeds handed to the runner at once (``max_time`` is checked between batches)."""
+
+PROBE = 4
+"""Confirmation's first batch, with the own seed: it and the first 3 fresh ones. When all of them
+give the same path and verdict, and the own seed failed the same way again, the planner does not
+depend on its seed and confirmation stops there. Without the own seed (screening, inherited
+layouts) every fresh seed runs: fresh seeds that agree with each other say nothing about the seed
+that failed."""
 
 
 class Reproducer:
@@ -117,27 +126,36 @@ class Reproducer:
 
     def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
         """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
-        once more (a planner that is deterministic for a seed gives the same verdict). The seeds go
+        once more (a planner that is deterministic for a seed gives the same verdict). With
+        ``recheck`` the first batch is the own seed and 3 fresh ones (:data:`PROBE`): when they all
+        gave the same path and verdict and the own seed failed as ``kind`` again, the planner does
+        not depend on its seed and confirmation stops there (``deterministic``). The other seeds go
         to the runner in batches of :data:`CONFIRM_BATCH`; once ``max_time`` is spent, the
         confirmation holds the seeds run so far."""
         seeds = [confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1)]
         scenario = self.workspace.scenario(layout.matrix, layout.seed)
         own = [layout.lead_seed] if recheck else []
         calls = [Call(scenario, seed) for seed in own + seeds]
-        trials = []
-        width = max(CONFIRM_BATCH, self.runner.parallelism)
-        for start in range(0, len(calls), width):
-            if start and self.control.out_of_time():
-                break
-            trials += self.runner.run(calls[start : start + width])
-        kinds = tuple(self.judge.trial(trial, scenario).kind for trial in trials)
+        probe = PROBE if recheck and self.settings.confirm >= PROBE - 1 else 0
+        records = [self.judge.trial(trial, scenario) for trial in self.runner.run(calls[:probe])] if probe else []
+        deterministic = len(records) == PROBE and records[0].kind == kind and _same_answers(records)
+        if not deterministic:
+            width = max(CONFIRM_BATCH, self.runner.parallelism)
+            for start in range(probe, len(calls), width):
+                if start and self.control.out_of_time():
+                    break
+                records += [
+                    self.judge.trial(trial, scenario) for trial in self.runner.run(calls[start : start + width])
+                ]
+        kinds = tuple(record.kind for record in records)
         return Confirmation(
             kind,
             tuple(seeds[: len(kinds) - len(own)]),
             kinds[len(own) :],
             kinds[0] if recheck else None,
-            sum(trial.seconds for trial in trials),
+            sum(record.seconds for record in records),
             layout.lead_seed if recheck else None,
+            deterministic,
         )
 
     def so_far(self) -> list[Reproduction]:
@@ -150,6 +168,21 @@ class Reproducer:
                 minimal = shrinker.result("interrupted")
             reproductions.append(Reproduction(failure, minimal, None, self.settings.min_fail_rate))
         return reproductions
+
+
+def _same_answers(records: Sequence[TrialRecord]) -> bool:
+    """Whether the trials all gave the same verdict kind and the same path (no path in all of them
+    counts as the same)."""
+    first = records[0]
+    return all(
+        record.kind == first.kind
+        and (
+            record.path is None
+            if first.path is None
+            else record.path is not None and bool(np.array_equal(record.path, first.path))
+        )
+        for record in records[1:]
+    )
 
 
 def _badness(record: ScenarioRecord) -> tuple[float, int]:

@@ -115,6 +115,8 @@ def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
         parts.append(f"{prefix}fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))
         if confirmation["flaky"]:
             parts.append(FLAKY)
+        if confirmation["deterministic"]:
+            parts.append(deterministic_text(confirmation))
         if not confirmation["reproduced"]:
             parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
     if reproduction["waived"]:
@@ -123,6 +125,12 @@ def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
 
 
 FLAKY = "flaky, it failed with its own seed only"
+
+
+def deterministic_text(confirmation: Mapping[str, Any]) -> str:
+    """Why a confirmation stopped after its first batch: every seed gave the same path."""
+    seeds = confirmation["runs"] + (confirmation["own"] is not None)
+    return f"the same path on {seeds} seeds: the planner does not depend on its seed"
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:

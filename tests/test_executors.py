@@ -63,7 +63,8 @@ def test_a_segfault_under_a_pool_is_a_crash_not_a_hung_pool():
     started = time.perf_counter()
     result = falsify(faulty.segfaults, workers=2, budget=250, iterations=30, repeats=2, confirm=4, seed=1)
     assert result.failure.kind == "crash" and "SIGSEGV" in result.failure.verdict.detail
-    assert result.reproduction.confirmation.failures == 4 and time.perf_counter() - started < 60
+    confirmation = result.reproduction.confirmation  # a crash on every seed: the same answer, 3 fresh seeds
+    assert confirmation.failures == confirmation.runs == 3 and time.perf_counter() - started < 60
 
 
 def test_a_timeout_kills_only_its_worker():

@@ -221,3 +221,57 @@ def test_with_shrink_seeds_a_regression_line_is_a_fixpoint():
     again = falsify(rare_and_common, examples=[Example(layout.cells, layout.seed, "drt_example")], **options)
     assert again.reproduction.layout.cells == layout.cells and again.reproduction.layout.seed == layout.seed
     assert failure_message(again).splitlines()[-1] == failure_message(found).splitlines()[-1]  # the same line
+
+
+def no_path_through_the_middle(scenario):
+    """No path when cell (4, 4) holds an obstacle, whatever the seed."""
+    return None if scenario.matrix[4, 4] else below(scenario)
+
+
+def wobbling(scenario):
+    """Breaks a budget of 250 when cell (4, 4) holds an obstacle, on a path drawn from ``random``."""
+    if scenario.matrix[4, 4]:
+        return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 99.0 - random.random()), (100.0, 50.0)]
+    return below(scenario)
+
+
+def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
+    for planner in no_path_through_the_middle, lambda s: LONG if s.matrix[4, 4] else below(s):
+        result = falsify(planner, budget=250)
+        confirmation = result.reproduction.confirmation
+        layout = result.minimal.record
+        assert layout.cells == ((4, 4),) and confirmation.own == confirmation.kind
+        assert confirmation.seeds == tuple(confirmation_seed(layout.seed, index) for index in (1, 2, 3))
+        assert confirmation.failures == confirmation.runs == 3 and confirmation.deterministic
+        assert confirmation.to_dict()["deterministic"] and not confirmation.flaky
+        assert (
+            "confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %): the same path on 4 seeds: "
+            "the planner does not depend on its seed" in failure_message(result)
+        )
+
+
+def test_a_planner_that_draws_from_random_is_confirmed_with_every_fresh_seed():
+    result = falsify(wobbling, budget=250)
+    confirmation = result.reproduction.confirmation
+    assert confirmation.failures == confirmation.runs == 20 and not confirmation.deterministic
+    message = failure_message(result)
+    assert "confirmation: fails in 20 of 20 fresh seeds" in message and "the same path" not in message
+
+
+def test_confirm_below_3_runs_every_fresh_seed():
+    calls = []
+
+    def planner(scenario):
+        calls.append(scenario.seed)
+        return no_path_through_the_middle(scenario)
+
+    result = falsify(planner, budget=250, confirm=2)
+    confirmation = result.reproduction.confirmation
+    assert confirmation.runs == 2 and not confirmation.deterministic and calls[-2:] == list(confirmation.seeds)
+
+
+def test_screening_runs_every_fresh_seed_even_for_a_planner_that_ignores_its_seed():
+    result = falsify(no_path_through_the_middle, budget=250, min_fail_rate=0.5)
+    reproduction = result.reproduction
+    assert reproduction.screening.runs == 20 and not reproduction.screening.deterministic
+    assert reproduction.confirmation.runs == 3 and reproduction.confirmation.deterministic

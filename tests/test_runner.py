@@ -51,8 +51,9 @@ def test_every_planner_call_of_the_engine_goes_through_the_runner():
     examples = [Example(((0, 3),), 11, "drt_example")]  # passes: the search runs after it
     result = run_campaign(runner, settings, examples)
     compare_with_random(runner, result)
-    assert result.minimal.calls > 0 and result.reproduction.confirmation.runs == 5
-    assert len(made) == len(runner.calls) > 2 * (1 + len(result.history)) + result.minimal.calls + 5
+    confirmation = result.reproduction.confirmation  # the planner ignores its seed: 3 fresh seeds of 5
+    assert result.minimal.calls > 0 and confirmation.runs == 3 and confirmation.deterministic
+    assert len(made) == len(runner.calls) > 2 * (1 + len(result.history)) + result.minimal.calls + 3
     assert made == [call.seed for call in runner.calls]
 
 

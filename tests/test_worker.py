@@ -11,7 +11,7 @@ import pytest
 
 from pytest_drt import PlannerNotPicklable, WorkerRunner, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted, make_runner
-from pytest_drt.reproduction import CONFIRM_BATCH
+from pytest_drt.reproduction import PROBE
 from pytest_drt.runner import OUTPUT_LINES, Call, InProcessRunner
 from pytest_drt.scenario import Workspace
 from pytest_drt.settings import make_settings
@@ -161,18 +161,22 @@ def test_max_time_ends_the_campaign_with_what_it_found():
     assert "stopped at max_time=0.5s" in failure_message(result)
 
 
-def slow_after_the_failure(seconds):
+def slow_after_the_failure(seconds, by_seed=False):
     """A planner with no path when (4, 4) and (4, 5) hold obstacles, quick but for the first call
     after its first failure (the first call of shrinking, or of confirmation with shrink=False),
-    which sleeps ``seconds``: the campaign's time limit falls in that phase, whatever the machine."""
+    which sleeps ``seconds``: the campaign's time limit falls in that phase, whatever the machine.
+    With ``by_seed`` it collides there instead, on a path that depends on its seed (so confirmation
+    does not stop after its first batch as it does for a planner that ignores its seed)."""
     calls = []
 
     def planner(scenario):
-        if calls and calls[-1] is None and None not in calls[:-1]:
+        if calls and calls[-1] and not any(calls[:-1]):
             time.sleep(seconds)
-        answer = None if scenario.matrix[4, 4] and scenario.matrix[4, 5] else faulty.below(scenario)
-        calls.append(answer)
-        return answer
+        blocked = bool(scenario.matrix[4, 4] and scenario.matrix[4, 5])
+        calls.append(blocked)
+        if not blocked:
+            return faulty.below(scenario)
+        return [scenario.start, (50.0, 50.0 + scenario.seed % 997 / 1000), scenario.goal] if by_seed else None
 
     return planner
 
@@ -189,10 +193,12 @@ def test_max_time_stops_shrinking():
 
 
 def test_max_time_stops_confirmation():
-    result = falsify(slow_after_the_failure(0.5), budget=1000, iterations=500, seed=4, max_time=0.5, shrink=False)
+    planner = slow_after_the_failure(0.5, by_seed=True)
+    result = falsify(planner, budget=1000, iterations=500, seed=4, max_time=0.5, shrink=False)
     assert result.stopped == "max_time" and not result.passed and result.minimal is None
     confirmation = result.reproduction.confirmation
-    assert confirmation.runs == CONFIRM_BATCH - 1 < result.settings.confirm  # the first batch (the recheck in it)
+    assert not confirmation.deterministic and result.failure.kind == "collision"
+    assert confirmation.runs == PROBE - 1 < result.settings.confirm  # the first batch (the recheck in it)
     message = failure_message(result)
     assert f"confirmation: fails in {confirmation.runs} of {confirmation.runs} fresh seeds" in message
     assert "note: the campaign stopped at max_time=0.5s" in message

@@ -92,8 +92,10 @@ def test_json_report_validates_and_holds_every_drt_test(project):
     assert document["comparison"] is None and not document["interrupted"]
     assert "drt report: " in result.stdout.str() and "report.json" in result.stdout.str()
     (reproduction,) = campaign["reproductions"]
-    assert reproduction["confirmation"]["failures"] == reproduction["confirmation"]["runs"] == 20
-    assert reproduction["confirmation"]["interval"] == [pytest.approx(0.8316, abs=1e-4), 1.0]
+    # the straight line ignores its seed: the same path on the own seed and 3 fresh ones ends confirmation
+    assert reproduction["confirmation"]["failures"] == reproduction["confirmation"]["runs"] == 3
+    assert reproduction["confirmation"]["deterministic"]
+    assert reproduction["confirmation"]["interval"] == [pytest.approx(0.2924, abs=1e-4), 1.0]
     assert reproduction["regression"].startswith("@pytest.mark.drt_example(obstacles=[(4, ")
     assert not reproduction["waived"] and campaign["failure"]["trials"][0]["kind"] == "collision"
     (waived,) = waives["campaigns"][0]["reproductions"]
@@ -120,7 +122,7 @@ def test_html_report_is_self_contained_with_a_section_per_test(project):
     script = page[page.index("<script>") : page.index("</script>")]
     assert not re.search(r"fetch|XMLHttpRequest|import|https?:|src\s*=|WebSocket|eval", script)
     assert "Path length per scenario" in page and "minimal reproduction" in page
-    assert "fails in 20 of 20 fresh seeds (100 %, 95 % CI 83-100 %)" in page
+    assert "fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same path on 4 seeds" in page
     assert "flaky, it failed with its own seed only" in page and "waived: below min_fail_rate" in page
 
 
@@ -222,7 +224,7 @@ def test_junit_xml_carries_drt_properties(project):
         "drt_worst_length": "100",
         "drt_budget": "130",
         "drt_verdict": "collision",
-        "drt_confirmed": "20/20",
+        "drt_confirmed": "3/3",
     }
     passed = {prop.get("name"): prop.get("value") for prop in cases["test_passes"].iter("property")}
     assert passed["drt_verdict"] == "ok" and passed["drt_scenarios"] == "20"
