@@ -535,7 +535,10 @@ class Settings:
     )
     explore: bool = setting(Flag(), False, "run every iteration instead of stopping at the first failure")
     fail_on: tuple[str, ...] = setting(
-        Kinds(), FAILING_KINDS, "the verdict kinds that fail a test, e.g. fail_on=('collision', 'error')"
+        Kinds(),
+        FAILING_KINDS,
+        "the verdict kinds that fail a test, e.g. fail_on=('timeout', 'error', 'collision'): keep timeout, or a "
+        "planner that hangs passes",
     )
     repeats: int = setting(Whole(1), 1, "trial seeds per scenario")
     aggregate: str | float = setting(Aggregate(), "max", "how a scenario's trial lengths combine")
