@@ -22,6 +22,7 @@ from .wording import (
     percent,
     plural,
     rate_text,
+    regression_line,
     rerun_fallback,
     waived_line,
     where,
@@ -49,16 +50,15 @@ def ascii_map(obstacles: Sequence[Sequence[int]], settings: Data) -> str:
 
     S and G mark the cells holding the start and the goal where those cells are free; an obstacle
     always shows as ``#``."""
-    from .geometry import cell_index
+    from .scenario import Workspace
 
-    rows, cols = settings["grid"]
-    xmin, ymin, xmax, ymax = settings["region"]
+    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+    rows, cols = workspace.grid
     marks = [["."] * cols for _ in range(rows)]
     for i, j in obstacles:
         marks[i][j] = "#"
-    for point, mark in ((settings["start"], "S"), (settings["goal"], "G")):
-        i = cell_index(point[1], ymin, (ymax - ymin) / rows, rows)
-        j = cell_index(point[0], xmin, (xmax - xmin) / cols, cols)
+    for point, mark in ((workspace.start, "S"), (workspace.goal, "G")):
+        i, j = workspace.cell_of(*point)
         if marks[i][j] != "#":
             marks[i][j] = mark
     return "\n".join(" ".join(marks[i]) for i in range(rows - 1, -1, -1))
@@ -282,8 +282,6 @@ def failure_text(campaign: Data) -> str:
 
 def _unreproduced(failure: Data) -> dict[str, Any]:
     """A failure that was neither shrunk nor confirmed, as a reproduction of its own layout."""
-    from .wording import regression_line
-
     return {
         "kind": failure["kind"],
         "failure": failure,

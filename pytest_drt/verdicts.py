@@ -98,22 +98,7 @@ class Judge:
         """The record of one scenario planned with ``trials``."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
         verdict, lead = self.aggregated(judged)
-        failed = self.counts(verdict)
-        accepted = verdict.failed and not failed
-        return ScenarioRecord(
-            iteration,
-            scenario.matrix,
-            profile,
-            judged,
-            verdict,
-            failed,
-            lead,
-            origin,
-            accepted,
-            None,
-            self.chain,
-            self.by_ratio,
-        )
+        return self._record(scenario, judged, verdict, self.counts(verdict), lead, iteration, origin, profile)
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
         """The scenario's verdict and the index of the trial that stands for it."""
@@ -160,11 +145,26 @@ class Judge:
         else:
             verdict, lead = self.aggregated(judged)
             failed = False
+        return self._record(scenario, judged, verdict, failed, lead, iteration, origin, None, base_seed)
+
+    def _record(
+        self,
+        scenario: Scenario,
+        judged: tuple[TrialRecord, ...],
+        verdict: Verdict,
+        failed: bool,
+        lead: int,
+        iteration: int,
+        origin: str,
+        profile: np.ndarray | None,
+        base_seed: int | None = None,
+    ) -> ScenarioRecord:
+        """A scenario's record; a failing verdict that does not count (not in ``fail_on``) is accepted."""
         accepted = verdict.failed and not self.counts(verdict)
         return ScenarioRecord(
             iteration,
             scenario.matrix,
-            None,
+            profile,
             judged,
             verdict,
             failed,
