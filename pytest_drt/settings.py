@@ -533,6 +533,12 @@ class Settings:
         "cem keeps every cell's probability in [epsilon, 1 - epsilon]",
         strategy_parameter=True,
     )
+    rerun: float = setting(
+        Number(0, 1),
+        0.45,
+        "the chance that guided plans its best layout again with a fresh seed instead of changing it",
+        strategy_parameter=True,
+    )
     explore: bool = setting(Flag(), False, "run every iteration instead of stopping at the first failure")
     fail_on: tuple[str, ...] = setting(
         Kinds(),
@@ -739,14 +745,19 @@ def strategy_defaults(defaults: dict[str, Any], strategy: Any) -> dict[str, Any]
     return {name: value for name, value in defaults.items() if name not in unread}
 
 
+def either(words: list[str]) -> str:
+    """``'a'``, ``'a' or 'b'``, ``'a', 'b' or 'c'``; ``none`` for no words."""
+    if not words:
+        return "none"
+    return words[0] if len(words) == 1 else f"{', '.join(words[:-1])} or {words[-1]}"
+
+
 def _check_strategy_parameters(options: dict[str, Any], strategy: str) -> None:
     """A strategy parameter the chosen strategy does not read is an error, not silently ignored."""
     reads = strategy_parameters(strategy)
     for name in options:
         if name in STRATEGY_SETTINGS and name not in reads:
-            readers = (
-                " or ".join(repr(other) for other, entry in strategies().items() if name in entry.parameters) or "none"
-            )
+            readers = either([repr(other) for other, entry in strategies().items() if name in entry.parameters])
             read = ", ".join(reads) or "none of them"
             raise SettingsError(
                 name, options[name], f"given only with strategy={readers} (strategy={strategy!r} reads {read})"

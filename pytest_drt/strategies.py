@@ -23,6 +23,9 @@ check, the JSON schema and the docs read the same registry).
   over the Bernoulli profile: ``batch`` layouts drawn from X, the ``elite`` fraction of lowest
   quality kept (failures, quality 0, first), X <- smoothing * mean(elite C) + (1 - smoothing) * X,
   kept in [epsilon, 1 - epsilon]. VerifAI's cross-entropy sampler is the nearest peer.
+- ``guided``: a local search that reads the path (:class:`GuidedSearch`): the layout of best
+  shrunk score is planned again with a fresh seed (probability ``rerun``) or has the path of its
+  worst run blocked (1-2 obstacles on free cells of that path, 0-1 obstacles far from it cleared).
 
 A quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
 (``no_path`` for a planner allowed to give up, say) leaves DRT as it was and is left out of CEM's
@@ -37,6 +40,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from .geometry import cell_indices
 from .scenario import Workspace
 from .settings import Settings
 from .strategy_registry import strategy
@@ -225,6 +229,139 @@ class CrossEntropy(ProfileSampler):
         elite = np.mean([outcomes[index].matrix for _, index in scored[:keep]], axis=0)
         updated = self.smoothing * elite + (1.0 - self.smoothing) * self._profile
         self._profile = np.clip(updated, self.epsilon, 1.0 - self.epsilon)
+
+
+PATH_STEP = 0.5
+"""``guided`` reads a path's cells from points this far apart along it (at most half a cell side
+on grids whose cells are smaller than one unit)."""
+
+
+def cells_on_path(workspace: Workspace, path: np.ndarray, step: float = PATH_STEP) -> np.ndarray:
+    """The cells (bool, rows x cols) that ``path`` (k, 2) passes through: those of points sampled
+    every ``step`` along it (every point of the polyline included)."""
+    step = min(step, min(workspace.cell_size) / 2)
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    distances = np.union1d(np.arange(0.0, along[-1], step), along)
+    xs, ys = np.interp(distances, along, path[:, 0]), np.interp(distances, along, path[:, 1])
+    rows, cols = workspace.grid
+    xmin, ymin = workspace.bounds[:2]
+    bx, by = workspace.cell_size
+    mask = np.zeros(workspace.grid, dtype=bool)
+    mask[cell_indices(ys, ymin, by, rows), cell_indices(xs, xmin, bx, cols)] = True
+    return mask
+
+
+def near(mask: np.ndarray) -> np.ndarray:
+    """The cells within Chebyshev distance 1 of a cell of ``mask`` (``mask`` itself included)."""
+    grown = mask.copy()
+    grown[1:, :] |= mask[:-1, :]
+    grown[:-1, :] |= mask[1:, :]
+    wide = grown.copy()
+    wide[:, 1:] |= grown[:, :-1]
+    wide[:, :-1] |= grown[:, 1:]
+    return wide
+
+
+class ArchiveEntry:
+    """A layout ``guided`` has planned: its scores so far and the path of its worst run."""
+
+    __slots__ = ("matrix", "total", "runs", "worst", "path")
+
+    def __init__(self, matrix: np.ndarray) -> None:
+        self.matrix = matrix
+        self.total = 0.0
+        self.runs = 0
+        self.worst = -math.inf
+        self.path: np.ndarray | None = None
+
+    def add(self, score: float, path: np.ndarray | None) -> None:
+        self.total += score
+        self.runs += 1
+        if score >= self.worst:
+            self.worst, self.path = score, path
+
+
+class GuidedSearch(SearchStrategy):
+    """A local search that reads the path: it keeps every layout it planned and, each step, takes
+    the one of best shrunk score (the sum of its scores and the campaign's mean over its runs + 1;
+    a score is -Q, so a failure's 0 is the worst a planner does) and either plans it again with a
+    fresh seed (probability ``rerun``) or blocks the path it took: 1-2 free cells the path of its
+    worst run passes through get an obstacle, and 0-1 obstacles at least 2 cells (Chebyshev) from
+    every cell of that path are cleared. It starts from 2 layouts drawn at ``initial``."""
+
+    name = "guided"
+    START = 2
+    """Layouts drawn at ``initial`` before the search starts."""
+
+    def __init__(
+        self, workspace: Workspace, initial: float, rng: np.random.Generator, rerun: float, batch: int = 1
+    ) -> None:
+        self.workspace = workspace
+        self.initial = initial
+        self.rerun = rerun
+        self.batch = batch
+        self._rng = rng
+        self._can_hold = workspace.can_hold
+        self.archive: dict[bytes, ArchiveEntry] = {}
+        self._drawn = 0
+        self._total = 0.0
+        self._runs = 0
+
+    @classmethod
+    def from_settings(cls, settings: Settings, rng: np.random.Generator) -> GuidedSearch:
+        return cls(Workspace.from_settings(settings), settings.initial, rng, settings.rerun, settings.batch or 1)
+
+    def propose(self) -> list[np.ndarray]:
+        if self._drawn < self.START or not self.archive:
+            count = max(self.batch, self.START - self._drawn)
+            self._drawn += count
+            return [self._draw() for _ in range(count)]
+        elite = self.elite()
+        return [
+            elite.matrix.copy() if self._rng.random() < self.rerun else self.mutate(elite) for _ in range(self.batch)
+        ]
+
+    def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
+        for outcome in outcomes:
+            if outcome.quality is None:
+                continue
+            score = -outcome.quality
+            key = np.packbits(outcome.matrix).tobytes()
+            entry = self.archive.get(key)
+            if entry is None:
+                entry = self.archive[key] = ArchiveEntry(np.array(outcome.matrix, dtype=bool))
+            entry.add(score, outcome.path)
+            self._total += score
+            self._runs += 1
+
+    def elite(self) -> ArchiveEntry:
+        """The entry of best shrunk score, (sum of its scores + m) / (runs + 1), m the mean score
+        so far; the first planned wins a tie."""
+        mean = self._total / self._runs
+        return max(self.archive.values(), key=lambda entry: (entry.total + mean) / (entry.runs + 1))
+
+    def mutate(self, entry: ArchiveEntry) -> np.ndarray:
+        """The entry's layout with its worst path blocked (see the class docstring). Without a path
+        (a failure that returned none), 1-2 free cells anywhere get an obstacle."""
+        matrix = entry.matrix.copy()
+        free = ~matrix & self._can_hold
+        if entry.path is not None and len(entry.path) >= 2:
+            on_path = cells_on_path(self.workspace, entry.path)
+            targets = np.flatnonzero(free & on_path)
+            far = np.flatnonzero(matrix & ~near(on_path))
+        else:
+            targets, far = np.flatnonzero(free), np.empty(0, dtype=np.intp)
+        flat = matrix.reshape(-1)
+        if len(targets):
+            flat[self._rng.choice(targets, size=min(len(targets), int(self._rng.integers(1, 3))), replace=False)] = True
+        cleared = min(len(far), int(self._rng.integers(0, 2)))
+        if cleared:
+            flat[self._rng.choice(far, size=cleared, replace=False)] = False
+        return matrix
+
+    def _draw(self) -> np.ndarray:
+        drawn: np.ndarray = (self._rng.random(self.workspace.grid) < self.initial) & self._can_hold
+        return drawn
 
 
 def make_strategy(settings: Settings) -> Strategy:

@@ -84,6 +84,16 @@ BUILT_IN = (
         "X <- `smoothing` x mean(elite C) + (1 - `smoothing`) x X, kept in [`epsilon`, 1 - `epsilon`]",
     ),
     StrategyEntry(
+        "guided",
+        "pytest_drt.strategies:GuidedSearch.from_settings",
+        ("initial", "batch", "rerun"),
+        "Guided",
+        "a local search that reads the path: it keeps every layout planned, takes the one of best shrunk "
+        "score ((sum of its -Q + the mean) / (runs + 1)) and either plans it again with a fresh seed "
+        "(probability `rerun`) or puts obstacles on 1-2 free cells of its worst path and clears 0-1 obstacles "
+        "2 or more cells from that path; it starts from 2 layouts drawn at `initial`",
+    ),
+    StrategyEntry(
         "hypothesis",
         "pytest_drt.hypothesis:TargetedSearch.from_settings",
         (),
@@ -109,7 +119,7 @@ def register_strategy(
 ) -> StrategyEntry:
     """Make ``factory`` the strategy ``name``: usable as ``@pytest.mark.drt(strategy=name)`` and
     ``falsify(..., strategy=name)``. ``parameters`` names the strategy parameters it reads (from
-    ``initial``, ``delta``, ``delta_prime``, ``batch``, ``elite``, ``smoothing``, ``epsilon``).
+    ``initial``, ``delta``, ``delta_prime``, ``batch``, ``elite``, ``smoothing``, ``epsilon``, ``rerun``).
     Registering a name again replaces it (a conftest imported twice); a built-in strategy's name is
     a ValueError unless ``replace``."""
     if not isinstance(name, str) or not _NAME.match(name):

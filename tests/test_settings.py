@@ -44,7 +44,7 @@ def test_start_and_goal_follow_the_region():
         ("goal", (50,), "a point (x, y)"),
         ("seed", -1, "a whole number >= 0"),
         ("seed", 1.5, "a whole number >= 0"),
-        ("strategy", "cma", "one of 'drt', 'random', 'cem', 'hypothesis'"),
+        ("strategy", "cma", "one of 'drt', 'random', 'cem', 'guided', 'hypothesis'"),
         ("batch", 0, "a whole number >= 1 (layouts a batch strategy proposes at once"),
         ("elite", 0, "a number in (0, 1] (the fraction of a cem batch"),
         ("elite", 1.5, "a number in (0, 1]"),
@@ -74,7 +74,10 @@ def test_a_bad_value_names_the_setting_the_value_and_what_is_allowed(name, value
 @pytest.mark.parametrize(
     "options, expected",
     [
-        ({"batch": 20}, "batch must be given only with strategy='random' or 'cem' (strategy='drt' reads initial,"),
+        (
+            {"batch": 20},
+            "batch must be given only with strategy='random', 'cem' or 'guided' (strategy='drt' reads initial,",
+        ),
         ({"elite": 0.1}, "elite must be given only with strategy='cem' (strategy='drt' reads"),
         ({"strategy": "cem", "delta": 0.2}, "delta must be given only with strategy='drt' (strategy='cem' reads"),
         ({"strategy": "hypothesis", "initial": 0.3}, "(strategy='hypothesis' reads none of them)"),

@@ -153,7 +153,7 @@ def test_one_registry_of_strategies():
     root = Path(__file__).resolve().parent.parent
     schema = json.loads((root / "pytest_drt" / "report" / "schema.json").read_text())
     names = [entry.name for entry in BUILT_IN]
-    assert names == ["drt", "random", "cem", "hypothesis"] == list(strategies())[:4]
+    assert names == ["drt", "random", "cem", "guided", "hypothesis"] == list(strategies())[:5]
     assert schema["$defs"]["campaign"]["properties"]["label"]["examples"] == names
     assert all(set(entry.parameters) <= STRATEGY_SETTINGS for entry in strategies().values())
     assert STRATEGY_SETTINGS == {name for entry in strategies().values() for name in entry.parameters}
@@ -214,7 +214,9 @@ def test_a_registered_strategy_runs_a_campaign_and_sees_outcomes(greedy):
 
 
 def test_an_unknown_strategy_lists_the_registered_ones(greedy):
-    with pytest.raises(SettingsError, match="strategy must be one of 'drt', 'random', 'cem', 'hypothesis', 'greedy'"):
+    with pytest.raises(
+        SettingsError, match="strategy must be one of 'drt', 'random', 'cem', 'guided', 'hypothesis', 'greedy'"
+    ):
         make_settings(budget=1, strategy="hill")
 
 

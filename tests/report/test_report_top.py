@@ -181,7 +181,7 @@ def test_the_comparison_is_labelled_random_testing_and_offers_no_regression_line
         '<div class="comparison"><h3>Campaign random: random-testing comparison, not the test&#x27;s campaign</h3>'
     )
     assert "copyable" not in block and 'class="copy"' not in block  # the script adds copy buttons to .copyable
-    assert "paste above the test" not in block and "rerun" not in block and "drt_example" not in block
+    assert "paste above the test" not in block and "rerun:<" not in block and "drt_example" not in block
     assert "regression line (" not in block and '<div class="failure' not in block
     random = campaigns["failing"][1]
     rows = re.findall(r'<tr data-kind="(\w+)">', block)
@@ -208,9 +208,10 @@ def test_the_settings_table_leaves_out_strategy_parameters_the_strategy_does_not
     assert STRATEGY_SETTINGS & set(drt) == reads["drt"] == {"initial", "delta", "delta_prime"}
     assert STRATEGY_SETTINGS & set(random) == reads["random"] == {"initial", "batch"}
     assert drt["strategy"] == "drt" and random["strategy"] == "random" and drt["budget"] == "130.0"
-    assert "Not shown: batch, elite, epsilon, smoothing (strategy drt does not read them)." in main
+    assert "Not shown: batch, elite, epsilon, rerun, smoothing (strategy drt does not read them)." in main
     assert (
-        "Not shown: delta, delta_prime, elite, epsilon, smoothing (strategy random does not read them)." in comparison
+        "Not shown: delta, delta_prime, elite, epsilon, rerun, smoothing (strategy random does not read them)."
+        in comparison
     )
 
 
