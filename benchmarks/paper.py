@@ -1,6 +1,6 @@
 """The paper's experiment (Zhang and Huang, Fig. 2(b)) as a benchmark: DRT against random testing,
-the cross-entropy method and Hypothesis' targeted search, on OMPL's RRT, RRTConnect and
-simplified RRTConnect.
+the cross-entropy method, the path-guided search, a genetic algorithm (``genetic.py``, a baseline
+kept here) and Hypothesis' targeted search, on OMPL's RRT, RRTConnect and simplified RRTConnect.
 
     python benchmarks/paper.py [--quick]
 
@@ -18,8 +18,12 @@ Per planner, strategy and seed set it prints (and writes to ``benchmarks/results
    seeded) and the two-sided Mann-Whitney U p-value; the same for the last quarter's mean;
 3. the planner calls (scenario index) at which a campaign first finds a path longer than random
    testing's pooled 95th and 99th percentile length (all random campaigns' scenarios of that seed
-   set): the median over campaigns, a campaign that never does counting as later than all, and
-   how many never do.
+   set): the median over campaigns with a 95 % bootstrap interval, a campaign that never does
+   counting as later than all, its ratio to random testing's median, how many never do, and the
+   share of all the strategy's calls above random's 99th percentile;
+4. a summary over both seed sets: per planner and strategy, the ratio of median calls to random's
+   99th percentile and the worst-length A12, against the targets of issue 16 (at most 0.5 and at
+   least 0.8).
 
 ``benchmarks/results/paper.png`` draws Fig. 2(b)-style curves: per strategy the mean over
 campaigns of the running worst length against the scenario index (RRT, first seed set).
@@ -36,6 +40,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import genetic
 import numpy as np
 from matplotlib.figure import Figure
 from scipy.stats import mannwhitneyu
@@ -43,13 +48,21 @@ from scipy.stats import mannwhitneyu
 from pytest_drt import falsify, ompl
 from pytest_drt.stats import vargha_delaney_a12
 
+genetic.register()
 RESULTS = Path(__file__).resolve().parent / "results"
-STRATEGIES = ("drt", "random", "cem", "hypothesis")
+STRATEGIES = ("drt", "random", "cem", "guided", "ga", "hypothesis")
 BASELINE = "random"
 RESAMPLES = 2000
 BOOTSTRAP_SEED = 20240601
-COLOURS = {"drt": "#1f5fbf", "random": "#222222", "cem": "#2e8b57", "hypothesis": "#c0392b"}
-STYLES = {"drt": "-", "random": "--", "cem": "-.", "hypothesis": ":"}
+COLOURS = {
+    "drt": "#1f5fbf",
+    "random": "#222222",
+    "cem": "#2e8b57",
+    "guided": "#d35400",
+    "ga": "#8e44ad",
+    "hypothesis": "#c0392b",
+}
+STYLES = {"drt": "-", "random": "--", "cem": "-.", "guided": "-", "ga": "-.", "hypothesis": ":"}
 
 
 @dataclass(frozen=True)
@@ -96,7 +109,7 @@ def hypothesis_available() -> str | None:
     return None
 
 
-def run_campaigns(planner, strategy: str, seeds: tuple[int, ...], scenarios: int) -> np.ndarray:
+def run_campaigns(planner, strategy: str, seeds: tuple[int, ...], scenarios: int, **settings) -> np.ndarray:
     """Path lengths, one row per campaign (NaN: no path, or a scenario the campaign did not run)."""
     lengths = np.full((len(seeds), scenarios), np.nan)
     for row, seed in enumerate(seeds):
@@ -109,6 +122,7 @@ def run_campaigns(planner, strategy: str, seeds: tuple[int, ...], scenarios: int
             strategy=strategy,
             shrink=False,
             confirm=0,
+            **settings,
         )
         for record in result.history:
             if record.length is not None:
@@ -208,13 +222,26 @@ def markdown(header: list[str], rows: list[list[str]], right_from: int = 2) -> s
     return "\n".join(lines)
 
 
-def median_calls(calls: np.ndarray, scenarios: int) -> str:
+def median_calls(calls: np.ndarray, scenarios: int, rng: np.random.Generator) -> str:
+    """The median of ``calls`` (inf: never) and its 95 % bootstrap interval (campaigns resampled)."""
     median = float(np.median(calls))
-    return f">{scenarios}" if math.isinf(median) else f"{median:g}"
+    draws = np.median(calls[rng.integers(0, len(calls), size=(RESAMPLES, len(calls)))], axis=1)
+    low, high = np.percentile(draws, [2.5, 97.5], method="lower"), np.percentile(draws, [2.5, 97.5], method="higher")
+    bounds = [f">{scenarios}" if math.isinf(value) else f"{value:g}" for value in (low[0], high[1])]
+    return (f">{scenarios}" if math.isinf(median) else f"{median:g}") + f" [{bounds[0]}, {bounds[1]}]"
 
 
-def planner_tables(name: str, data: dict[str, dict[str, np.ndarray]], config: Config, rng: np.random.Generator) -> str:
-    """The markdown tables of one planner; ``data[seed set label][strategy]`` is a lengths array."""
+def planner_tables(
+    name: str,
+    data: dict[str, dict[str, np.ndarray]],
+    config: Config,
+    rng: np.random.Generator,
+    summary: dict[str, list[tuple[str, float]]],
+    a12s: dict[str, list[Comparison | None]],
+) -> str:
+    """The markdown tables of one planner; ``data[seed set label][strategy]`` is a lengths array.
+    ``summary`` and ``a12s`` gather, per strategy, the ratio of calls to random's p99 and the
+    worst-length comparison of each seed set."""
     strategies = [s for s in STRATEGIES if all(s in by_strategy for by_strategy in data.values())]
     quarters, worsts, last, exceed = [], [], [], []
     for label, by_strategy in data.items():
@@ -237,9 +264,11 @@ def planner_tables(name: str, data: dict[str, dict[str, np.ndarray]], config: Co
             )
             w = worst(lengths)
             low, median, high = np.nanpercentile(w, [10, 50, 90])
+            comparison = compare(w, base_worst, rng) if strategy != BASELINE else None
+            a12s.setdefault(strategy, []).append(comparison)
             worsts.append(
                 [label, strategy, number(median), f"{number(low)}-{number(high)}", number(float(np.nanmax(w)))]
-                + comparison_cells(compare(w, base_worst, rng) if strategy != BASELINE else None, strategy)
+                + comparison_cells(comparison, strategy)
             )
             last.append(
                 [label, strategy, number(float(np.nanmean(means[-1])))]
@@ -248,7 +277,14 @@ def planner_tables(name: str, data: dict[str, dict[str, np.ndarray]], config: Co
             row = [label, strategy]
             for threshold in (p95, p99):
                 calls = first_exceeding(lengths, threshold)
-                row += [number(threshold), median_calls(calls, config.scenarios), str(int(np.isinf(calls).sum()))]
+                base_calls = float(np.median(first_exceeding(base, threshold)))
+                ratio = float(np.median(calls)) / base_calls
+                row += [number(threshold), median_calls(calls, config.scenarios, rng), f"{ratio:.2f}"]
+                if threshold == p99:
+                    row.append(str(int(np.isinf(calls).sum())))
+                    summary.setdefault(strategy, []).append((label, ratio))
+            above = np.where(np.isfinite(lengths), lengths, -np.inf) > p99
+            row.append(f"{above.mean():.1%}")
             exceed.append(row)
     quarter_header = [f"Q{q} ({q_range})" for q, q_range in enumerate(quarter_ranges(config.scenarios), start=1)]
     parts = [
@@ -270,16 +306,31 @@ def planner_tables(name: str, data: dict[str, dict[str, np.ndarray]], config: Co
         markdown(["seeds", "strategy", "mean", "A12 vs random [95 % CI]", "p (MWU)"], last),
         "",
         "Planner calls until a campaign first finds a path longer than random testing's pooled 95th (99th) "
-        "percentile length of that seed set: median over campaigns (one that never does counts as later than "
-        f"all; `>{config.scenarios}` when more than half never do) and how many of the {config.campaigns} "
-        "never do. Random's own row is in-sample.",
+        "percentile length of that seed set: median over campaigns with its 95 % bootstrap interval (one that "
+        f"never does counts as later than all; `>{config.scenarios}` when more than half never do), its ratio to "
+        f"random testing's median, how many of the {config.campaigns} never pass P99, and the share of all the "
+        "strategy's calls whose path is longer than P99. Random's own row is in-sample.",
         "",
         markdown(
-            ["seeds", "strategy", "P95", "median calls", "never", "P99", "median calls", "never"],
+            ["seeds", "strategy", "P95", "median calls", "ratio", "P99", "median calls", "ratio", "never", "above P99"],
             exceed,
         ),
     ]
     return "\n".join(parts)
+
+
+def summary_lines(
+    name: str, summary: dict[str, list[tuple[str, float]]], a12s: dict[str, list[Comparison | None]]
+) -> list[list[str]]:
+    """The summary's rows of one planner: per strategy but random, the ratios and the A12s."""
+    rows = []
+    for strategy, ratios in summary.items():
+        if strategy == BASELINE:
+            continue
+        cells = [f"{ratio:.2f}" for _, ratio in ratios]
+        cells += ["-" if c is None else f"{c.a12:.2f} [{c.low:.2f}, {c.high:.2f}]" for c in a12s.get(strategy, [])]
+        rows.append([name, strategy, *cells])
+    return rows
 
 
 def quarter_ranges(scenarios: int) -> list[str]:
@@ -327,13 +378,14 @@ def main() -> None:
     strategies = [s for s in STRATEGIES if not (s == "hypothesis" and missing)]
     command = "python " + " ".join(shlex.quote(arg) for arg in ["benchmarks/paper.py", *sys.argv[1:]])
     head = [
-        "# The paper's experiment: DRT against random testing, CEM and Hypothesis",
+        "# The paper's experiment: DRT against random testing, CEM, guided, a GA and Hypothesis",
         "",
         f"Command: `{command}`",
         "",
         f"- planners: {', '.join(config.planners)} (OMPL, time_limit 1 s; simplified: simplify=True, range=5)",
         f"- strategies: {', '.join(strategies)} (default settings: drt delta 0.1, delta' 0.05, initial 0.5; "
-        "cem batch 20, elite 0.2, smoothing 0.7, epsilon 0.02)",
+        "cem batch 20, elite 0.2, smoothing 0.7, epsilon 0.02; guided rerun 0.2; ga: population 12, "
+        "tournament 2, uniform crossover 0.9, bit-flip 2/81, elitism 2)",
         f"- {config.campaigns} campaigns x {config.scenarios} scenarios per planner, strategy and seed set; "
         f"seed sets {', '.join(seed_label(seeds) for seeds in config.seed_sets)}",
         "- 9 x 9 grid, region 100 x 100, start (0, 50), goal (100, 50); explore=True, budget=inf, "
@@ -346,7 +398,7 @@ def main() -> None:
     print(flush=True)
 
     rng = np.random.default_rng(BOOTSTRAP_SEED)
-    sections, timings = [], []
+    sections, timings, summary_rows = [], [], []
     plotted: dict[str, np.ndarray] = {}
     for name in config.planners:
         planner = PLANNERS[name]()
@@ -362,8 +414,11 @@ def main() -> None:
                 print(f"ran {name}, seeds {label}, {strategy}: {seconds:.1f} s", flush=True)
         if name == config.planners[0]:
             plotted = data[seed_label(config.seed_sets[0])]
-        section = planner_tables(name, data, config, rng)
+        summary: dict[str, list[tuple[str, float]]] = {}
+        a12s: dict[str, list[Comparison | None]] = {}
+        section = planner_tables(name, data, config, rng, summary, a12s)
         sections.append(section)
+        summary_rows += summary_lines(name, summary, a12s)
         print()
         print(section, flush=True)
         print()
@@ -387,6 +442,23 @@ def main() -> None:
         ]
     )
     print(timing)
+    overview = "\n".join(
+        [
+            "## Summary",
+            "",
+            "Per planner and strategy, over the seed sets: median planner calls to random testing's P99 as a ratio "
+            "of random's (issue 16's target for guided: at most 0.5), and the A12 of the worst lengths over "
+            "random's (target: at least 0.8).",
+            "",
+            markdown(
+                ["planner", "strategy", *[f"calls ratio {seed_label(s)}" for s in config.seed_sets]]
+                + [f"A12 {seed_label(s)}" for s in config.seed_sets],
+                summary_rows,
+            ),
+        ]
+    )
+    print(overview)
+    sections.insert(0, overview)
     md = RESULTS / f"{config.stem}.md"
     figure_line = f"Figure: [{png.name}]({png.name}), the mean running worst length per strategy."
     md.write_text("\n\n".join(["\n".join(head), *sections, figure_line, timing]) + "\n", encoding="utf-8")

@@ -535,7 +535,7 @@ class Settings:
     )
     rerun: float = setting(
         Number(0, 1),
-        0.45,
+        0.2,
         "the chance that guided plans its best layout again with a fresh seed instead of changing it",
         strategy_parameter=True,
     )

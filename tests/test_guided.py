@@ -84,7 +84,7 @@ def test_guided_with_cells_at_random_is_what_the_path_beats():
     from pytest_drt import register_strategy
     from pytest_drt.strategy_registry import unregister_strategy
 
-    register_strategy("blind", lambda settings, rng: Blind(SPACE, 0.5, rng, 0.45), parameters=())
+    register_strategy("blind", lambda settings, rng: Blind(SPACE, 0.5, rng, 0.2), parameters=())
     try:
         guided, blind = [], []
         for seed in range(5):
@@ -172,7 +172,7 @@ def test_guided_reruns_its_elite_with_fresh_seeds():
     assert len({record.seed for record in always.history}) == 30
     default = falsify(along_the_middle_row, budget=math.inf, iterations=60, strategy="guided", explore=True, seed=2)
     again = 1 - len({record.matrix.tobytes() for record in default.history}) / 60
-    assert 0.25 < again < 0.85  # rerun = 0.45, and mutations that change nothing once the row is blocked
+    assert 0.1 < again < 0.85  # rerun = 0.2, and mutations that change nothing once the row is blocked
 
 
 def test_guided_is_deterministic_and_reads_its_settings():
