@@ -8,11 +8,18 @@
 2. Peak memory (tracemalloc) of a 2,000-scenario campaign on 200 x 200.
 3. The OMPL adapter against OMPL's own RRT with a Python state checker at OMPL's default
    resolution and no motion validator of ours: CPU time per solve on the same 9 x 9 maps.
+4. Issue 16's targets, in CPU time: a 9 x 9 campaign whose planner returns a collision-free path
+   of 4 points (down to the lower edge, along it, up to the goal) against the numpy floor of one
+   scenario (draw C from X, the path's length, eq. (1)), target at most 3.5 x; and the same path
+   split into 250 points, as a list of tuples and as an array, target at most 2 x the 4-point
+   scenario.
 """
 
 import statistics
 import time
 import tracemalloc
+
+import numpy as np
 
 from pytest_drt import falsify
 
@@ -85,10 +92,69 @@ def adapter() -> None:
     print(f"   ratio (adapter / plain): {ratio:.2f}")
 
 
+def edge_path(count: int) -> list[tuple[float, float]]:
+    """``count`` points from (0, 50) down to (0, 0), along the lower edge to (100, 0), up to
+    (100, 50): collision-free on every layout (circles keep b from the region's border)."""
+    corners = np.array([(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 50.0)])
+    if count == len(corners):
+        return [(float(x), float(y)) for x, y in corners]
+    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(corners, axis=0).T))])
+    spots = np.linspace(0.0, along[-1], count)
+    return [
+        (float(x), float(y))
+        for x, y in zip(np.interp(spots, along, corners[:, 0]), np.interp(spots, along, corners[:, 1]))
+    ]
+
+
+def floor(count: int = 20000) -> float:
+    """CPU seconds per scenario of the paper's loop in bare numpy: draw C, the path's length, eq. (1)."""
+    rng = np.random.default_rng(0)
+    profile = np.full((9, 9), 0.5)
+    path = np.array(edge_path(4))
+    previous = None
+    started = time.process_time()
+    for _ in range(count):
+        matrix = rng.random(profile.shape) < profile
+        quality = 1.0 / float(np.hypot(*np.diff(path, axis=0).T).sum())
+        if previous is not None:
+            sign = (previous > quality) - (previous < quality)
+            profile = np.clip(profile + np.where(matrix, sign * 0.1, -sign * 0.05), 0.0, 1.0)
+        previous = quality
+    return (time.process_time() - started) / count
+
+
+def engine_cpu(path, count: int = 2000) -> float:
+    """CPU seconds per scenario of a campaign, the planner's own time taken out (best of 3)."""
+    best = []
+    for _ in range(3):
+        started = time.process_time()
+        result = falsify(lambda scenario: path, budget=1e9, iterations=count, explore=True, shrink=False, confirm=0)
+        assert {record.kind for record in result.history} == {"ok"}
+        best.append((time.process_time() - started - result.planner_seconds) / len(result.history))
+    return min(best)
+
+
+def targets() -> None:
+    print("4. issue 16's targets (CPU time per scenario, 9 x 9)")
+    bare = floor()
+    four = engine_cpu(edge_path(4))
+    long_list = engine_cpu(edge_path(250))
+    long_array = engine_cpu(np.array(edge_path(250)))
+    rows = [
+        ("numpy floor (draw C, length, eq. (1))", bare, ""),
+        ("4-point path", four, f"= {four / bare:.2f} x the floor (target <= 3.5)"),
+        ("250-point path, list of tuples", long_list, f"= {long_list / four:.2f} x 4 points (target <= 2)"),
+        ("250-point path, numpy array", long_array, f"= {long_array / four:.2f} x 4 points (target <= 2)"),
+    ]
+    for name, seconds, verdict in rows:
+        print(f"   {name + ':':<40}{seconds * 1e6:6.1f} us  {verdict}")
+
+
 def main() -> None:
     per_scenario()
     memory()
     adapter()
+    targets()
 
 
 if __name__ == "__main__":

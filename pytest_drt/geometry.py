@@ -216,9 +216,9 @@ def segment_gaps2(x: Any, y: Any, sx: Any, sy: Any, cx: Any, cy: Any) -> np.ndar
     """
     length2 = sx * sx + sy * sy
     ox, oy = cx - x, cy - y
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(length2 > 0, (ox * sx + oy * sy) / length2, 0.0)
-    t = np.clip(t, 0.0, 1.0)
+    dot = ox * sx + oy * sy
+    t = np.divide(dot, length2, out=np.zeros(np.shape(dot)), where=np.asarray(length2 > 0))  # 0 for a point
+    t = np.minimum(np.maximum(t, 0.0), 1.0)  # np.clip's values, for less
     gx, gy = ox - t * sx, oy - t * sy
     return np.asarray(gx * gx + gy * gy)
 

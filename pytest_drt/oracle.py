@@ -12,16 +12,17 @@ otherwise ``ok``. The first that applies is the verdict.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from numbers import Real
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from .geometry import cell_index, cell_indices, depth, first_entered, oracle_reach2, segment_gap2, segments_enter
 from .kinds import KIND, SCORED_KINDS, VERDICT_KINDS
-from .scenario import Scenario
+from .scenario import Scenario, Workspace
 
 __all__ = ["SCORED_KINDS", "VERDICT_KINDS", "Verdict", "examine", "judge", "path_length"]
 
@@ -134,7 +135,7 @@ SEGMENT_CHUNK = 2**16
 """Segments checked together by :func:`first_collision`, whatever the path's length."""
 PAIR_CHUNK = 2**18
 """(segment, cell) pairs checked together by :func:`first_collision`: its memory is O(this)."""
-DIRECT_PAIRS = 2**14
+DIRECT_PAIRS = 2**10
 """A path with at most this many (segment, obstacle) pairs is checked all at once (the usual case:
 tens of segments, tens of obstacles), with the same floating-point operations per pair."""
 
@@ -177,6 +178,10 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
         segment = int(np.argmax(struck))
         i, j = np.argwhere(matrix)[int(np.argmax(hits[segment]))]
         return segment, (int(i), int(j))
+    if len(points) <= SEGMENT_CHUNK + 1:
+        found = _quad_first_collision(points, scenario, obstacles)
+        if found is not False:
+            return found
     rows, cols = scenario.grid
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
@@ -223,6 +228,67 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
             i, j = np.argwhere(matrix)[np.argmax(hits)]
             return first + hit, (int(i), int(j))
     return None
+
+
+def _quad_first_collision(
+    points: np.ndarray, scenario: Scenario, obstacles: np.ndarray
+) -> tuple[int, tuple[int, int]] | None | Literal[False]:
+    """:func:`first_collision` for a path whose every segment's box (grown by the robot's radius)
+    spans at most 2 x 2 cells, the usual long path (a grid planner's): each segment against the
+    obstacles of its 2 x 2 block, in a few array operations. False when a segment spans more.
+
+    The box's lowest cell is the lower of its ends' cells (:func:`cell_indices` is monotone), so
+    the cells are computed once per point: the same indices the generic scan finds."""
+    workspace = scenario.workspace
+    pad = scenario.robot_radius
+    lows, sizes, counts, offsets, centre_x, centre_y = _quad_grid(workspace)
+    if pad == 0:
+        low = high = np.minimum(np.maximum(np.floor((points - lows) / sizes), 0), counts).astype(np.intp)
+    else:
+        low = np.minimum(np.maximum(np.floor((points - pad - lows) / sizes), 0), counts).astype(np.intp)
+        high = np.minimum(np.maximum(np.floor((points + pad - lows) / sizes), 0), counts).astype(np.intp)
+    first = np.minimum(low[:-1], low[1:])  # (segments, 2): the box's lowest (col, row)
+    if (np.maximum(high[:-1], high[1:]) - first > 1).any():
+        return False
+    width = int(counts[0]) + 2
+    held = np.zeros(len(centre_x), dtype=bool)
+    held.reshape(-1, width)[: scenario.grid[0], : scenario.grid[1]] = scenario.matrix
+    candidates = (first[:, 1] * width + first[:, 0])[:, None] + offsets  # row-major in each block
+    which, corner = np.nonzero(held[candidates])  # segment-major
+    if not len(which):
+        return None
+    cells = candidates[which, corner]
+    x, y = points[which, 0], points[which, 1]
+    reach = oracle_reach2(scenario.radius, pad)
+    hits = segments_enter(
+        x, y, points[which + 1, 0] - x, points[which + 1, 1] - y, centre_x[cells], centre_y[cells], reach
+    )
+    if not hits.any():
+        return None
+    segment = int(which[np.argmax(hits)])
+    (x1, y1), (x2, y2) = points[segment], points[segment + 1]
+    inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], reach)
+    i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
+    return segment, (int(i), int(j))
+
+
+@functools.lru_cache(maxsize=16)
+def _quad_grid(workspace: Workspace) -> tuple[np.ndarray, ...]:
+    """What :func:`_quad_first_collision` reads of a workspace: the (x, y) low corner and cell
+    size, the last (col, row), the 2 x 2 block's offsets and the centres' x and y, flat, on the grid
+    with an empty column and row past its last."""
+    rows, cols = workspace.grid
+    width = cols + 1
+    padded = np.zeros((rows + 1, width, 2))
+    padded[:rows, :cols] = workspace.centres
+    return (
+        np.array(workspace.bounds[:2], dtype=float),
+        np.array(workspace.cell_size, dtype=float),
+        np.array([cols - 1, rows - 1]),
+        np.array([0, 1, width, width + 1]),
+        padded[..., 0].ravel(),
+        padded[..., 1].ravel(),
+    )
 
 
 def _block_power(low: np.ndarray, high: np.ndarray) -> np.ndarray:

@@ -432,3 +432,34 @@ def test_long_and_short_paths_give_the_same_depth(monkeypatch):
                 gap = (shapely.LineString([a, b]) if a != b else shapely.Point(a)).distance(centre)
                 assert short.depth == pytest.approx(scenario.radius - gap, abs=1e-9)
     assert seen > 20
+
+
+@pytest.mark.parametrize("layout", ["9x9", "20x20", "exact 9x9", "non-square grid", "one row"])
+@pytest.mark.parametrize("robot", [0.0, 0.2])
+def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot):
+    """Paths whose every segment stays within 2 x 2 cells (a grid planner's) take the quick check."""
+    rng = np.random.default_rng(7)
+    seen = set()
+    for _ in range(6):
+        scenario = random_scenario(rng, {**LAYOUTS[layout], "robot_radius": robot})
+        space = scenario.workspace
+        steps = rng.normal(size=(400, 2)) * 0.1 * np.array(space.cell_size)
+        lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
+        walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)
+        obstacles = space.centres[scenario.matrix]
+        for points in (walk, walk[::3]):
+            if not len(obstacles):
+                continue
+            quick = oracle._quad_first_collision(points, scenario, obstacles)
+            if quick is False:
+                continue
+            assert quick == reference_first_collision(points, scenario)
+            assert every_collision(first_collision, points, scenario) == every_collision(
+                reference_first_collision, points, scenario
+            )
+            seen.add(quick is None)
+        border = np.column_stack([np.linspace(lows[0], highs[0], 300), np.full(300, lows[1] + space.cell_size[1])])
+        if len(obstacles) and robot < space.margin:  # a border line is b from every circle
+            assert oracle._quad_first_collision(border, scenario, obstacles) is None
+            seen.add(True)
+    assert seen == {True, False}  # collisions and clear paths came through the quick check
