@@ -265,7 +265,7 @@ def near(mask: np.ndarray) -> np.ndarray:
 class ArchiveEntry:
     """A layout ``guided`` has planned: its scores so far and the path of its worst run."""
 
-    __slots__ = ("matrix", "total", "runs", "worst", "path")
+    __slots__ = ("matrix", "total", "runs", "worst", "path", "settled")
 
     def __init__(self, matrix: np.ndarray) -> None:
         self.matrix = matrix
@@ -273,12 +273,23 @@ class ArchiveEntry:
         self.runs = 0
         self.worst = -math.inf
         self.path: np.ndarray | None = None
+        self.settled = False
+        """A second run gave the same score and path: the planner does not depend on its seed
+        here, and planning the layout again would only repeat it."""
 
     def add(self, score: float, path: np.ndarray | None) -> None:
+        if self.runs == 1 and score == self.worst and _same_path(path, self.path):
+            self.settled = True
         self.total += score
         self.runs += 1
         if score >= self.worst:
             self.worst, self.path = score, path
+
+
+def _same_path(first: np.ndarray | None, second: np.ndarray | None) -> bool:
+    if first is None or second is None:
+        return first is second
+    return first.shape == second.shape and bool((first == second).all())
 
 
 class GuidedSearch(SearchStrategy):
@@ -287,7 +298,9 @@ class GuidedSearch(SearchStrategy):
     a score is -Q, so a failure's 0 is the worst a planner does) and either plans it again with a
     fresh seed (probability ``rerun``) or blocks the path it took: 1-2 free cells the path of its
     worst run passes through get an obstacle, and 0-1 obstacles at least 2 cells (Chebyshev) from
-    every cell of that path are cleared. It starts from 2 layouts drawn at ``initial``."""
+    every cell of that path are cleared. It starts from 2 layouts drawn at ``initial``. A layout
+    whose second run gave the same score and path is not planned again (a planner that does not
+    depend on its seed would only repeat itself)."""
 
     name = "guided"
     START = 2
@@ -318,7 +331,8 @@ class GuidedSearch(SearchStrategy):
             return [self._draw() for _ in range(count)]
         elite = self.elite()
         return [
-            elite.matrix.copy() if self._rng.random() < self.rerun else self.mutate(elite) for _ in range(self.batch)
+            elite.matrix.copy() if self._rng.random() < self.rerun and not elite.settled else self.mutate(elite)
+            for _ in range(self.batch)
         ]
 
     def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
@@ -342,7 +356,8 @@ class GuidedSearch(SearchStrategy):
 
     def mutate(self, entry: ArchiveEntry) -> np.ndarray:
         """The entry's layout with its worst path blocked (see the class docstring). Without a path
-        (a failure that returned none), 1-2 free cells anywhere get an obstacle."""
+        (a failure that returned none), 1-2 free cells anywhere get an obstacle; with nothing to
+        block or clear, one cell anywhere changes."""
         matrix = entry.matrix.copy()
         free = ~matrix & self._can_hold
         if entry.path is not None and len(entry.path) >= 2:
@@ -357,6 +372,10 @@ class GuidedSearch(SearchStrategy):
         cleared = min(len(far), int(self._rng.integers(0, 2)))
         if cleared:
             flat[self._rng.choice(far, size=cleared, replace=False)] = False
+        if not len(targets) and not cleared:  # nothing to block or clear: a cell anywhere changes
+            cells = np.flatnonzero(self._can_hold)
+            if len(cells):
+                flat[self._rng.choice(cells)] ^= True
         return matrix
 
     def _draw(self) -> np.ndarray:

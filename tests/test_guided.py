@@ -29,6 +29,13 @@ def along_the_middle_row(scenario):
     return path + [(x1, y)]
 
 
+def seed_dependent(scenario):
+    """along_the_middle_row with a back-and-forth before the goal as long as the seed's last digit."""
+    path = along_the_middle_row(scenario)
+    (x1, y) = path[-1]
+    return [*path[:-1], (x1 - scenario.seed % 10, y), (x1, y)]
+
+
 def blocked_at(result):
     """The 1-based call at which the whole middle row first holds obstacles (None: never)."""
     holdable = SPACE.can_hold[ROW]
@@ -165,7 +172,7 @@ def test_a_mutation_blocks_the_worst_path_and_clears_only_far_obstacles():
 def test_guided_reruns_its_elite_with_fresh_seeds():
     """A re-run is a scenario of its own: the same layout planned again with another seed. With
     rerun=1 every call after the 2 starting layouts plans the best of those 2 again."""
-    always = falsify(along_the_middle_row, budget=math.inf, iterations=30, strategy="guided", explore=True, rerun=1)
+    always = falsify(seed_dependent, budget=math.inf, iterations=30, strategy="guided", explore=True, rerun=1)
     layouts = [record.matrix.tobytes() for record in always.history]
     best = max(always.history[:2], key=lambda record: record.length)
     assert set(layouts[2:]) == {best.matrix.tobytes()}
@@ -176,14 +183,12 @@ def test_guided_reruns_its_elite_with_fresh_seeds():
 
 
 def test_guided_is_deterministic_and_reads_its_settings():
-    first = falsify(along_the_middle_row, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9)
-    again = falsify(along_the_middle_row, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9)
+    first = falsify(seed_dependent, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9)
+    again = falsify(seed_dependent, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9)
     assert [r.matrix.tobytes() for r in first.history] == [r.matrix.tobytes() for r in again.history]
-    never = falsify(
-        along_the_middle_row, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9, rerun=0
-    )
+    never = falsify(seed_dependent, budget=math.inf, iterations=40, strategy="guided", explore=True, seed=9, rerun=0)
     assert len({r.matrix.tobytes() for r in never.history}) > len({r.matrix.tobytes() for r in first.history})
-    batched = falsify(along_the_middle_row, budget=math.inf, iterations=40, strategy="guided", explore=True, batch=4)
+    batched = falsify(seed_dependent, budget=math.inf, iterations=40, strategy="guided", explore=True, batch=4)
     assert len(batched.history) == 40
 
 
@@ -204,3 +209,13 @@ def test_rerun_is_a_guided_parameter_only():
         make_settings(budget=1, strategy="drt", rerun=0.5)
     with pytest.raises(SettingsError, match="rerun"):
         make_settings(budget=1, strategy="guided", rerun=1.5)
+
+
+def test_guided_does_not_rerun_a_layout_a_seed_does_not_change():
+    """along_the_middle_row ignores its seed: once a layout's second run repeats its first, guided
+    stops planning it again, so rerun=1 still moves on."""
+    result = falsify(along_the_middle_row, budget=math.inf, iterations=30, strategy="guided", explore=True, rerun=1)
+    layouts = [record.matrix.tobytes() for record in result.history]
+    assert len(set(layouts)) > 10
+    assert max(layouts.count(layout) for layout in set(layouts)) <= 3  # a mutation may come back to one
+    assert not any(a == b == c for a, b, c in zip(layouts, layouts[1:], layouts[2:]))  # never 3 in a row
