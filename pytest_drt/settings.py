@@ -512,7 +512,7 @@ class Settings:
         Whole(1, none=True),
         None,
         "layouts a batch strategy proposes at once",
-        default_text="the strategy's default (random 1, cem 20)",
+        default_text="the strategy's default (random 1, cem 20, guided 1)",
         strategy_parameter=True,
     )
     elite: float = setting(

@@ -105,13 +105,18 @@ def test_there_is_no_import_cycle():
     assert cycles(graph()) == []
 
 
+TOOLS = {"pytest_drt.reference"}
+"""Not the engine: the docs generator reads the plugin's options, and no campaign imports it."""
+
+
 def test_the_engine_imports_neither_pytest_nor_the_report_nor_the_plugin():
     engine = {
         name: path
         for name, path in ((module_name(path), path) for path in PACKAGE.rglob("*.py"))
-        if not name.startswith(("pytest_drt.report", "pytest_drt.plugin"))
+        if not name.startswith(("pytest_drt.report", "pytest_drt.plugin")) and name not in TOOLS
     }
     for name, path in engine.items():
         bad = {target for target in imports(path) if target.startswith(("pytest_drt.report", "pytest_drt.plugin"))}
         bad |= {target for target in imports(path) if target == "pytest" or target.startswith("_pytest")}
         assert not bad, f"{name} imports {sorted(bad)}"
+    assert not [name for name, targets in graph().items() if targets & TOOLS], "a tool is imported by the package"

@@ -241,13 +241,13 @@ def test_refused_planners_are_refused_and_still_misbehave(tmp_path, name):
     assert done.returncode < 0 or done.stdout.startswith("[(100.0, 50.0), (100.0, 50.0)]")
 
 
-def test_the_readme_lists_every_planner_the_adapter_accepts():
+def test_the_docs_list_every_planner_the_adapter_accepts():
     from pathlib import Path
 
-    readme = " ".join((Path(__file__).resolve().parent.parent / "README.md").read_text().split())
+    docs = " ".join((Path(__file__).resolve().parent.parent / "docs" / "planners.md").read_text().split())
     names = drt_ompl.planner_names()
-    assert f"any of the {len(names)} geometric planners these bindings offer ({', '.join(names[:2])}," in readme
-    assert all(name in readme for name in names)
+    assert f"any of the {len(names)} geometric planners these bindings offer ({', '.join(names[:2])}," in docs
+    assert all(name in docs for name in names)
 
 
 def test_the_motion_validator_answers_as_segment_is_free_with_its_clearance():

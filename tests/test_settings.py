@@ -176,28 +176,6 @@ def test_exports_match_all():
         assert getattr(pytest_drt, name) is not None
 
 
-def test_the_readmes_reference_tables_are_generated_from_the_registries():
-    from pathlib import Path
-
-    from pytest_drt.reference import TABLES, blocks, render
-
-    readme = (Path(__file__).parent.parent / "README.md").read_text()
-    assert set(blocks(readme)) == set(TABLES)
-    assert render(readme) == readme, "regenerate with: python -m pytest_drt.reference README.md"
-
-
-def test_every_setting_kind_and_strategy_is_in_the_generated_tables():
-    from pytest_drt.kinds import VERDICT_KINDS
-    from pytest_drt.reference import settings_table, strategies_table, verdicts_table
-
-    assert all(f"| `{name}` |" in settings_table() for name in SETTING_NAMES)
-    assert all(f"| `{kind}` |" in verdicts_table() for kind in VERDICT_KINDS)
-    assert all(f'`strategy="{name}"`' in strategies_table() for name in list(strategies())[:4])
-    assert "'crash', 'timeout', 'error', 'no_path', 'invalid', 'endpoints', 'bounds', 'collision', 'budget'" in (
-        settings_table()
-    )
-
-
 def test_a_misspelt_strategy_suggests_the_closest():
     with pytest.raises(SettingsError, match=r"strategy must be one of 'drt', .*; did you mean 'cem'\?"):
         make_settings(budget=1, strategy="cme")

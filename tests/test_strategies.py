@@ -158,8 +158,8 @@ def test_one_registry_of_strategies():
     assert all(set(entry.parameters) <= STRATEGY_SETTINGS for entry in strategies().values())
     assert STRATEGY_SETTINGS == {name for entry in strategies().values() for name in entry.parameters}
     assert all(SETTINGS[name].strategy_parameter for name in STRATEGY_SETTINGS)
-    readme = (root / "README.md").read_text()
-    assert all(f'`strategy="{name}"`' in readme for name in names)
+    docs = (root / "docs" / "strategies.md").read_text()
+    assert all(f'`strategy="{name}"`' in docs for name in names)
 
 
 class Greedy:

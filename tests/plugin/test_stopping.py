@@ -208,7 +208,7 @@ def test_pytest_timeout_signal_method_keeps_what_was_found(pytester):
 
 
 def test_pytest_timeout_thread_method_kills_the_process_and_keeps_only_finished_tests_failures(pytester):
-    """As the README says: the thread method ends the process with os._exit, so no report is
+    """As docs/guarantees.md says: the thread method ends the process with os._exit, so no report is
     written; the failure database holds what the campaigns that had finished saved."""
     pytest.importorskip("pytest_timeout")
     body = """
