@@ -6,7 +6,7 @@ Builds the report document of one failed test on a 200 x 200 grid (a campaign of
 whose failure, along the centres of the row of cells just above y = 50, keeps more than 15,000
 obstacles after shrink_calls=40, and its random comparison), then renders the HTML page three
 times. Prints the time to run the campaigns and build the document, the best and median time to
-render the page, its size and its number of images (the README: "a 200 x 200 test draws in under
+render the page, its size and its number of images (the docs, reports.md: "a 200 x 200 test draws in under
 a second"; tests/report/test_report_page.py checks the page's size and content, not its time).
 """
 

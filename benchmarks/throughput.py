@@ -52,7 +52,7 @@ def main() -> None:
 
 
 def occupancy() -> None:
-    """The occupancy grid of a full 9 x 9 map on the default region (the README: 0.3-0.6 ms at
+    """The occupancy grid of a full 9 x 9 map on the default region (docs/planners.md: 0.3-0.6 ms at
     resolution 0.5, 2-4 ms at 0.1)."""
     import numpy as np
 

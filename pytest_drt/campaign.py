@@ -122,7 +122,7 @@ def falsify(
     ``budget`` is the longest acceptable path (required unless ``ratio`` is given); ``settings`` takes the names of
     :class:`pytest_drt.Settings` (``iterations``, ``grid``, ``region``, ``start``, ``goal``,
     ``seed`` (default 0), ``strategy``, ``explore``, ``fail_on``, ``repeats``, ``confirm``,
-    ``workers``, ... : the README's settings table). ``examples`` are layouts replayed before the
+    ``workers``, ... : docs/reference/settings.md). ``examples`` are layouts replayed before the
     search, as :class:`pytest_drt.Example`. The planner calls go to ``runner`` when given, else
     to ``executor`` (any ``concurrent.futures.Executor``: a ``ProcessPoolExecutor``, a Dask
     client's ``get_executor()``), else to what ``settings`` ask for (:func:`make_runner`).

@@ -3,7 +3,7 @@
 Derivation is a blake2b hash of the parts, so it is the same in every process, on every platform
 and under Python's hash randomisation. Derived seeds lie in [1, 2**31 - 1]: positive (OMPL ignores
 a seed of 0) and small enough for every generator a planner may use (``np.random.seed`` takes
-32 bits). The README's "Seeds and determinism" table lists these functions.
+32 bits). The docs' "Seeds and determinism" table (docs/guarantees.md) lists these functions.
 """
 
 from __future__ import annotations

@@ -15,15 +15,7 @@ from ..stats import a12_of_counts, pair_counts, vargha_delaney_a12
 
 SCHEMA_ID = "pytest-drt report"
 SCHEMA_VERSION = 6
-"""Version 2 added trials and failure rates per scenario, the campaign's reproductions with their
-confirmation, flaky and waived labels, accepted verdict counts, and their settings; version 3 adds
-the verdict kinds ``crash`` and ``timeout``, ``path_points``, ``stopped`` and the isolation settings;
-version 4 says ``worst`` for the lowest-quality scenario and ``longest`` for the longest path (until
-then ``worst`` was the longest path), and adds every failure of the campaign (``failures``), the
-rerun command, a scenario's traceback, output and collision, and the A12's bootstrap interval;
-version 5 lets a campaign's strategy be any registered one; version 6 adds the robot (robot_radius),
-the optimum (ratio, quality, the kinds suboptimal and unsolvable, a scenario's optimum and ratio)
-(the schema's description lists it all)."""
+"""What each version added: CHANGELOG.md ("Report JSON schema versions")."""
 RESAMPLES = 2_000
 """Bootstrap resamples behind the A12's 95 % interval."""
 BOOTSTRAP_SEED = 0

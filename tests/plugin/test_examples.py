@@ -1,4 +1,4 @@
-"""The examples are what the README's first command runs: they must do what the README says."""
+"""The examples are what the README's first command runs: they must do what the README and the docs say."""
 
 import shlex
 from pathlib import Path
@@ -10,6 +10,9 @@ pytest.importorskip("ompl")
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
 README = (ROOT / "README.md").read_text()
+GETTING_STARTED = (ROOT / "docs" / "getting-started.md").read_text()
+ELIDED = "..."
+"""A line of a shown failure message that stands for lines left out."""
 
 
 def main_job_arguments():
@@ -41,13 +44,30 @@ def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytest
     assert len(page.encode()) <= 1_500_000  # the examples' report (maps 830 px wide since issue 17) stays under 1.5 MB
 
 
-def test_the_readme_shows_the_real_failure_message(pytester):
-    shown = README.split("## The failure message", 1)[1].split("```")[1].strip().splitlines()
+def shown_pieces(page):
+    """The failure message a page shows under "## The failure message", as runs of lines the real
+    message holds one after the other (the page may leave lines out between them)."""
+    shown = page.split("## The failure message", 1)[1].split("```")[1].strip().splitlines()
+    pieces = [[]]
+    for line in shown:
+        if line == ELIDED:
+            pieces.append([])
+        else:
+            pieces[-1].append(line)
+    return [piece for piece in pieces if piece]
+
+
+def test_the_readme_and_the_docs_show_the_real_failure_message(pytester):
     result = pytester.runpytest_subprocess(str(EXAMPLES / "test_ompl_rrt.py"), "-p", "no:cacheprovider")
     result.assert_outcomes(failed=1)
     lines = result.stdout.lines
-    start = lines.index(shown[0])
-    assert lines[start : start + len(shown)] == shown
+    assert len(shown_pieces(GETTING_STARTED)) == 1  # the docs show all of it
+    for page in (README, GETTING_STARTED):
+        start = 0
+        for piece in shown_pieces(page):
+            start = lines.index(piece[0], start)
+            assert lines[start : start + len(piece)] == piece
+            start += len(piece)
 
 
 def test_the_main_job_installs_only_what_the_examples_need():
