@@ -13,6 +13,7 @@ otherwise ``ok``. The first that applies is the verdict.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from dataclasses import dataclass
 from numbers import Real
@@ -71,13 +72,15 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
     Sequences and iterables of points are read point by point; an array, or an object that only
     converts to one (it has ``__array__`` but cannot be iterated), as a whole.
     """
-    if not isinstance(path, np.ndarray) and not _array_only(path):
+    owned = isinstance(path, np.ndarray)
+    if not owned and type(path) not in (list, tuple) and not _array_only(path):  # a subclass is read point by point
         try:
             path = list(path)
         except Exception as exc:  # not iterable, or iterating it failed
             return None, f"expected a sequence of (x, y) points, got {type(path).__name__} ({exc})"
     try:
         points = np.asarray(path)
+        owned = owned or points is path  # the planner's own array: copied, it may change it later
         if points.dtype == object:
             if not all(isinstance(v, Real) and not isinstance(v, bool) for v in points.ravel()):
                 return None, "points must hold numbers"
@@ -87,13 +90,21 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
             return None, f"expected k x 2 coordinates, got shape {points.shape}"
         if points.shape[0] < 2:
             return None, f"a path needs at least 2 points, got {points.shape[0]}"
-        points = points.astype(float)
+        if owned or points.dtype != np.float64:
+            points = points.astype(float)
     except Exception as exc:  # ragged nesting, overflowing numbers, odd objects
         return None, f"not an array of points ({type(exc).__name__}: {exc})"
-    if not np.isfinite(points).all():
+    if not _all_finite(points):
         row = int(np.nonzero(~np.isfinite(points).all(axis=1))[0][0])
         return None, f"point {row} is not finite: {points[row].tolist()}"
     return points, ""
+
+
+def _all_finite(points: np.ndarray) -> bool:
+    """True when every coordinate is finite (a short path checked in Python floats: cheaper)."""
+    if len(points) <= SMALL_PATH:
+        return all(map(math.isfinite, itertools.chain.from_iterable(points.tolist())))
+    return bool(np.isfinite(points).all())
 
 
 def _array_only(path: Any) -> bool:
@@ -328,7 +339,7 @@ def examine(
     if traceback is not None:
         last = traceback.strip().splitlines()[-1] if traceback.strip() else "exception"
         return Verdict("error", detail=f"the planner raised {last}", traceback=traceback), None
-    if _array_only(path):
+    if type(path) not in (list, tuple) and not isinstance(path, np.ndarray) and _array_only(path):
         try:
             path = np.asarray(path)  # once: is_empty and as_points read the array
         except Exception:
@@ -467,7 +478,7 @@ def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verd
             (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()
             cx, cy = scenario.workspace.centre_rows[cell[0]][cell[1]]
             hit = segment, cell, segment_gap2(x1, y1, x2, y2, cx, cy)  # the bits the scalar check finds
-    elif scenario.matrix.any():
+    else:
         hit = _small_first_collision(listed, scenario)
     if hit is not None:
         segment, cell, gap2 = hit

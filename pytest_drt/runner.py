@@ -202,7 +202,7 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
             sys.stdout = sys.stderr = output
         with Alarm(timeout) if math.isfinite(timeout) else NO_ALARM:
             answer = planner(scenario)
-            if isinstance(answer, Iterator):
+            if type(answer) not in _PLAIN_ANSWERS and isinstance(answer, Iterator):
                 answer = list(answer)
     except PlannerTimeout:
         sys.stdout, sys.stderr = streams
@@ -223,6 +223,8 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
 
 
 NO_ALARM = contextlib.nullcontext()
+_PLAIN_ANSWERS = frozenset({list, tuple, np.ndarray, type(None)})
+"""Answer types that are no iterator: the ABC check is skipped for them."""
 
 
 class Alarm:
