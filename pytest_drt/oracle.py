@@ -100,6 +100,32 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
     return points, ""
 
 
+_NUMBERS = (float, int)
+"""Coordinate types a short path of plain Python points is read from directly (bool is not one)."""
+
+
+def _plain_points(path: Any) -> list[list[float]] | None:
+    """A short list or tuple of (x, y) tuples or lists of finite Python floats or ints, as lists
+    of floats; None for anything else (numpy reads that, and says what is wrong with it)."""
+    if type(path) not in (list, tuple) or not 2 <= len(path) <= SMALL_PATH:
+        return None
+    listed = []
+    for point in path:
+        if type(point) not in (tuple, list) or len(point) != 2:
+            return None
+        x, y = point
+        if type(x) not in _NUMBERS or type(y) not in _NUMBERS:
+            return None
+        try:
+            x, y = float(x), float(y)
+        except OverflowError:  # an int beyond float's range: numpy's reading says so
+            return None
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        listed.append([x, y])
+    return listed
+
+
 def _all_finite(points: np.ndarray) -> bool:
     """True when every coordinate is finite (a short path checked in Python floats: cheaper)."""
     if len(points) <= SMALL_PATH:
@@ -346,10 +372,15 @@ def examine(
             pass  # as_points says why
     if is_empty(path):
         return no_path(scenario), None
-    points, reason = as_points(path)
-    if points is None:
-        return Verdict("invalid", detail=reason), None
-    verdict = _judge_points(points, scenario, budget)
+    listed = _plain_points(path)
+    if listed is not None:  # the usual short answer: read without numpy's checks, the same floats
+        points = np.array(listed)
+    else:
+        read, reason = as_points(path)
+        if read is None:
+            return Verdict("invalid", detail=reason), None
+        points = read
+    verdict = _judge_points(points, scenario, budget, listed)
     if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
         verdict = against_optimum(verdict, scenario, budget, ratio)
     return verdict, points
@@ -447,9 +478,13 @@ LISTED_CELLS = 1024
 """Grids of at most this many cells are read as Python lists by the short-path check."""
 
 
-def _judge_points(points: np.ndarray, scenario: Scenario, budget: float) -> Verdict:
-    """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)."""
-    listed = points.tolist() if len(points) <= SMALL_PATH else None
+def _judge_points(
+    points: np.ndarray, scenario: Scenario, budget: float, listed: list[list[float]] | None = None
+) -> Verdict:
+    """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)
+    (``listed``: the same points as lists of floats, when the caller has them)."""
+    if listed is None and len(points) <= SMALL_PATH:
+        listed = points.tolist()
     if listed is not None:
         length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(listed, listed[1:]))
     else:

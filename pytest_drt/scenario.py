@@ -126,7 +126,7 @@ class Workspace:
         """r = B/2 - b."""
         return min(self.cell_size) / 2 - self.margin
 
-    @property
+    @cached_property
     def tolerance(self) -> float:
         """How far a path's ends and points may stray: 1e-6 x max(width, height)."""
         return 1e-6 * max(self.width, self.height)

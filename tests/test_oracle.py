@@ -463,3 +463,36 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
             assert oracle._quad_first_collision(border, scenario, obstacles) is None
             seen.add(True)
     assert seen == {True, False}  # collisions and clear paths came through the quick check
+
+
+@pytest.mark.parametrize(
+    "path",
+    [
+        [(0, 50), (100, 50)],
+        [[0.0, 50.0], (50, 50.0), [100, 50]],
+        ((0.0, 50.0), (100.0, 50.0)),
+        [(0.0, 50.0), (100.0, 10**20)],
+        [(0.0, 50.0), (100.0, 10**400)],
+        [(0.0, 50.0), (100.0, math.inf)],
+        [(0.0, 50.0), (100.0, math.nan)],
+        [(0.0, 50.0), (True, 50.0)],
+        [(0.0, 50.0), (np.float32(100.0), 50.0)],
+        [(0.0, 50.0), (100.0, 50.0, 1.0)],
+        [(0.0, 50.0), ("100", 50.0)],
+        [(0.0, 50.0), None],
+    ],
+)
+def test_short_plain_paths_read_as_numpy_reads_them(path):
+    """The quick reading of a short list of Python points gives what the numpy reading gives."""
+    scenario = Workspace.from_settings(make_settings(budget=1000)).scenario(np.zeros((9, 9), dtype=bool), 1)
+    quick = examine(path, scenario, 1000)
+    read, reason = as_points(path)
+    slow = (
+        (Verdict("invalid", detail=reason), None)
+        if read is None
+        else (oracle._judge_points(read, scenario, 1000), read)
+    )
+    assert quick[0] == slow[0]
+    assert (quick[1] is None) == (slow[1] is None)
+    if quick[1] is not None:
+        assert quick[1].dtype == slow[1].dtype and (quick[1] == slow[1]).all()
