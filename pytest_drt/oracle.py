@@ -165,7 +165,8 @@ def is_empty(path: Any) -> bool:
 
 def path_length(points: np.ndarray) -> float:
     """Length of the polyline through ``points`` (k, 2)."""
-    return float(np.hypot(*np.diff(points, axis=0).T).sum())
+    steps = points[1:] - points[:-1]  # np.diff's numbers, without its wrapper
+    return float(np.add.reduce(np.hypot(steps[:, 0], steps[:, 1])))
 
 
 SEGMENT_CHUNK = 2**16
