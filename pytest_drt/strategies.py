@@ -265,7 +265,7 @@ def near(mask: np.ndarray) -> np.ndarray:
 class ArchiveEntry:
     """A layout ``guided`` has planned: its scores so far and the path of its worst run."""
 
-    __slots__ = ("matrix", "total", "runs", "worst", "path", "settled")
+    __slots__ = ("matrix", "total", "runs", "worst", "path", "settled", "index")
 
     def __init__(self, matrix: np.ndarray) -> None:
         self.matrix = matrix
@@ -276,6 +276,8 @@ class ArchiveEntry:
         self.settled = False
         """A second run gave the same score and path: the planner does not depend on its seed
         here, and planning the layout again would only repeat it."""
+        self.index = 0
+        """Its position in the order the archive first planned its layouts."""
 
     def add(self, score: float, path: np.ndarray | None) -> None:
         if self.runs == 1 and score == self.worst and _same_path(path, self.path):
@@ -316,6 +318,11 @@ class GuidedSearch(SearchStrategy):
         self._rng = rng
         self._can_hold = workspace.can_hold
         self.archive: dict[bytes, ArchiveEntry] = {}
+        self._entries: list[ArchiveEntry] = []
+        """The archive's entries in the order they were first planned."""
+        self._totals = np.zeros(64)
+        self._runs_of = np.zeros(64)
+        """Each entry's sum of scores and runs, by position in ``_entries`` (for :meth:`elite`)."""
         self._drawn = 0
         self._total = 0.0
         self._runs = 0
@@ -344,7 +351,14 @@ class GuidedSearch(SearchStrategy):
             entry = self.archive.get(key)
             if entry is None:
                 entry = self.archive[key] = ArchiveEntry(np.array(outcome.matrix, dtype=bool))
+                entry.index = len(self._entries)
+                self._entries.append(entry)
+                if entry.index == len(self._totals):  # room for twice as many
+                    self._totals = np.concatenate([self._totals, np.zeros(len(self._totals))])
+                    self._runs_of = np.concatenate([self._runs_of, np.zeros(len(self._runs_of))])
             entry.add(score, outcome.path)
+            self._totals[entry.index] = entry.total
+            self._runs_of[entry.index] = entry.runs
             self._total += score
             self._runs += 1
 
@@ -352,7 +366,9 @@ class GuidedSearch(SearchStrategy):
         """The entry of best shrunk score, (sum of its scores + m) / (runs + 1), m the mean score
         so far; the first planned wins a tie."""
         mean = self._total / self._runs
-        return max(self.archive.values(), key=lambda entry: (entry.total + mean) / (entry.runs + 1))
+        count = len(self._entries)
+        shrunk = (self._totals[:count] + mean) / (self._runs_of[:count] + 1)  # the same floats, all at once
+        return self._entries[int(np.argmax(shrunk))]
 
     def mutate(self, entry: ArchiveEntry) -> np.ndarray:
         """The entry's layout with its worst path blocked (see the class docstring). Without a path
