@@ -206,12 +206,20 @@ RULES_BETWEEN: tuple[tuple[str, dict[str, Any]], ...] = (
 """Settings refused for what they say together (or for a name), with what the user wrote."""
 
 
-def _refusal(options: dict[str, Any]) -> str:
+def _refusal(options: dict[str, Any]) -> str | None:
+    """Why ``make_settings(**options)`` refuses them; None when it accepts them."""
     try:
         make_settings(**options)
     except SettingsError as error:
         return error.explanation
-    raise ValueError(f"make_settings accepts {options!r}")
+    return None
+
+
+def _refused(options: dict[str, Any]) -> str:
+    words = _refusal(options)
+    if words is None:
+        raise ValueError(f"make_settings accepts {options!r}")
+    return words
 
 
 def _reader(name: str) -> dict[str, Any]:
@@ -222,11 +230,9 @@ def _reader(name: str) -> dict[str, Any]:
 
 def _bad_value(name: str) -> tuple[Any, str]:
     for value in BAD_VALUES:
-        options = {"budget": 1, **_reader(name), name: value}
-        try:
-            make_settings(**options)
-        except SettingsError as error:
-            return value, error.explanation
+        words = _refusal({"budget": 1, **_reader(name), name: value})
+        if words is not None:
+            return value, words
     raise ValueError(f"{name} accepts every value of BAD_VALUES")
 
 
@@ -235,7 +241,7 @@ def errors_page() -> str:
     for name in SETTINGS:
         value, words = _bad_value(name)
         rows.append((f"`{name}={value!r}`", words))
-    between = [(written, _refusal(options)) for written, options in RULES_BETWEEN]
+    between = [(written, _refused(options)) for written, options in RULES_BETWEEN]
     return _page(
         "Error messages",
         "pytest_drt.settings (make_settings on the values shown)",

@@ -118,6 +118,13 @@ def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float
     return updated
 
 
+def draw_layout(rng: np.random.Generator, probability: np.ndarray | float, can_hold: np.ndarray) -> np.ndarray:
+    """C ~ Bernoulli(``probability``) per cell, from one ``rng.random(grid)`` draw; cells that cannot
+    hold an obstacle free."""
+    drawn: np.ndarray = (rng.random(can_hold.shape) < probability) & can_hold
+    return drawn
+
+
 class ProfileSampler(SearchStrategy):
     """A strategy's profile X and its draws: C ~ Bernoulli(X), cells that cannot hold an obstacle free."""
 
@@ -135,7 +142,7 @@ class ProfileSampler(SearchStrategy):
 
     def sample(self, count: int = 1) -> list[np.ndarray]:
         """``count`` matrices, one ``rng.random(grid)`` draw each (the paper's loop draws one a scenario)."""
-        return [(self._rng.random(self._profile.shape) < self._profile) & self._can_hold for _ in range(count)]
+        return [draw_layout(self._rng, self._profile, self._can_hold) for _ in range(count)]
 
     def propose(self) -> list[np.ndarray]:
         """The next :attr:`batch` layouts, drawn from X."""
@@ -335,7 +342,7 @@ class GuidedSearch(SearchStrategy):
         if self._drawn < self.START or not self.archive:
             count = max(self.batch, self.START - self._drawn)
             self._drawn += count
-            return [self._draw() for _ in range(count)]
+            return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(count)]
         elite = self.elite()
         return [
             elite.matrix.copy() if self._rng.random() < self.rerun and not elite.settled else self.mutate(elite)
@@ -393,10 +400,6 @@ class GuidedSearch(SearchStrategy):
             if len(cells):
                 flat[self._rng.choice(cells)] ^= True
         return matrix
-
-    def _draw(self) -> np.ndarray:
-        drawn: np.ndarray = (self._rng.random(self.workspace.grid) < self.initial) & self._can_hold
-        return drawn
 
 
 def make_strategy(settings: Settings) -> Strategy:
