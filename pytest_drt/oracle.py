@@ -163,9 +163,10 @@ def is_empty(path: Any) -> bool:
         return False
 
 
-def path_length(points: np.ndarray) -> float:
-    """Length of the polyline through ``points`` (k, 2)."""
-    steps = points[1:] - points[:-1]  # np.diff's numbers, without its wrapper
+def path_length(points: np.ndarray, steps: np.ndarray | None = None) -> float:
+    """Length of the polyline through ``points`` (k, 2) (``steps``: its segments, when the caller has them)."""
+    if steps is None:
+        steps = points[1:] - points[:-1]  # np.diff's numbers, without its wrapper
     return float(np.add.reduce(np.hypot(steps[:, 0], steps[:, 1])))
 
 
@@ -178,7 +179,9 @@ DIRECT_PAIRS = 2**10
 tens of segments, tens of obstacles), with the same floating-point operations per pair."""
 
 
-def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[int, int]] | None:
+def first_collision(
+    points: np.ndarray, scenario: Scenario, steps: np.ndarray | None = None
+) -> tuple[int, tuple[int, int]] | None:
     """(segment index, obstacle cell) of the first segment passing strictly closer than r to a centre.
 
     The first segment in path order, and for it the first obstacle in row-major order. Exact
@@ -192,13 +195,19 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
     spans rounded up to a power of two (at least 2, at most the grid's): 2 x 2 cells for most
     segments of a long path, the whole grid for a segment across it. Each (segment, obstacle) pair
     is computed with the same floating-point operations whichever block it is reached from.
+    ``steps``: the segments, ``points[1:] - points[:-1]``, when the caller has them.
     """
     matrix = scenario.matrix
-    if not matrix.any():
+    count = np.count_nonzero(matrix)
+    if not count:
         return None
     points = np.asarray(points, dtype=float)
+    if len(points) <= SEGMENT_CHUNK + 1 and (len(points) - 1) * count > DIRECT_PAIRS:
+        found = _quad_first_collision(points, scenario, steps)
+        if found is not False:
+            return found
     obstacles = scenario.workspace.centres[matrix]  # (n, 2), row-major
-    if (len(points) - 1) * len(obstacles) <= DIRECT_PAIRS:  # a short path: every pair at once
+    if (len(points) - 1) * count <= DIRECT_PAIRS:  # a short path: every pair at once
         x, y = points[:-1, 0, None], points[:-1, 1, None]
         sx, sy = points[1:, 0, None] - x, points[1:, 1, None] - y
         hits = segments_enter(
@@ -216,10 +225,6 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
         segment = int(np.argmax(struck))
         i, j = np.argwhere(matrix)[int(np.argmax(hits[segment]))]
         return segment, (int(i), int(j))
-    if len(points) <= SEGMENT_CHUNK + 1:
-        found = _quad_first_collision(points, scenario, obstacles)
-        if found is not False:
-            return found
     rows, cols = scenario.grid
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
@@ -269,63 +274,104 @@ def first_collision(points: np.ndarray, scenario: Scenario) -> tuple[int, tuple[
 
 
 def _quad_first_collision(
-    points: np.ndarray, scenario: Scenario, obstacles: np.ndarray
+    points: np.ndarray, scenario: Scenario, steps: np.ndarray | None = None
 ) -> tuple[int, tuple[int, int]] | None | Literal[False]:
     """:func:`first_collision` for a path whose every segment's box (grown by the robot's radius)
     spans at most 2 x 2 cells, the usual long path (a grid planner's): each segment against the
-    obstacles of its 2 x 2 block, in a few array operations. False when a segment spans more.
+    obstacles of its 2 x 2 block, in a few array operations on (pairs, 2) arrays. False when a
+    segment spans more. ``steps``: the segments, ``points[1:] - points[:-1]``, when the caller has them.
 
-    The box's lowest cell is the lower of its ends' cells (:func:`cell_indices` is monotone), so
-    the cells are computed once per point: the same indices the generic scan finds."""
+    The box's lowest cell is the lower of its ends' cells (:func:`cell_indices` is monotone, and
+    truncating toward zero then clipping at 0 is its floor then clip), so the cells are computed
+    once per point: the same indices the generic scan finds. Each (segment, obstacle) pair takes
+    :func:`segment_gaps2`'s floating-point operations (a zero-length segment's t is 0)."""
     workspace = scenario.workspace
     pad = scenario.robot_radius
-    lows, sizes, counts, offsets, centre_x, centre_y = _quad_grid(workspace)
+    low_corner, sizes, counts, width, offsets, centres = _quad_grid(workspace)
     if pad == 0:
-        low = high = np.minimum(np.maximum(np.floor((points - lows) / sizes), 0), counts).astype(np.intp)
+        low = _cells_of(points, low_corner, sizes, counts)
+        if np.abs(low[1:] - low[:-1]).max() > 1:
+            return False
+        first = np.minimum(low[:-1], low[1:])  # (segments, 2): the box's lowest (col, row)
     else:
-        low = np.minimum(np.maximum(np.floor((points - pad - lows) / sizes), 0), counts).astype(np.intp)
-        high = np.minimum(np.maximum(np.floor((points + pad - lows) / sizes), 0), counts).astype(np.intp)
-    first = np.minimum(low[:-1], low[1:])  # (segments, 2): the box's lowest (col, row)
-    if (np.maximum(high[:-1], high[1:]) - first > 1).any():
-        return False
-    width = int(counts[0]) + 2
-    held = np.zeros(len(centre_x), dtype=bool)
+        low = _cells_of(points, low_corner, sizes, counts, -pad)
+        high = _cells_of(points, low_corner, sizes, counts, pad)
+        first = np.minimum(low[:-1], low[1:])
+        if (np.maximum(high[:-1], high[1:]) - first).max() > 1:
+            return False
+    held = np.zeros(len(centres), dtype=bool)
     held.reshape(-1, width)[: scenario.grid[0], : scenario.grid[1]] = scenario.matrix
-    candidates = (first[:, 1] * width + first[:, 0])[:, None] + offsets  # row-major in each block
-    which, corner = np.nonzero(held[candidates])  # segment-major
-    if not len(which):
+    candidates = (first[:, 0] + first[:, 1] * width)[:, None] + offsets  # flat cells, row-major in each block
+    pair = np.flatnonzero(held[candidates])  # segment-major
+    if not len(pair):
         return None
-    cells = candidates[which, corner]
-    x, y = points[which, 0], points[which, 1]
+    which = pair >> 2
+    if steps is None:
+        steps = points[1:] - points[:-1]
+    start = _as_items(points)[which]  # a point as one complex item: a quick gather
+    step = _as_items(steps)[which].view(np.float64).reshape(-1, 2)
+    away = (centres[candidates.ravel()[pair]] - start).view(np.float64).reshape(-1, 2)  # per part, as floats
+    products = away * step
+    dot = products[:, 0] + products[:, 1]
+    squares = step * step
+    length2 = squares[:, 0] + squares[:, 1]
+    if np.count_nonzero(length2) == len(length2):
+        t = dot / length2
+    else:  # a repeated point: its t is 0
+        t = np.divide(dot, length2, out=np.zeros(len(dot)), where=length2 > 0)
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+    gap = away - t[:, None] * step
+    gap *= gap
     reach = oracle_reach2(scenario.radius, pad)
-    hits = segments_enter(
-        x, y, points[which + 1, 0] - x, points[which + 1, 1] - y, centre_x[cells], centre_y[cells], reach
-    )
+    hits = gap[:, 0] + gap[:, 1] < reach
     if not hits.any():
         return None
     segment = int(which[np.argmax(hits)])
+    obstacles = workspace.centres[scenario.matrix]
     (x1, y1), (x2, y2) = points[segment], points[segment + 1]
     inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], reach)
     i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
     return segment, (int(i), int(j))
 
 
+def _as_items(points: np.ndarray) -> np.ndarray:
+    """``points`` (k, 2) as k complex numbers, the same memory: a gather of rows in one step."""
+    return np.ascontiguousarray(points).view(np.complex128).ravel()
+
+
+def _cells_of(
+    points: np.ndarray, low: complex, sizes: np.ndarray, counts: np.ndarray, shift: float = 0.0
+) -> np.ndarray:
+    """The (col, row) of each of ``points`` (k, 2) moved by ``shift`` on both axes, ``low`` the
+    region's low corner (as x + iy): the clipped floor of :func:`cell_indices`, as a clip at the
+    last cell, a cast (toward zero) and a clip at 0. Square cells and grids go as one flat array."""
+    items = _as_items(points)
+    if shift:
+        items = items + complex(shift, shift)
+    offsets = (items - low).view(np.float64)  # a complex sum or difference is per part
+    square = sizes[0] == sizes[1] and counts[0] == counts[1]
+    quotients = offsets / sizes[0] if square else offsets.reshape(-1, 2) / sizes
+    np.minimum(quotients, counts[0] if square else counts, out=quotients)
+    cells: np.ndarray = np.maximum(quotients.astype(np.intp), 0).reshape(-1, 2)
+    return cells
+
+
 @functools.lru_cache(maxsize=16)
-def _quad_grid(workspace: Workspace) -> tuple[np.ndarray, ...]:
+def _quad_grid(workspace: Workspace) -> tuple[Any, ...]:
     """What :func:`_quad_first_collision` reads of a workspace: the (x, y) low corner and cell
-    size, the last (col, row), the 2 x 2 block's offsets and the centres' x and y, flat, on the grid
-    with an empty column and row past its last."""
+    size, the last (col, row), the width of a row, the 2 x 2 block's offsets and the centres, flat
+    (as x + iy), on the grid with an empty column and row past its last."""
     rows, cols = workspace.grid
     width = cols + 1
     padded = np.zeros((rows + 1, width, 2))
     padded[:rows, :cols] = workspace.centres
     return (
-        np.array(workspace.bounds[:2], dtype=float),
+        complex(*workspace.bounds[:2]),
         np.array(workspace.cell_size, dtype=float),
-        np.array([cols - 1, rows - 1]),
+        np.array([cols - 1, rows - 1], dtype=float),
+        width,
         np.array([0, 1, width, width + 1]),
-        padded[..., 0].ravel(),
-        padded[..., 1].ravel(),
+        padded.reshape(-1, 2).copy().view(np.complex128).ravel(),
     )
 
 
@@ -488,8 +534,10 @@ def _judge_points(
         listed = points.tolist()
     if listed is not None:
         length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(listed, listed[1:]))
+        steps = None
     else:
-        length = path_length(points)
+        steps = points[1:] - points[:-1]
+        length = path_length(points, steps)
     rows: Any = points if listed is None else listed  # the same numbers; Python floats read faster
     tolerance = scenario.workspace.tolerance
     for end, name, index in ((scenario.start, "start", 0), (scenario.goal, "goal", -1)):
@@ -508,7 +556,7 @@ def _judge_points(
         )
     hit: tuple[int, tuple[int, int], float] | None = None
     if listed is None:
-        found = first_collision(points, scenario)
+        found = first_collision(points, scenario, steps)
         if found is not None:
             segment, cell = found
             (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()
@@ -544,8 +592,11 @@ def _first_outside(
         return next(
             (row for row, (x, y) in enumerate(listed) if not (low_x <= x <= high_x and low_y <= y <= high_y)), None
         )
-    outside = (points[:, 0] < low_x) | (points[:, 0] > high_x) | (points[:, 1] < low_y) | (points[:, 1] > high_y)
-    return int(np.argmax(outside)) if outside.any() else None
+    xs, ys = points[:, 0], points[:, 1]
+    if low_x <= xs.min() and xs.max() <= high_x and low_y <= ys.min() and ys.max() <= high_y:
+        return None
+    outside = (xs < low_x) | (xs > high_x) | (ys < low_y) | (ys > high_y)
+    return int(np.argmax(outside))
 
 
 def _fmt(point: Any) -> str:

@@ -450,7 +450,7 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
         for points in (walk, walk[::3]):
             if not len(obstacles):
                 continue
-            quick = oracle._quad_first_collision(points, scenario, obstacles)
+            quick = oracle._quad_first_collision(points, scenario)
             if quick is False:
                 continue
             assert quick == reference_first_collision(points, scenario)
@@ -460,7 +460,7 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
             seen.add(quick is None)
         border = np.column_stack([np.linspace(lows[0], highs[0], 300), np.full(300, lows[1] + space.cell_size[1])])
         if len(obstacles) and robot < space.margin:  # a border line is b from every circle
-            assert oracle._quad_first_collision(border, scenario, obstacles) is None
+            assert oracle._quad_first_collision(border, scenario) is None
             seen.add(True)
     assert seen == {True, False}  # collisions and clear paths came through the quick check
 
