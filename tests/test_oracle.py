@@ -447,7 +447,7 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
         lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
         walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)
         obstacles = space.centres[scenario.matrix]
-        for points in (walk, walk[::3]):
+        for points in (walk, walk[::3], np.repeat(walk[::2], 2, axis=0)):  # the last repeats every point
             if not len(obstacles):
                 continue
             quick = oracle._quad_first_collision(points, scenario)
