@@ -130,7 +130,9 @@ def _all_finite(points: np.ndarray) -> bool:
     """True when every coordinate is finite (a short path checked in Python floats: cheaper)."""
     if len(points) <= SMALL_PATH:
         return all(map(math.isfinite, itertools.chain.from_iterable(points.tolist())))
-    return bool(np.isfinite(points).all())
+    if math.isfinite(np.add.reduce(points.ravel())):  # an infinity or a NaN makes the sum one
+        return True
+    return bool(np.isfinite(points).all())  # a sum past float's range: each in turn
 
 
 def _array_only(path: Any) -> bool:
@@ -278,8 +280,13 @@ def _quad_first_collision(
 ) -> tuple[int, tuple[int, int]] | None | Literal[False]:
     """:func:`first_collision` for a path whose every segment's box (grown by the robot's radius)
     spans at most 2 x 2 cells, the usual long path (a grid planner's): each segment against the
-    obstacles of its 2 x 2 block, in a few array operations on (pairs, 2) arrays. False when a
-    segment spans more. ``steps``: the segments, ``points[1:] - points[:-1]``, when the caller has them.
+    obstacles of the 2 x 2 block from its box's lowest cell, in a few array operations on (pairs, 2)
+    arrays. False when a segment spans more. ``steps``: the segments, ``points[1:] - points[:-1]``,
+    when the caller has them.
+
+    The grid is read flat with an empty row past its last, so a block from the last column takes
+    the first cell of the next row: a circle the segment cannot reach, or one it enters, a
+    collision all the same (the first segment that hits is the reference's).
 
     The box's lowest cell is the lower of its ends' cells (:func:`cell_indices` is monotone, and
     truncating toward zero then clipping at 0 is its floor then clip), so the cells are computed
@@ -287,22 +294,25 @@ def _quad_first_collision(
     :func:`segment_gaps2`'s floating-point operations (a zero-length segment's t is 0)."""
     workspace = scenario.workspace
     pad = scenario.robot_radius
-    low_corner, sizes, counts, width, offsets, centres = _quad_grid(workspace)
+    cols = scenario.grid[1]
+    low_corner, sizes, counts, offsets, centres = _quad_grid(workspace)
+    largest = np.maximum.reduce
     if pad == 0:
         low = _cells_of(points, low_corner, sizes, counts)
-        if np.abs(low[1:] - low[:-1]).max() > 1:
+        if largest(np.abs(low[1:] - low[:-1]), axis=None) > 1:
             return False
         first = np.minimum(low[:-1], low[1:])  # (segments, 2): the box's lowest (col, row)
     else:
         low = _cells_of(points, low_corner, sizes, counts, -pad)
         high = _cells_of(points, low_corner, sizes, counts, pad)
         first = np.minimum(low[:-1], low[1:])
-        if (np.maximum(high[:-1], high[1:]) - first).max() > 1:
+        if largest(np.maximum(high[:-1], high[1:]) - first, axis=None) > 1:
             return False
     held = np.zeros(len(centres), dtype=bool)
-    held.reshape(-1, width)[: scenario.grid[0], : scenario.grid[1]] = scenario.matrix
-    candidates = (first[:, 0] + first[:, 1] * width)[:, None] + offsets  # flat cells, row-major in each block
-    pair = np.flatnonzero(held[candidates])  # segment-major
+    cells = scenario.matrix.size
+    held[:cells] = scenario.matrix.ravel()
+    candidates = (first[:, 0] + first[:, 1] * cols)[:, None] + offsets  # flat cells, row-major in each block
+    pair = held[candidates].ravel().nonzero()[0]  # segment-major
     if not len(pair):
         return None
     which = pair >> 2
@@ -324,9 +334,10 @@ def _quad_first_collision(
     gap *= gap
     reach = oracle_reach2(scenario.radius, pad)
     hits = gap[:, 0] + gap[:, 1] < reach
-    if not hits.any():
+    earliest = int(hits.argmax())
+    if not hits[earliest]:
         return None
-    segment = int(which[np.argmax(hits)])
+    segment = int(which[earliest])
     obstacles = workspace.centres[scenario.matrix]
     (x1, y1), (x2, y2) = points[segment], points[segment + 1]
     inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], reach)
@@ -339,39 +350,37 @@ def _as_items(points: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(points).view(np.complex128).ravel()
 
 
-def _cells_of(
-    points: np.ndarray, low: complex, sizes: np.ndarray, counts: np.ndarray, shift: float = 0.0
-) -> np.ndarray:
+def _cells_of(points: np.ndarray, low: complex, sizes: Any, counts: Any, shift: float = 0.0) -> np.ndarray:
     """The (col, row) of each of ``points`` (k, 2) moved by ``shift`` on both axes, ``low`` the
     region's low corner (as x + iy): the clipped floor of :func:`cell_indices`, as a clip at the
-    last cell, a cast (toward zero) and a clip at 0. Square cells and grids go as one flat array."""
+    last cell, a cast (toward zero) and a clip at 0. ``sizes`` and ``counts`` (the last col, row):
+    arrays, or floats for square cells and grids, which go as one flat array."""
     items = _as_items(points)
     if shift:
         items = items + complex(shift, shift)
     offsets = (items - low).view(np.float64)  # a complex sum or difference is per part
-    square = sizes[0] == sizes[1] and counts[0] == counts[1]
-    quotients = offsets / sizes[0] if square else offsets.reshape(-1, 2) / sizes
-    np.minimum(quotients, counts[0] if square else counts, out=quotients)
+    quotients = offsets / sizes if isinstance(sizes, float) else offsets.reshape(-1, 2) / sizes
+    np.minimum(quotients, counts, out=quotients)
     cells: np.ndarray = np.maximum(quotients.astype(np.intp), 0).reshape(-1, 2)
     return cells
 
 
 @functools.lru_cache(maxsize=16)
 def _quad_grid(workspace: Workspace) -> tuple[Any, ...]:
-    """What :func:`_quad_first_collision` reads of a workspace: the (x, y) low corner and cell
-    size, the last (col, row), the width of a row, the 2 x 2 block's offsets and the centres, flat
-    (as x + iy), on the grid with an empty column and row past its last."""
+    """What :func:`_quad_first_collision` reads of a workspace: the (x, y) low corner (as x + iy),
+    the cell size and the last (col, row) (floats for square cells and grids), the 2 x 2 block's
+    offsets in the flat grid and the centres, flat, as x + iy, with an empty row past the last."""
     rows, cols = workspace.grid
-    width = cols + 1
-    padded = np.zeros((rows + 1, width, 2))
-    padded[:rows, :cols] = workspace.centres
+    (bx, by) = workspace.cell_size
+    square = bx == by and rows == cols
+    centres = np.zeros(rows * cols + cols + 1, dtype=np.complex128)
+    centres[: rows * cols] = np.ascontiguousarray(workspace.centres).reshape(-1, 2).view(np.complex128).ravel()
     return (
         complex(*workspace.bounds[:2]),
-        np.array(workspace.cell_size, dtype=float),
-        np.array([cols - 1, rows - 1], dtype=float),
-        width,
-        np.array([0, 1, width, width + 1]),
-        padded.reshape(-1, 2).copy().view(np.complex128).ravel(),
+        float(bx) if square else np.array([bx, by], dtype=float),
+        float(cols - 1) if square else np.array([cols - 1, rows - 1], dtype=float),
+        np.array([0, 1, cols, cols + 1]),
+        centres,
     )
 
 
@@ -540,15 +549,13 @@ def _judge_points(
         length = path_length(points, steps)
     rows: Any = points if listed is None else listed  # the same numbers; Python floats read faster
     tolerance = scenario.workspace.tolerance
-    for end, name, index in ((scenario.start, "start", 0), (scenario.goal, "goal", -1)):
-        miss = math.dist(rows[index], end)
+    ends = (listed[0], listed[-1]) if listed is not None else (points[0].tolist(), points[-1].tolist())
+    for end, name, point in ((scenario.start, "start", ends[0]), (scenario.goal, "goal", ends[1])):
+        miss = math.dist(point, end)
         if miss > tolerance:
-            where = "first" if index == 0 else "last"
-            return Verdict(
-                "endpoints",
-                length,
-                f"the {where} point {_fmt(rows[index])} is {miss:.6g} from the {name} {_fmt(end)}",
-            )
+            where = "first" if name == "start" else "last"
+            detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
+            return Verdict("endpoints", length, detail)
     row = _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
@@ -593,7 +600,8 @@ def _first_outside(
             (row for row, (x, y) in enumerate(listed) if not (low_x <= x <= high_x and low_y <= y <= high_y)), None
         )
     xs, ys = points[:, 0], points[:, 1]
-    if low_x <= xs.min() and xs.max() <= high_x and low_y <= ys.min() and ys.max() <= high_y:
+    lowest, highest = np.minimum.reduce, np.maximum.reduce  # the ufuncs: no Python wrapper on the way
+    if low_x <= lowest(xs) and highest(xs) <= high_x and low_y <= lowest(ys) and highest(ys) <= high_y:
         return None
     outside = (xs < low_x) | (xs > high_x) | (ys < low_y) | (ys > high_y)
     return int(np.argmax(outside))

@@ -434,26 +434,29 @@ def test_long_and_short_paths_give_the_same_depth(monkeypatch):
     assert seen > 20
 
 
-@pytest.mark.parametrize("layout", ["9x9", "20x20", "exact 9x9", "non-square grid", "one row"])
+@pytest.mark.parametrize("layout", ["9x9", "20x20", "exact 9x9", "non-square grid", "one row", "one column"])
 @pytest.mark.parametrize("robot", [0.0, 0.2])
 def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot):
     """Paths whose every segment stays within 2 x 2 cells (a grid planner's) take the quick check."""
     rng = np.random.default_rng(7)
-    seen = set()
+    seen, edges = set(), set()
     for _ in range(6):
         scenario = random_scenario(rng, {**LAYOUTS[layout], "robot_radius": robot})
         space = scenario.workspace
         steps = rng.normal(size=(400, 2)) * 0.1 * np.array(space.cell_size)
         lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
         walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)
+        corner = np.clip(highs - np.cumsum(np.abs(steps), axis=0) * 0.5, lows, highs)  # the last row and column
         obstacles = space.centres[scenario.matrix]
-        for points in (walk, walk[::3], np.repeat(walk[::2], 2, axis=0)):  # the last repeats every point
+        for points in (walk, walk[::3], np.repeat(walk[::2], 2, axis=0), corner):  # the third repeats every point
             if not len(obstacles):
                 continue
             quick = oracle._quad_first_collision(points, scenario)
             if quick is False:
                 continue
             assert quick == reference_first_collision(points, scenario)
+            if quick is not None:
+                edges.add(quick[1][0] == space.grid[0] - 1 or quick[1][1] == space.grid[1] - 1)
             assert every_collision(first_collision, points, scenario) == every_collision(
                 reference_first_collision, points, scenario
             )
@@ -463,6 +466,7 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
             assert oracle._quad_first_collision(border, scenario) is None
             seen.add(True)
     assert seen == {True, False}  # collisions and clear paths came through the quick check
+    assert True in edges  # and collisions in the last row or column, whose blocks reach past the grid
 
 
 @pytest.mark.parametrize(
