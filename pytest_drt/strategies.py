@@ -25,7 +25,7 @@ check, the JSON schema and the docs read the same registry).
   kept in [epsilon, 1 - epsilon]. VerifAI's cross-entropy sampler is the nearest peer.
 - ``guided``: a local search that reads the path (:class:`GuidedSearch`): the layout of best
   shrunk score is planned again with a fresh seed (probability ``rerun``) or has the path of its
-  worst run blocked (1-2 obstacles on free cells of that path, 0-1 obstacles far from it cleared).
+  best run blocked (1-2 obstacles on free cells of that path, 0-1 obstacles far from it cleared).
 
 A quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
 (``no_path`` for a planner allowed to give up, say) leaves DRT as it was and is left out of CEM's
@@ -270,15 +270,16 @@ def near(mask: np.ndarray) -> np.ndarray:
 
 
 class ArchiveEntry:
-    """A layout ``guided`` has planned: its scores so far and the path of its worst run."""
+    """A layout ``guided`` has planned: its scores so far and the path of its best run (the
+    lowest score, the highest Q: the route the planner finds when it does best here)."""
 
-    __slots__ = ("matrix", "total", "runs", "worst", "path", "settled", "index")
+    __slots__ = ("matrix", "total", "runs", "best", "path", "settled", "index")
 
     def __init__(self, matrix: np.ndarray) -> None:
         self.matrix = matrix
         self.total = 0.0
         self.runs = 0
-        self.worst = -math.inf
+        self.best = math.inf
         self.path: np.ndarray | None = None
         self.settled = False
         """A second run gave the same score and path: the planner does not depend on its seed
@@ -287,12 +288,12 @@ class ArchiveEntry:
         """Its position in the order the archive first planned its layouts."""
 
     def add(self, score: float, path: np.ndarray | None) -> None:
-        if self.runs == 1 and score == self.worst and _same_path(path, self.path):
+        if self.runs == 1 and score == self.best and _same_path(path, self.path):
             self.settled = True
         self.total += score
         self.runs += 1
-        if score >= self.worst:
-            self.worst, self.path = score, path
+        if score < self.best:  # the first of equal runs keeps its path
+            self.best, self.path = score, path
 
 
 def _same_path(first: np.ndarray | None, second: np.ndarray | None) -> bool:
@@ -306,8 +307,12 @@ class GuidedSearch(SearchStrategy):
     the one of best shrunk score (the sum of its scores and the campaign's mean over its runs + 1;
     a score is -Q, so a failure's 0 is the worst a planner does) and either plans it again with a
     fresh seed (probability ``rerun``) or blocks the path it took: 1-2 free cells the path of its
-    worst run passes through get an obstacle, and 0-1 obstacles at least 2 cells (Chebyshev) from
-    every cell of that path are cleared. It starts from 2 layouts drawn at ``initial``. A layout
+    best run passes through get an obstacle, and 0-1 obstacles at least 2 cells (Chebyshev) from
+    every cell of that path are cleared. The best run's path is the route the planner takes when
+    the layout costs it least: blocking it raises the layout's typical length, where blocking the
+    worst run's detour often sends the planner back to the shortcut (on 100 tuning seeds, OMPL RRT
+    and RRTConnect: 0.46 and 0.41 of random testing's calls to its 99th percentile, against 0.57
+    and 0.47 with the worst run's path). It starts from 2 layouts drawn at ``initial``. A layout
     whose second run gave the same score and path is not planned again (a planner that does not
     depend on its seed would only repeat itself)."""
 
@@ -378,7 +383,7 @@ class GuidedSearch(SearchStrategy):
         return self._entries[int(np.argmax(shrunk))]
 
     def mutate(self, entry: ArchiveEntry) -> np.ndarray:
-        """The entry's layout with its worst path blocked (see the class docstring). Without a path
+        """The entry's layout with its best run's path blocked (see the class docstring). Without a path
         (a failure that returned none), 1-2 free cells anywhere get an obstacle; with nothing to
         block or clear, one cell anywhere changes."""
         matrix = entry.matrix.copy()

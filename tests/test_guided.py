@@ -149,7 +149,7 @@ def test_the_elite_is_the_best_shrunk_score():
     assert len(search.archive) == 3
 
 
-def test_a_mutation_blocks_the_worst_path_and_clears_only_far_obstacles():
+def test_a_mutation_blocks_the_best_run_s_path_and_clears_only_far_obstacles():
     path = np.array([[0.0, 50.0], [100.0, 50.0]])
     on_row = [(ROW, col) for col in range(9)]
     close = [(ROW - 1, 2), (ROW + 1, 5)]  # one cell from the path: never cleared
@@ -167,6 +167,21 @@ def test_a_mutation_blocks_the_worst_path_and_clears_only_far_obstacles():
         added_counts.add(int(added.sum()))
         cleared_counts.add(int(cleared.sum()))
     assert added_counts == {1, 2} and cleared_counts == {0, 1}
+
+
+def test_the_path_blocked_is_the_best_run_s():
+    """A layout planned twice, short along the middle row and long along row 1: its mutations
+    occupy cells of the short route (the one the planner falls back on), never of the detour."""
+    short = np.array([[0.0, 50.0], [100.0, 50.0]])
+    detour = np.array([[0.0, 50.0], [0.0, 16.0], [100.0, 16.0], [100.0, 50.0]])
+    for runs in ([(1 / 130, short), (1 / 200, detour)], [(1 / 200, detour), (1 / 130, short)]):
+        search = GuidedSearch(SPACE, 0.5, np.random.default_rng(4), 0.45)
+        search.observe([Outcome(cell_mask((0, 8)), quality, path) for quality, path in runs])
+        entry = search.elite()
+        assert entry.runs == 2 and entry.path is short
+        for _ in range(50):
+            added = search.mutate(entry) & ~entry.matrix
+            assert added.any() and added[ROW].sum() == added.sum()
 
 
 def test_guided_reruns_its_elite_with_fresh_seeds():
