@@ -1,8 +1,13 @@
-"""The sweep that chose ``guided``'s ``rerun``: on seeds disjoint from ``paper.py``'s (5000-5029),
-OMPL RRT, RRTConnect and simplified RRTConnect, 30 campaigns x 200 calls, median planner calls until a campaign first
-passes random testing's pooled 99th-percentile length (and the worst-length A12 over random).
+"""The sweep that chose ``guided``'s ``rerun``, on seeds disjoint from ``paper.py``'s (5000-5099):
+OMPL RRT and RRTConnect, 100 campaigns x 200 calls per strategy, median planner calls until a
+campaign first passes random testing's pooled 99th-percentile length, its ratio to random's, and
+the worst-length A12 over random. Then, because ``paper.py`` judges on sets of 30 seeds: over
+1,000 random 30-seed subsets (random's 99th percentile taken from the subset, as ``paper.py``
+does), the share that meets issue 16's targets (ratio at most 0.5, A12 at least 0.8).
 
-    python benchmarks/tune_guided.py [rerun ...]
+    python benchmarks/tune_guided.py [rerun ...]        (default: 0.1 0.2 0.35)
+
+About 2.5 minutes per planner and value, and as long again for random testing.
 """
 
 from __future__ import annotations
@@ -15,30 +20,47 @@ from paper import PLANNERS, first_exceeding, run_campaigns, worst
 
 from pytest_drt.stats import vargha_delaney_a12
 
-SEEDS = tuple(range(5000, 5030))
+SEEDS = tuple(range(5000, 5100))
 SCENARIOS = 200
+SUBSETS, SUBSET = 1000, 30
+
+
+def subset_shares(base: np.ndarray, lengths: np.ndarray) -> tuple[float, float]:
+    """Over random 30-campaign subsets: the share with calls ratio <= 0.5 and with A12 >= 0.8."""
+    rng = np.random.default_rng(0)
+    ratios, a12s = [], []
+    for _ in range(SUBSETS):
+        pick = rng.choice(len(base), SUBSET, replace=False)
+        ours, theirs = lengths[pick], base[pick]
+        p99 = np.percentile(theirs[np.isfinite(theirs)], 99)
+        ratios.append(np.median(first_exceeding(ours, p99)) / np.median(first_exceeding(theirs, p99)))
+        a12s.append(vargha_delaney_a12(worst(ours).tolist(), worst(theirs).tolist()))
+    return float(np.mean(np.array(ratios) <= 0.5)), float(np.mean(np.array(a12s) >= 0.8))
 
 
 def main() -> None:
-    reruns = [float(value) for value in sys.argv[1:]] or [0.2, 0.35, 0.45, 0.6]
+    reruns = [float(value) for value in sys.argv[1:]] or [0.1, 0.2, 0.35]
     print(f"seeds {SEEDS[0]}-{SEEDS[-1]}, {len(SEEDS)} campaigns x {SCENARIOS} calls")
-    print("| planner | rerun | median calls to random's p99 | ratio to random | never | worst A12 |")
-    print("| --- | ---: | ---: | ---: | ---: | ---: |")
-    for name in PLANNERS:
+    print(
+        "| planner | rerun | median calls to random's p99 | ratio to random | worst A12 "
+        "| 30-seed sets: ratio <= 0.5 | A12 >= 0.8 |"
+    )
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for name in ("OMPL RRT", "OMPL RRTConnect"):
         planner = PLANNERS[name]()
         base = run_campaigns(planner, "random", SEEDS, SCENARIOS)
         p99 = np.percentile(base[np.isfinite(base)], 99)
         base_calls = float(np.median(first_exceeding(base, p99)))
-        print(f"| {name} | random | {base_calls:g} | 1.00 | {int(np.isinf(first_exceeding(base, p99)).sum())} | - |")
+        print(f"| {name} | random | {base_calls:g} | 1.00 | - | - | - |", flush=True)
         for rerun in reruns:
             started = time.perf_counter()
             lengths = run_campaigns(planner, "guided", SEEDS, SCENARIOS, rerun=rerun)
-            calls = first_exceeding(lengths, p99)
-            median = float(np.median(calls))
+            median = float(np.median(first_exceeding(lengths, p99)))
             a12 = vargha_delaney_a12(worst(lengths).tolist(), worst(base).tolist())
+            ratio_share, a12_share = subset_shares(base, lengths)
             print(
-                f"| {name} | {rerun:g} | {median:g} | {median / base_calls:.2f} | {int(np.isinf(calls).sum())} "
-                f"| {a12:.2f} | ({time.perf_counter() - started:.0f} s)",
+                f"| {name} | {rerun:g} | {median:g} | {median / base_calls:.2f} | {a12:.2f} | {ratio_share:.2f} "
+                f"| {a12_share:.2f} | ({time.perf_counter() - started:.0f} s)",
                 flush=True,
             )
 
