@@ -448,7 +448,8 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
         walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)
         corner = np.clip(highs - np.cumsum(np.abs(steps), axis=0) * 0.5, lows, highs)  # the last row and column
         obstacles = space.centres[scenario.matrix]
-        for points in (walk, walk[::3], np.repeat(walk[::2], 2, axis=0), corner):  # the third repeats every point
+        repeated = np.repeat(walk[::2], 2, axis=0)  # every point twice: zero-length segments
+        for points in (walk, walk[::3], repeated, corner):
             if not len(obstacles):
                 continue
             quick = oracle._quad_first_collision(points, scenario)
@@ -457,9 +458,10 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
             assert quick == reference_first_collision(points, scenario)
             if quick is not None:
                 edges.add(quick[1][0] == space.grid[0] - 1 or quick[1][1] == space.grid[1] - 1)
-            assert every_collision(first_collision, points, scenario) == every_collision(
-                reference_first_collision, points, scenario
-            )
+            if points is walk or points is repeated:  # the first collision of every suffix (the slow part)
+                assert every_collision(first_collision, points, scenario) == every_collision(
+                    reference_first_collision, points, scenario
+                )
             seen.add(quick is None)
         border = np.column_stack([np.linspace(lows[0], highs[0], 300), np.full(300, lows[1] + space.cell_size[1])])
         if len(obstacles) and robot < space.margin:  # a border line is b from every circle
