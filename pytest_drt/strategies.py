@@ -306,19 +306,24 @@ class GuidedSearch(SearchStrategy):
     """A local search that reads the path: it keeps every layout it planned and, each step, takes
     the one of best shrunk score (the sum of its scores and the campaign's mean over its runs + 1;
     a score is -Q, so a failure's 0 is the worst a planner does) and either plans it again with a
-    fresh seed (probability ``rerun``) or blocks the path it took: 1-2 free cells the path of its
-    best run passes through get an obstacle, and 0-1 obstacles at least 2 cells (Chebyshev) from
-    every cell of that path are cleared. The best run's path is the route the planner takes when
-    the layout costs it least: blocking it raises the layout's typical length, where blocking the
-    worst run's detour often sends the planner back to the shortcut (on 100 tuning seeds, OMPL RRT
-    and RRTConnect: 0.46 and 0.41 of random testing's calls to its 99th percentile, against 0.57
-    and 0.47 with the worst run's path). It starts from 2 layouts drawn at ``initial``. A layout
-    whose second run gave the same score and path is not planned again (a planner that does not
-    depend on its seed would only repeat itself)."""
+    fresh seed (probability ``rerun``) or blocks the path it took: 1 to :attr:`OCCUPY` free cells
+    the path of its best run passes through get an obstacle, and 0 to :attr:`CLEAR` obstacles at
+    least 2 cells (Chebyshev) from every cell of that path are cleared. The best run's path is the
+    route the planner takes when the layout costs it least: blocking it raises the layout's typical
+    length, where blocking the worst run's detour often sends the planner back to the shortcut.
+    It starts from 2 layouts drawn at ``initial``. A layout whose second run gave the same score
+    and path is not planned again (a planner that does not depend on its seed would only repeat
+    itself). The counts and ``rerun`` were tuned on seeds disjoint from the benchmark's
+    (``benchmarks/tune_guided.py``)."""
 
     name = "guided"
     START = 2
     """Layouts drawn at ``initial`` before the search starts."""
+    OCCUPY = 4
+    """A mutation puts obstacles on 1 to this many free cells of the path (each count as likely;
+    fewer when the path has fewer free cells)."""
+    CLEAR = 2
+    """A mutation clears 0 to this many obstacles far from the path (each count as likely)."""
 
     def __init__(
         self, workspace: Workspace, initial: float, rng: np.random.Generator, rerun: float, batch: int = 1
@@ -384,7 +389,7 @@ class GuidedSearch(SearchStrategy):
 
     def mutate(self, entry: ArchiveEntry) -> np.ndarray:
         """The entry's layout with its best run's path blocked (see the class docstring). Without a path
-        (a failure that returned none), 1-2 free cells anywhere get an obstacle; with nothing to
+        (a failure that returned none), 1 to :attr:`OCCUPY` free cells anywhere get an obstacle; with nothing to
         block or clear, one cell anywhere changes."""
         matrix = entry.matrix.copy()
         free = ~matrix & self._can_hold
@@ -396,8 +401,12 @@ class GuidedSearch(SearchStrategy):
             targets, far = np.flatnonzero(free), np.empty(0, dtype=np.intp)
         flat = matrix.reshape(-1)
         if len(targets):
-            flat[self._rng.choice(targets, size=min(len(targets), int(self._rng.integers(1, 3))), replace=False)] = True
-        cleared = min(len(far), int(self._rng.integers(0, 2)))
+            flat[
+                self._rng.choice(
+                    targets, size=min(len(targets), int(self._rng.integers(1, self.OCCUPY + 1))), replace=False
+                )
+            ] = True
+        cleared = min(len(far), int(self._rng.integers(0, self.CLEAR + 1)))
         if cleared:
             flat[self._rng.choice(far, size=cleared, replace=False)] = False
         if not len(targets) and not cleared:  # nothing to block or clear: a cell anywhere changes

@@ -8,6 +8,7 @@ import pytest
 from pytest_drt import Workspace, falsify, make_settings
 from pytest_drt.oracle import judge
 from pytest_drt.strategies import GuidedSearch, cells_on_path, near
+from pytest_drt.strategy_registry import strategy
 
 SPACE = Workspace.from_settings(make_settings(budget=1))
 ROW = 4
@@ -166,7 +167,10 @@ def test_a_mutation_blocks_the_best_run_s_path_and_clears_only_far_obstacles():
         assert set(zip(*np.nonzero(cleared))) <= set(far)
         added_counts.add(int(added.sum()))
         cleared_counts.add(int(cleared.sum()))
-    assert added_counts == {1, 2} and cleared_counts == {0, 1}
+    assert added_counts == set(range(1, GuidedSearch.OCCUPY + 1)) and cleared_counts == set(
+        range(GuidedSearch.CLEAR + 1)
+    )
+    assert GuidedSearch.OCCUPY < 6 and GuidedSearch.CLEAR <= 2  # the test's path has 6 free cells, 2 far obstacles
 
 
 def test_the_path_blocked_is_the_best_run_s():
@@ -234,3 +238,9 @@ def test_guided_does_not_rerun_a_layout_a_seed_does_not_change():
     assert len(set(layouts)) > 10
     assert max(layouts.count(layout) for layout in set(layouts)) <= 3  # a mutation may come back to one
     assert not any(a == b == c for a, b, c in zip(layouts, layouts[1:], layouts[2:]))  # never 3 in a row
+
+
+def test_the_registry_text_gives_the_mutation_s_counts():
+    """The strategy's one description (docs and --drt-help are built from it) says what mutate does."""
+    text = strategy("guided").summary
+    assert f"1-{GuidedSearch.OCCUPY} free cells" in text and f"clears 0-{GuidedSearch.CLEAR} obstacles" in text
