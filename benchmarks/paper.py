@@ -47,6 +47,7 @@ from scipy.stats import mannwhitneyu
 
 from pytest_drt import falsify, ompl
 from pytest_drt.stats import vargha_delaney_a12
+from pytest_drt.strategies import GuidedSearch
 
 genetic.register()
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -384,7 +385,9 @@ def main() -> None:
         "",
         f"- planners: {', '.join(config.planners)} (OMPL, time_limit 1 s; simplified: simplify=True, range=5)",
         f"- strategies: {', '.join(strategies)} (default settings: drt delta 0.1, delta' 0.05, initial 0.5; "
-        "cem batch 20, elite 0.2, smoothing 0.7, epsilon 0.02; guided rerun 0.2; ga: population 12, "
+        "cem batch 20, elite 0.2, smoothing 0.7, epsilon 0.02; guided rerun 0.2, occupying "
+        f"1-{GuidedSearch.OCCUPY} path cells and clearing 0-{GuidedSearch.CLEAR} far obstacles per mutation; "
+        "ga: population 12, "
         "tournament 2, uniform crossover 0.9, bit-flip 2/81, elitism 2)",
         f"- {config.campaigns} campaigns x {config.scenarios} scenarios per planner, strategy and seed set; "
         f"seed sets {', '.join(seed_label(seeds) for seeds in config.seed_sets)}",
