@@ -313,8 +313,9 @@ class GuidedSearch(SearchStrategy):
     length, where blocking the worst run's detour often sends the planner back to the shortcut.
     It starts from 2 layouts drawn at ``initial``. A layout whose second run gave the same score
     and path is not planned again (a planner that does not depend on its seed would only repeat
-    itself). The counts and ``rerun`` were tuned on seeds disjoint from the benchmark's
-    (``benchmarks/tune_guided.py``)."""
+    itself), and after :attr:`STALL` mutations in a row that found nothing it draws a fresh layout
+    (a deterministic planner's local optimum). The counts and ``rerun`` were tuned on seeds
+    disjoint from the benchmark's (``benchmarks/tune_guided.py``)."""
 
     name = "guided"
     START = 2
@@ -324,6 +325,12 @@ class GuidedSearch(SearchStrategy):
     fewer when the path has fewer free cells)."""
     CLEAR = 2
     """A mutation clears 0 to this many obstacles far from the path (each count as likely)."""
+    STALL = 3
+    """After this many mutations in a row that found nothing (one that changed nothing, the same
+    path as its parent and its score to 1e-9, since an optimum moves in its last bits when a far
+    obstacle does; or, when its parent is settled, one that did not raise the score), the next
+    layouts are drawn afresh at ``initial``. A planner that depends on its seed never repeats a
+    path, so only a deterministic one's search is ever restarted."""
 
     def __init__(
         self, workspace: Workspace, initial: float, rng: np.random.Generator, rerun: float, batch: int = 1
@@ -343,6 +350,10 @@ class GuidedSearch(SearchStrategy):
         self._drawn = 0
         self._total = 0.0
         self._runs = 0
+        self._parents: dict[bytes, ArchiveEntry] = {}
+        """The entry each pending mutation came from, by layout."""
+        self._stuck = 0
+        """Mutations in a row that found nothing (see :attr:`STALL`)."""
 
     @classmethod
     def from_settings(cls, settings: Settings, rng: np.random.Generator) -> GuidedSearch:
@@ -353,18 +364,32 @@ class GuidedSearch(SearchStrategy):
             count = max(self.batch, self.START - self._drawn)
             self._drawn += count
             return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(count)]
+        if self._stuck >= self.STALL:  # a local optimum of a deterministic planner: look elsewhere
+            self._stuck = 0
+            return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(self.batch)]
         elite = self.elite()
-        return [
-            elite.matrix.copy() if self._rng.random() < self.rerun and not elite.settled else self.mutate(elite)
-            for _ in range(self.batch)
-        ]
+        proposals = []
+        for _ in range(self.batch):
+            if self._rng.random() < self.rerun and not elite.settled:
+                proposals.append(elite.matrix.copy())
+            else:
+                child = self.mutate(elite)
+                self._parents[np.packbits(child).tobytes()] = elite
+                proposals.append(child)
+        return proposals
 
     def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
         for outcome in outcomes:
+            key = np.packbits(outcome.matrix).tobytes()
+            parent = self._parents.pop(key, None)
             if outcome.quality is None:
                 continue
             score = -outcome.quality
-            key = np.packbits(outcome.matrix).tobytes()
+            if parent is not None:
+                tied = math.isclose(score, parent.best, rel_tol=1e-9)
+                unchanged = tied and _same_path(outcome.path, parent.path)
+                stuck = unchanged or (parent.settled and (tied or score < parent.best))
+                self._stuck = self._stuck + 1 if stuck else 0
             entry = self.archive.get(key)
             if entry is None:
                 entry = self.archive[key] = ArchiveEntry(np.array(outcome.matrix, dtype=bool))

@@ -196,7 +196,7 @@ def test_guided_reruns_its_elite_with_fresh_seeds():
     best = max(always.history[:2], key=lambda record: record.length)
     assert set(layouts[2:]) == {best.matrix.tobytes()}
     assert len({record.seed for record in always.history}) == 30
-    default = falsify(along_the_middle_row, budget=math.inf, iterations=60, strategy="guided", explore=True, seed=2)
+    default = falsify(seed_dependent, budget=math.inf, iterations=60, strategy="guided", explore=True, seed=2)
     again = 1 - len({record.matrix.tobytes() for record in default.history}) / 60
     assert 0.1 < again < 0.85  # rerun = 0.2, and mutations that change nothing once the row is blocked
 
@@ -244,3 +244,49 @@ def test_the_registry_text_gives_the_mutation_s_counts():
     """The strategy's one description (docs and --drt-help are built from it) says what mutate does."""
     text = strategy("guided").summary
     assert f"1-{GuidedSearch.OCCUPY} free cells" in text and f"clears 0-{GuidedSearch.CLEAR} obstacles" in text
+    assert f"after {GuidedSearch.STALL} mutations in a row" in text
+
+
+class Planned:
+    """An outcome as the campaign hands it over: the layout, its Q and its path."""
+
+    def __init__(self, matrix, quality, path):
+        self.matrix, self.quality, self.path = matrix, quality, path
+
+
+def steps_until_a_fresh_layout(score_of, path_of, steps=60):
+    """Drive a search whose every layout scores ``score_of(matrix)`` with ``path_of(matrix)``;
+    the number of proposals until one is not a rerun or a mutation of the elite (more cells
+    changed than a mutation changes), or None."""
+    search = GuidedSearch(SPACE, 0.5, np.random.default_rng(5), 0.2)
+    search.observe([Planned(m, score_of(m), path_of(m)) for m in search.propose()])
+    for step in range(1, steps + 1):
+        elite = search.elite().matrix
+        (matrix,) = search.propose()
+        if (matrix != elite).sum() > GuidedSearch.OCCUPY + GuidedSearch.CLEAR:
+            return step
+        search.observe([Planned(matrix, score_of(matrix), path_of(matrix))])
+    return None
+
+
+STRAIGHT = np.array([[0.0, 50.0], [100.0, 50.0]])
+
+
+def test_a_deterministic_planner_stuck_on_a_layout_gets_fresh_layouts():
+    """The same path and Q whatever the layout (a deterministic planner no mutation moves): after
+    STALL mutations that changed nothing, the search draws afresh instead of mutating again."""
+    step = steps_until_a_fresh_layout(lambda m: 0.01, lambda m: STRAIGHT)
+    assert step is not None and step <= 2 * GuidedSearch.STALL + 2  # reruns settle the elite on the way
+
+
+def test_a_deterministic_local_optimum_gets_fresh_layouts():
+    """A settled elite whose mutations all plan worse (a higher Q) is a local optimum: fresh layouts follow."""
+    step = steps_until_a_fresh_layout(lambda m: 0.01 + 1e-4 * abs(int(m.sum()) - 40), lambda m: STRAIGHT + m.sum())
+    assert step is not None
+
+
+def test_a_planner_that_depends_on_its_seed_is_never_restarted():
+    """Every run a different path (a sampling planner): mutations never count as stuck."""
+    rng = np.random.default_rng(0)
+    step = steps_until_a_fresh_layout(lambda m: float(rng.uniform(0.005, 0.01)), lambda m: STRAIGHT + rng.random())
+    assert step is None
