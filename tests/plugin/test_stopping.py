@@ -47,12 +47,24 @@ def slow_pair(scenario):
 
 
 def start(pytester, *args, body="", name="test_slow"):
-    """Run pytest on a slow campaign in its own process group, as a terminal or CI would."""
+    """Run pytest on a slow campaign in its own process group, as a terminal or CI would: with
+    Ctrl-C at its default, even when this suite runs where it is ignored (a shell starts a
+    background job so, and a child inherits an ignored signal)."""
     pytester.makepyfile(**{name: SLOW + textwrap.dedent(body)})
     command = [sys.executable, "-m", "pytest", *args]
     return subprocess.Popen(
-        command, cwd=pytester.path, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True
+        command,
+        cwd=pytester.path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        preexec_fn=ctrl_c_at_its_default,
     )
+
+
+def ctrl_c_at_its_default():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def wait_for(path: Path, seconds: float = 60) -> None:
