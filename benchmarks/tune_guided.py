@@ -44,8 +44,21 @@ def subset_shares(base: np.ndarray, lengths: np.ndarray) -> tuple[float, float]:
     return float(np.mean(np.array(ratios) <= 0.5)), float(np.mean(np.array(a12s) >= 0.8))
 
 
+def configuration(spec: str) -> tuple[int, int, float]:
+    """``OCCUPY:CLEAR:RERUN`` as numbers; anything else stops the script, saying what is allowed."""
+    try:
+        occupy, clear, rerun = spec.split(":")
+        parsed = int(occupy), int(clear), float(rerun)
+    except ValueError:
+        parsed = (0, -1, -1.0)
+    if parsed[0] < 1 or parsed[1] < 0 or not 0 <= parsed[2] <= 1:
+        allowed = "OCCUPY an integer >= 1, CLEAR an integer >= 0, RERUN in [0, 1]"
+        raise SystemExit(f"tune_guided.py: {spec!r} is not OCCUPY:CLEAR:RERUN ({allowed})")
+    return parsed
+
+
 def main() -> None:
-    configurations = [tuple(spec.split(":")) for spec in (sys.argv[1:] or SWEEP)]
+    configurations = [configuration(spec) for spec in (sys.argv[1:] or SWEEP)]
     print(f"seeds {SEEDS[0]}-{SEEDS[-1]}, {len(SEEDS)} campaigns x {SCENARIOS} calls")
     print(
         "| planner | occupy | clear | rerun | median calls to random's p99 | ratio to random | worst A12 "
@@ -60,13 +73,13 @@ def main() -> None:
         print(f"| {name} | random | | | {base_calls:g} | 1.00 | - | - | - |", flush=True)
         for occupy, clear, rerun in configurations:
             started = time.perf_counter()
-            GuidedSearch.OCCUPY, GuidedSearch.CLEAR = int(occupy), int(clear)
-            lengths = run_campaigns(planner, "guided", SEEDS, SCENARIOS, rerun=float(rerun))
+            GuidedSearch.OCCUPY, GuidedSearch.CLEAR = occupy, clear
+            lengths = run_campaigns(planner, "guided", SEEDS, SCENARIOS, rerun=rerun)
             median = float(np.median(first_exceeding(lengths, p99)))
             a12 = vargha_delaney_a12(worst(lengths).tolist(), worst(base).tolist())
             ratio_share, a12_share = subset_shares(base, lengths)
             print(
-                f"| {name} | {occupy} | {clear} | {rerun} | {median:g} | {median / base_calls:.2f} | {a12:.2f} "
+                f"| {name} | {occupy} | {clear} | {rerun:g} | {median:g} | {median / base_calls:.2f} | {a12:.2f} "
                 f"| {ratio_share:.2f} | {a12_share:.2f} | ({time.perf_counter() - started:.0f} s)",
                 flush=True,
             )

@@ -25,7 +25,8 @@ check, the JSON schema and the docs read the same registry).
   kept in [epsilon, 1 - epsilon]. VerifAI's cross-entropy sampler is the nearest peer.
 - ``guided``: a local search that reads the path (:class:`GuidedSearch`): the layout of best
   shrunk score is planned again with a fresh seed (probability ``rerun``) or has the path of its
-  best run blocked (1-2 obstacles on free cells of that path, 0-1 obstacles far from it cleared).
+  best run blocked (1-4 obstacles on free cells of that path, 0-2 obstacles far from it cleared);
+  a deterministic planner's stalled search draws a fresh layout.
 
 A quality of None is no signal: a verdict that ``fail_on`` accepts and that has no length score
 (``no_path`` for a planner allowed to give up, say) leaves DRT as it was and is left out of CEM's
@@ -296,6 +297,11 @@ class ArchiveEntry:
             self.best, self.path = score, path
 
 
+def layout_key(matrix: np.ndarray) -> bytes:
+    """A layout as a dictionary key (its cells packed to bits)."""
+    return np.packbits(matrix).tobytes()
+
+
 def _same_path(first: np.ndarray | None, second: np.ndarray | None) -> bool:
     if first is None or second is None:
         return first is second
@@ -363,10 +369,10 @@ class GuidedSearch(SearchStrategy):
         if self._drawn < self.START or not self.archive:
             count = max(self.batch, self.START - self._drawn)
             self._drawn += count
-            return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(count)]
+            return self._fresh(count)
         if self._stuck >= self.STALL:  # a local optimum of a deterministic planner: look elsewhere
             self._stuck = 0
-            return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(self.batch)]
+            return self._fresh(self.batch)
         elite = self.elite()
         proposals = []
         for _ in range(self.batch):
@@ -374,13 +380,16 @@ class GuidedSearch(SearchStrategy):
                 proposals.append(elite.matrix.copy())
             else:
                 child = self.mutate(elite)
-                self._parents[np.packbits(child).tobytes()] = elite
+                self._parents[layout_key(child)] = elite
                 proposals.append(child)
         return proposals
 
+    def _fresh(self, count: int) -> list[np.ndarray]:
+        return [draw_layout(self._rng, self.initial, self._can_hold) for _ in range(count)]
+
     def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
         for outcome in outcomes:
-            key = np.packbits(outcome.matrix).tobytes()
+            key = layout_key(outcome.matrix)
             parent = self._parents.pop(key, None)
             if outcome.quality is None:
                 continue
@@ -413,9 +422,9 @@ class GuidedSearch(SearchStrategy):
         return self._entries[int(np.argmax(shrunk))]
 
     def mutate(self, entry: ArchiveEntry) -> np.ndarray:
-        """The entry's layout with its best run's path blocked (see the class docstring). Without a path
-        (a failure that returned none), 1 to :attr:`OCCUPY` free cells anywhere get an obstacle; with nothing to
-        block or clear, one cell anywhere changes."""
+        """The entry's layout with its best run's path blocked (see the class docstring). Without a
+        path (a failure that returned none), 1 to :attr:`OCCUPY` free cells anywhere get an
+        obstacle; with nothing to block or clear, one cell anywhere changes."""
         matrix = entry.matrix.copy()
         free = ~matrix & self._can_hold
         if entry.path is not None and len(entry.path) >= 2:
@@ -426,11 +435,8 @@ class GuidedSearch(SearchStrategy):
             targets, far = np.flatnonzero(free), np.empty(0, dtype=np.intp)
         flat = matrix.reshape(-1)
         if len(targets):
-            flat[
-                self._rng.choice(
-                    targets, size=min(len(targets), int(self._rng.integers(1, self.OCCUPY + 1))), replace=False
-                )
-            ] = True
+            occupied = min(len(targets), int(self._rng.integers(1, self.OCCUPY + 1)))
+            flat[self._rng.choice(targets, size=occupied, replace=False)] = True
         cleared = min(len(far), int(self._rng.integers(0, self.CLEAR + 1)))
         if cleared:
             flat[self._rng.choice(far, size=cleared, replace=False)] = False

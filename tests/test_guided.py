@@ -247,25 +247,18 @@ def test_the_registry_text_gives_the_mutation_s_counts():
     assert f"after {GuidedSearch.STALL} mutations in a row" in text
 
 
-class Planned:
-    """An outcome as the campaign hands it over: the layout, its Q and its path."""
-
-    def __init__(self, matrix, quality, path):
-        self.matrix, self.quality, self.path = matrix, quality, path
-
-
 def steps_until_a_fresh_layout(score_of, path_of, steps=60):
     """Drive a search whose every layout scores ``score_of(matrix)`` with ``path_of(matrix)``;
     the number of proposals until one is not a rerun or a mutation of the elite (more cells
     changed than a mutation changes), or None."""
     search = GuidedSearch(SPACE, 0.5, np.random.default_rng(5), 0.2)
-    search.observe([Planned(m, score_of(m), path_of(m)) for m in search.propose()])
+    search.observe([Outcome(m, score_of(m), path_of(m)) for m in search.propose()])
     for step in range(1, steps + 1):
         elite = search.elite().matrix
         (matrix,) = search.propose()
         if (matrix != elite).sum() > GuidedSearch.OCCUPY + GuidedSearch.CLEAR:
             return step
-        search.observe([Planned(matrix, score_of(matrix), path_of(matrix))])
+        search.observe([Outcome(matrix, score_of(matrix), path_of(matrix))])
     return None
 
 
