@@ -159,19 +159,23 @@ def first_entered(
     """
     sx, sy = x2 - x1, y2 - y1
     length2 = sx * sx + sy * sy
+    columns = range(j_low, j_high + 1)
     for i in range(i_low, i_high + 1):
         row = held[i]
-        for j in range(j_low, j_high + 1):
-            if not row[j]:
-                continue
-            cx, cy = centres[i][j]
-            ox, oy = cx - x1, cy - y1
-            t = (ox * sx + oy * sy) / length2 if length2 > 0 else 0.0
-            t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-            gx, gy = ox - t * sx, oy - t * sy
-            gap2 = gx * gx + gy * gy
-            if gap2 < reach2:
-                return i, j, gap2
+        centre_row = centres[i]
+        for j in columns:
+            if row[j]:
+                cx, cy = centre_row[j]
+                ox, oy = cx - x1, cy - y1
+                if length2 > 0:
+                    t = (ox * sx + oy * sy) / length2
+                    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+                else:
+                    t = 0.0
+                gx, gy = ox - t * sx, oy - t * sy
+                gap2 = gx * gx + gy * gy
+                if gap2 < reach2:
+                    return i, j, gap2
     return None
 
 

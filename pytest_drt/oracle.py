@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from numbers import Real
 from typing import Any, Literal
@@ -28,9 +29,10 @@ from .scenario import Scenario, Workspace
 __all__ = ["SCORED_KINDS", "VERDICT_KINDS", "Verdict", "examine", "judge", "path_length"]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Verdict:
-    """What the oracle says of one planner answer."""
+    """What the oracle says of one planner answer (read-only by convention: see
+    :class:`~pytest_drt.records.TrialRecord`)."""
 
     kind: str
     length: float | None = None
@@ -104,25 +106,29 @@ _NUMBERS = (float, int)
 """Coordinate types a short path of plain Python points is read from directly (bool is not one)."""
 
 
-def _plain_points(path: Any) -> list[list[float]] | None:
-    """A short list or tuple of (x, y) tuples or lists of finite Python floats or ints, as lists
-    of floats; None for anything else (numpy reads that, and says what is wrong with it)."""
+def _plain_points(path: Any) -> list[Sequence[float]] | None:
+    """A short list or tuple of (x, y) tuples or lists of finite Python floats or ints, as a list of
+    (x, y) in floats (a point of two floats as it came: it is read at once, never kept); None for
+    anything else (numpy reads that, and says what is wrong with it)."""
     if type(path) not in (list, tuple) or not 2 <= len(path) <= SMALL_PATH:
         return None
-    listed = []
+    listed: list[Sequence[float]] = []
+    isfinite = math.isfinite
     for point in path:
         if type(point) not in (tuple, list) or len(point) != 2:
             return None
         x, y = point
-        if type(x) not in _NUMBERS or type(y) not in _NUMBERS:
+        if type(x) is not float or type(y) is not float:
+            if type(x) not in _NUMBERS or type(y) not in _NUMBERS:
+                return None
+            try:
+                x, y = float(x), float(y)
+            except OverflowError:  # an int beyond float's range: numpy's reading says so
+                return None
+            point = (x, y)
+        if not (isfinite(x) and isfinite(y)):
             return None
-        try:
-            x, y = float(x), float(y)
-        except OverflowError:  # an int beyond float's range: numpy's reading says so
-            return None
-        if not (math.isfinite(x) and math.isfinite(y)):
-            return None
-        listed.append([x, y])
+        listed.append(point)
     return listed
 
 
@@ -492,7 +498,9 @@ the arithmetic of a few segments); longer ones with numpy, in bounded memory. Bo
 is ``math.fsum`` of the segments' ``math.hypot`` (correctly rounded)."""
 
 
-def _small_first_collision(points: list[list[float]], scenario: Scenario) -> tuple[int, tuple[int, int], float] | None:
+def _small_first_collision(
+    points: list[Sequence[float]], scenario: Scenario
+) -> tuple[int, tuple[int, int], float] | None:
     """:func:`first_collision` for a short path given as Python floats, with the squared distance
     from the centre to the segment: each segment is checked against the obstacles of the cells its
     bounding box overlaps (a circle lies inside its cell), in row-major order."""
@@ -535,27 +543,29 @@ LISTED_CELLS = 1024
 
 
 def _judge_points(
-    points: np.ndarray, scenario: Scenario, budget: float, listed: list[list[float]] | None = None
+    points: np.ndarray, scenario: Scenario, budget: float, listed: list[Sequence[float]] | None = None
 ) -> Verdict:
     """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)
     (``listed``: the same points as lists of floats, when the caller has them)."""
     if listed is None and len(points) <= SMALL_PATH:
         listed = points.tolist()
     if listed is not None:
-        length = math.fsum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(listed, listed[1:]))
+        length = math.fsum(map(math.dist, listed, listed[1:]))  # the bits of hypot(x2 - x1, y2 - y1)
         steps = None
     else:
         steps = points[1:] - points[:-1]
         length = path_length(points, steps)
     rows: Any = points if listed is None else listed  # the same numbers; Python floats read faster
     tolerance = scenario.workspace.tolerance
-    ends = (listed[0], listed[-1]) if listed is not None else (points[0].tolist(), points[-1].tolist())
-    for end, name, point in ((scenario.start, "start", ends[0]), (scenario.goal, "goal", ends[1])):
-        miss = math.dist(point, end)
-        if miss > tolerance:
-            where = "first" if name == "start" else "last"
-            detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
-            return Verdict("endpoints", length, detail)
+    first, last = (listed[0], listed[-1]) if listed is not None else (points[0].tolist(), points[-1].tolist())
+    start, goal = scenario.start, scenario.goal
+    if math.dist(first, start) > tolerance or math.dist(last, goal) > tolerance:
+        for end, name, point in ((start, "start", first), (goal, "goal", last)):
+            miss = math.dist(point, end)
+            if miss > tolerance:
+                where = "first" if name == "start" else "last"
+                detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
+                return Verdict("endpoints", length, detail)
     row = _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
@@ -590,15 +600,16 @@ def _judge_points(
 
 
 def _first_outside(
-    points: np.ndarray, listed: list[list[float]] | None, bounds: tuple[float, ...], tolerance: float
+    points: np.ndarray, listed: list[Sequence[float]] | None, bounds: tuple[float, ...], tolerance: float
 ) -> int | None:
     """The index of the first point outside the region (by more than ``tolerance``), or None."""
     xmin, ymin, xmax, ymax = bounds
     low_x, low_y, high_x, high_y = xmin - tolerance, ymin - tolerance, xmax + tolerance, ymax + tolerance
     if listed is not None:
-        return next(
-            (row for row, (x, y) in enumerate(listed) if not (low_x <= x <= high_x and low_y <= y <= high_y)), None
-        )
+        for row, (x, y) in enumerate(listed):
+            if not (low_x <= x <= high_x and low_y <= y <= high_y):
+                return row
+        return None
     xs, ys = points[:, 0], points[:, 1]
     lowest, highest = np.minimum.reduce, np.maximum.reduce  # the ufuncs: no Python wrapper on the way
     if low_x <= lowest(xs) and highest(xs) <= high_x and low_y <= lowest(ys) and highest(ys) <= high_y:

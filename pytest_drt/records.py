@@ -26,9 +26,13 @@ def rate_dict(failures: int, runs: int) -> dict[str, Any]:
     return {"failures": failures, "runs": runs, "rate": failures / runs, "interval": [low, high]}
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class TrialRecord:
-    """One planner call on a layout with one trial seed, and the oracle's verdict on its answer."""
+    """One planner call on a layout with one trial seed, and the oracle's verdict on its answer.
+
+    Read-only by convention, not frozen: the engine builds one per planner call (with a
+    :class:`ScenarioRecord`, a :class:`~pytest_drt.Verdict` and a trial), and a frozen dataclass's
+    ``__init__`` costs about 1 us more each."""
 
     seed: int
     status: str
@@ -49,7 +53,7 @@ class TrialRecord:
         return self.verdict.length
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class ScenarioRecord:
     """One scenario (an obstacle layout) of a campaign, its trials and its verdict."""
 

@@ -51,7 +51,7 @@ TRACEBACK_LINE = 2_000
 """Characters kept of each line of a traceback (an exception's message can be megabytes long)."""
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Call:
     """One planner call to make: plan ``scenario`` with trial seed ``seed`` (``scenario.seed`` then
     is ``seed``)."""
@@ -60,9 +60,10 @@ class Call:
     seed: int
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Trial:
-    """What one planner call gave."""
+    """What one planner call gave (read-only by convention: see
+    :class:`~pytest_drt.records.TrialRecord`)."""
 
     seed: int
     """The trial seed the planner saw as ``scenario.seed`` (and the global generators were seeded from)."""
@@ -151,6 +152,13 @@ class TailBuffer(io.TextIOBase):
         self.partial = ""
         self.total = 0
 
+    def clear(self) -> None:
+        """Forget everything written so far."""
+        if self.total:
+            self.lines.clear()
+            self.partial = ""
+            self.total = 0
+
     def writable(self) -> bool:
         return True
 
@@ -162,8 +170,24 @@ class TailBuffer(io.TextIOBase):
         return len(text)
 
     def text(self) -> str:
+        if not self.total:
+            return ""
         lines = [*self.lines, self.partial] if self.partial else list(self.lines)
         return "\n".join(lines[-OUTPUT_LINES:])
+
+
+_SPARE = threading.local()
+"""Each thread's spare :class:`TailBuffer`: a call borrows it (or makes one) and gives it back, so
+the usual call makes no new stream (1.4 us each)."""
+
+
+def _borrow_buffer() -> TailBuffer:
+    """This thread's spare buffer, emptied (a new one when a call already holds it)."""
+    buffer: TailBuffer | None = _SPARE.__dict__.pop("buffer", None)
+    if buffer is None:
+        return TailBuffer()
+    buffer.clear()
+    return buffer
 
 
 def tail_lines(text: str) -> str:
@@ -194,11 +218,20 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
     campaign, like Ctrl-C. With a finite ``timeout`` (seconds) the call is interrupted by SIGALRM
     when it runs longer (see :class:`Alarm` for what that can and cannot stop).
     """
-    output = TailBuffer()
+    if not capture:
+        return _call(planner, scenario, timeout, None)
+    output = _borrow_buffer()
+    trial = _call(planner, scenario, timeout, output)
+    _SPARE.buffer = output  # not given back when the call raised past us: the next call makes one
+    return trial
+
+
+def _call(planner: Planner, scenario: Scenario, timeout: float, output: TailBuffer | None) -> Trial:
+    """:func:`call_planner`, with ``sys.stdout`` and ``sys.stderr`` going to ``output`` (None: left alone)."""
     started = time.perf_counter()
     streams = sys.stdout, sys.stderr
     try:
-        if capture:
+        if output is not None:
             sys.stdout = sys.stderr = output
         with Alarm(timeout) if math.isfinite(timeout) else NO_ALARM:
             answer = planner(scenario)
@@ -207,7 +240,7 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
     except PlannerTimeout:
         sys.stdout, sys.stderr = streams
         detail = f"the planner call ran past timeout={timeout:g}s and was interrupted"
-        return Trial(scenario.seed, None, "timeout", time.perf_counter() - started, None, output.text(), detail)
+        return Trial(scenario.seed, None, "timeout", time.perf_counter() - started, None, _text(output), detail)
     except KeyboardInterrupt:
         sys.stdout, sys.stderr = streams
         raise
@@ -217,9 +250,13 @@ def call_planner(planner: Planner, scenario: Scenario, timeout: float = math.inf
             raise
         lines = traceback.format_exception(type(exc), exc, exc.__traceback__.tb_next if exc.__traceback__ else None)
         seconds = time.perf_counter() - started
-        return Trial(scenario.seed, None, "raised", seconds, cap_traceback("".join(lines)), output.text())
+        return Trial(scenario.seed, None, "raised", seconds, cap_traceback("".join(lines)), _text(output))
     sys.stdout, sys.stderr = streams
-    return Trial(scenario.seed, answer, "returned", time.perf_counter() - started, None, output.text())
+    return Trial(scenario.seed, answer, "returned", time.perf_counter() - started, None, _text(output))
+
+
+def _text(output: TailBuffer | None) -> str:
+    return "" if output is None else output.text()
 
 
 NO_ALARM = contextlib.nullcontext()

@@ -211,11 +211,14 @@ class Scenario:
     """
 
     def __init__(self, workspace: Workspace, matrix: Any, seed: int) -> None:
-        cells = np.array(matrix, dtype=bool)
-        if cells.shape != workspace.grid:
-            raise ValueError(f"obstacle matrix has shape {cells.shape}, the grid is {workspace.grid}")
-        cells &= workspace.can_hold
-        cells.flags.writeable = False
+        if type(matrix) is np.ndarray and matrix.dtype.kind == "b" and matrix.shape == workspace.grid:
+            cells = np.logical_and(matrix, workspace.can_hold)  # a strategy's draw: one new array
+        else:
+            cells = np.array(matrix, dtype=bool)
+            if cells.shape != workspace.grid:
+                raise ValueError(f"obstacle matrix has shape {cells.shape}, the grid is {workspace.grid}")
+            cells &= workspace.can_hold
+        cells.setflags(write=False)
         self.workspace = workspace
         self.matrix = cells
         self.seed = int(seed)

@@ -114,8 +114,9 @@ def sign(value: float) -> int:
 
 def drt_update(profile: np.ndarray, matrix: np.ndarray, sign_: int, delta: float, delta_prime: float) -> np.ndarray:
     """Eq. (1): X + s*delta where C = 1, X - s*delta_prime where C = 0, clipped to [0, 1]."""
-    step = np.where(matrix, sign_ * delta, -sign_ * delta_prime)
-    updated: np.ndarray = np.clip(profile + step, 0.0, 1.0)
+    updated: np.ndarray = profile + np.where(matrix, sign_ * delta, -sign_ * delta_prime)
+    np.maximum(updated, 0.0, out=updated)  # np.clip's numbers, at half its cost
+    np.minimum(updated, 1.0, out=updated)
     return updated
 
 

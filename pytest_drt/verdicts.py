@@ -96,8 +96,12 @@ class Judge:
         origin: str = "search",
     ) -> ScenarioRecord:
         """The record of one scenario planned with ``trials``."""
-        judged = tuple(self.trial(trial, scenario) for trial in trials)
-        verdict, lead = self.aggregated(judged)
+        if len(trials) == 1:  # the usual scenario: its one trial's verdict, without the aggregation
+            judged: tuple[TrialRecord, ...] = (self.trial(trials[0], scenario),)
+            verdict, lead = judged[0].verdict, 0
+        else:
+            judged = tuple(self.trial(trial, scenario) for trial in trials)
+            verdict, lead = self.aggregated(judged)
         return self._record(scenario, judged, verdict, self.counts(verdict), lead, iteration, origin, profile)
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:

@@ -502,3 +502,34 @@ def test_short_plain_paths_read_as_numpy_reads_them(path):
     assert (quick[1] is None) == (slow[1] is None)
     if quick[1] is not None:
         assert quick[1].dtype == slow[1].dtype and (quick[1] == slow[1]).all()
+
+
+def test_a_short_path_reads_the_same_from_tuples_lists_ints_and_arrays():
+    """Short answers are read in Python floats (tuples of two floats as they come): every form of the
+    same points gets the verdict of its float array, and the length is the correctly rounded sum
+    of the segments' hypot."""
+    rng = np.random.default_rng(5)
+    kinds = set()
+    for round in range(20):
+        scenario = random_scenario(rng, LAYOUTS["9x9"])
+        ends = [scenario.start], [scenario.goal]
+        paths = [np.vstack([ends[0], points[:20], ends[1]]) for _, points in random_paths(rng, scenario)]
+        for path in [*paths, *(np.array(lower_edge_path(scenario, count)) for count in (4, 9, 40))]:
+            path = np.rint(path)  # whole numbers: ints too
+            budget = 250 if round % 2 else 150
+            expected = judge(path, scenario, budget)
+            forms = {
+                "tuples": [tuple(point) for point in path.tolist()],
+                "lists": path.tolist(),
+                "ints": [(int(x), int(y)) for x, y in path.tolist()],
+                "mixed": [(int(x), y) if k % 2 else [x, int(y)] for k, (x, y) in enumerate(path.tolist())],
+                "a tuple of tuples": tuple(tuple(point) for point in path.tolist()),
+            }
+            for name, form in forms.items():
+                assert oracle._plain_points(form) is not None, name  # the Python route, not numpy's
+                assert judge(form, scenario, budget) == expected, name
+            steps = path.tolist()
+            segments = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(steps, steps[1:])]
+            assert expected.length == math.fsum(segments)
+            kinds.add(expected.kind)
+    assert {"ok", "budget", "collision"} <= kinds

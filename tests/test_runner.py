@@ -182,3 +182,31 @@ def test_a_runner_without_the_protocols_members_is_a_type_error():
 
     with pytest.raises(TypeError, match=r"runner must have run\(calls\), parallelism, __enter__ and __exit__"):
         run_campaign(NoParallelism(), make_settings(budget=130, iterations=1))
+
+
+def test_each_call_keeps_its_own_output_and_a_call_inside_a_call_too():
+    """The runner reuses one output buffer per thread: a call sees only what it printed, and a
+    planner that itself calls call_planner (a planner comparing planners) keeps both apart."""
+    space = Workspace.from_settings(make_settings(budget=250))
+    scenario = space.scenario(space.matrix([]), 1)
+
+    def chatty(scenario):
+        print(f"call {scenario.seed}")
+        return straight(scenario)
+
+    def nesting(scenario):
+        print("outer before")
+        inner = call_planner(chatty, scenario.with_seed(99))
+        print(f"outer after, inner said {inner.output!r}")
+        return straight(scenario)
+
+    first, second = call_planner(chatty, scenario.with_seed(1)), call_planner(chatty, scenario.with_seed(2))
+    assert (first.output, second.output) == ("call 1", "call 2")
+    assert call_planner(straight, scenario).output == ""
+    outer = call_planner(nesting, scenario)
+    assert outer.output == "outer before\nouter after, inner said 'call 99'"
+    assert call_planner(chatty, scenario.with_seed(3)).output == "call 3"
+    assert [trial.output for trial in InProcessRunner(chatty).run([Call(scenario, 4), Call(scenario, 5)])] == [
+        "call 4",
+        "call 5",
+    ]

@@ -423,3 +423,14 @@ def test_one_touching_tolerance_for_every_check():
         assert geometry.oracle_reach2(r) == geometry.reach2(r)  # one number: no last-bit disagreement
         assert geometry.oracle_reach2(r, 1.5) == geometry.reach2(r, 1.5)
         assert geometry.blocking_reach2(r, 0.25) == (r + 0.25) * (r + 0.25)
+
+
+def test_every_kind_of_matrix_gives_the_same_read_only_layout_without_the_cells_that_cannot_hold():
+    space = workspace(grid=(5, 5), start=(10, 50), goal=(90, 50))
+    full = np.ones((5, 5), dtype=bool)
+    expected = full & space.can_hold
+    assert not space.can_hold.all()  # the start's and the goal's cells
+    for matrix in (full, full.astype(int), full.tolist(), np.asfortranarray(full), full.astype(float)):
+        scenario = space.scenario(matrix, 1)
+        assert scenario.matrix.dtype == bool and not scenario.matrix.flags.writeable
+        assert np.array_equal(scenario.matrix, expected) and scenario.matrix is not matrix

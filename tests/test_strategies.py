@@ -72,6 +72,8 @@ def test_sign_handles_infinite_qualities():
 def test_update_stays_a_probability(profile, matrix, sign_, delta, delta_prime):
     updated = drt_update(profile, matrix, sign_, delta, delta_prime)
     assert ((updated >= 0) & (updated <= 1)).all()
+    step = np.where(matrix, sign_ * delta, -sign_ * delta_prime)
+    assert np.array_equal(updated, np.clip(profile + step, 0.0, 1.0))  # eq. (1), clipped, to the bit
     if sign_ == 0:
         assert (updated == profile).all()
 

@@ -142,3 +142,29 @@ def test_explore_with_fail_on_shrinks_only_the_kinds_that_fail():
     result = falsify(gives_up_or_collides, budget=250, explore=True, seed=1, fail_on=INCOMPLETE)
     assert [r.kind for r in result.reproductions] == ["collision"]
     assert result.failure_counts.keys() == {"collision"} and result.accepted_counts["no_path"] > 50
+
+
+@pytest.mark.parametrize("fail_on", [None, INCOMPLETE, ("budget",)])
+def test_a_scenario_of_one_trial_is_its_trial_s_verdict_as_the_aggregation_gives_it(fail_on):
+    """One trial (``repeats=1``) skips the aggregation: the record is the one it would give."""
+    from pytest_drt import Workspace, make_settings
+    from pytest_drt.runner import Trial
+    from pytest_drt.verdicts import Judge
+
+    options = {} if fail_on is None else {"fail_on": fail_on}
+    settings = make_settings(budget=150, **options)
+    judge = Judge(settings)
+    space = Workspace.from_settings(settings)
+    middle = space.scenario(space.matrix([(4, 4)]), 3)
+    answers = [straight(middle), below(middle), None, [(0.0, 50.0)], [(0.0, 50.0), (50.0, 200.0), (100.0, 50.0)]]
+    trials = [Trial(3, answer, "returned", 0.0) for answer in answers]
+    raised = Trial(3, None, "raised", 0.0, "Traceback ...\nValueError: no")
+    trials += [raised, Trial(3, None, "timeout", 0.0, detail="t")]
+    kinds = set()
+    for trial in trials:
+        record = judge.scenario(middle, [trial], 1, None)
+        verdict, lead = judge.aggregated(record.trials)
+        assert (record.verdict, record.lead) == (verdict, lead)
+        assert (record.failed, record.accepted) == (judge.counts(verdict), verdict.failed and not judge.counts(verdict))
+        kinds.add(record.kind)
+    assert kinds == {"collision", "budget", "no_path", "invalid", "bounds", "error", "timeout"}
