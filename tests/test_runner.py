@@ -210,3 +210,27 @@ def test_each_call_keeps_its_own_output_and_a_call_inside_a_call_too():
         "call 4",
         "call 5",
     ]
+
+
+def test_a_stream_the_planner_kept_from_an_earlier_call_still_lands_in_the_call_that_writes():
+    """A planner that sets up logging on its first call keeps that call's ``sys.stderr``: with one
+    buffer per thread, what it logs later is captured with the call that logs it."""
+    import logging
+
+    space = Workspace.from_settings(make_settings(budget=250))
+    scenario = space.scenario(space.matrix([]), 1)
+    logger = logging.getLogger("pytest_drt_test_kept_stream")
+    logger.propagate = False
+    logger.setLevel(logging.INFO)
+
+    def logs(scenario):
+        if not logger.handlers:
+            logger.addHandler(logging.StreamHandler())  # sys.stderr as it is now: the call's buffer
+        logger.info("planning with seed %d", scenario.seed)
+        return straight(scenario)
+
+    try:
+        outputs = [call_planner(logs, scenario.with_seed(seed)).output for seed in (1, 2, 3)]
+    finally:
+        logger.handlers.clear()
+    assert outputs == ["planning with seed 1", "planning with seed 2", "planning with seed 3"]
