@@ -155,10 +155,16 @@ def first_entered(
 
     The closest point of the segment to a centre lies at t in [0, 1] along it (its start for a
     segment of length 0). ``held`` and ``centres`` as in :class:`Layout`. Python floats: this is the
-    scalar segment-to-centre distance, the one every scalar check runs.
+    scalar segment-to-centre distance, the one every scalar check runs. A centre farther than the
+    reach from the segment's bounding box, on either axis, is passed over before that distance:
+    the box holds the closest point, and the :data:`BOX_MARGIN` on the reach keeps the test
+    conservative, so the pairs it leaves out are pairs the distance would not find entering.
     """
     sx, sy = x2 - x1, y2 - y1
     length2 = sx * sx + sy * sy
+    reach = math.sqrt(reach2) * (1.0 + BOX_MARGIN)
+    left, right = (x1 - reach, x2 + reach) if x1 <= x2 else (x2 - reach, x1 + reach)
+    low, high = (y1 - reach, y2 + reach) if y1 <= y2 else (y2 - reach, y1 + reach)
     columns = range(j_low, j_high + 1)
     for i in range(i_low, i_high + 1):
         row = held[i]
@@ -166,6 +172,8 @@ def first_entered(
         for j in columns:
             if row[j]:
                 cx, cy = centre_row[j]
+                if not (left <= cx <= right and low <= cy <= high):
+                    continue
                 ox, oy = cx - x1, cy - y1
                 if length2 > 0:
                     t = (ox * sx + oy * sy) / length2
@@ -178,6 +186,10 @@ def first_entered(
                     return i, j, gap2
     return None
 
+
+BOX_MARGIN = 1e-9
+"""The relative margin on the reach of :func:`first_entered`'s box test: far beyond the rounding of
+its few operations (about 1e-15), so no pair the distance finds entering is passed over."""
 
 _ONE_HELD = ((True,),)
 """A one-cell grid holding its circle: what :func:`segment_gap2` scans."""

@@ -394,6 +394,36 @@ def test_first_entered_is_the_first_held_cell_of_the_box_in_row_major_order():
             assert found == expected
 
 
+def test_the_box_test_passes_over_no_pair_at_the_edge_of_the_reach():
+    """first_entered skips a centre farther than the reach from the segment's box on an axis: for
+    segments that end at, or run along, the reach within a few roundings, it finds what the
+    distance alone finds (segment_gap2 takes no box test: its reach is infinite)."""
+    space = workspace(grid=(9, 9))
+    scenario = space.scenario(np.ones(space.grid, dtype=bool), 1)
+    held, centres = scenario.layout.held, scenario.layout.centres
+    entered = passed = 0
+    for i, j in [(1, 1), (4, 4), (7, 2)]:
+        cx, cy = centres[i][j]
+        for limit in (geometry.reach2(space.radius), geometry.reach2(space.radius, 0.3), 2.0):
+            reach = math.sqrt(limit)
+            for relative in (-1e-12, -4e-16, -2e-16, 0.0, 2e-16, 4e-16, 1e-12):
+                d = reach * (1 + relative)
+                segments = [
+                    (cx - d - 5.0, cy, cx - d, cy),  # ends at the reach, left of the centre
+                    (cx + d, cy, cx + d + 5.0, cy),  # starts at it, right
+                    (cx, cy + d, cx, cy + d + 5.0),  # above
+                    (cx - 3.0, cy - d, cx + 3.0, cy - d),  # along the reach, below
+                    (cx + d, cy - 3.0, cx + d, cy + 3.0),  # along it, right
+                ]
+                for x1, y1, x2, y2 in segments:
+                    gap2 = geometry.segment_gap2(x1, y1, x2, y2, cx, cy)
+                    found = geometry.first_entered(x1, y1, x2, y2, i, i, j, j, held, centres, limit)
+                    assert found == ((i, j, gap2) if gap2 < limit else None)
+                    entered += found is not None
+                    passed += found is None
+    assert entered and passed  # both sides of the reach were met
+
+
 @pytest.mark.parametrize("grid", [(1, 1), (3, 5), (9, 9), (20, 20)])
 def test_segment_is_free_looks_at_every_circle_it_could_reach(grid):
     """The box of cells it scans loses nothing: the same answer as every obstacle, each exactly."""
