@@ -466,7 +466,7 @@ def length_verdict(length: float, budget: float, ratio: float | None, optimum: f
     """A collision-free path of ``length`` against ``budget`` and, with ``ratio``, ``ratio`` x the
     layout's ``optimum``: ``budget``, ``suboptimal`` or ``ok``, in that order."""
     if length > budget:
-        return Verdict("budget", length, f"path length {length:.4f} > budget {budget:g}", optimum=optimum)
+        return Verdict("budget", length, f"path length {length:.4f} > budget {_g(budget)}", optimum=optimum)
     if ratio is not None and optimum is not None:
         bound = ratio * optimum
         if length > bound * (1 + RATIO_TOLERANCE):
@@ -474,7 +474,13 @@ def length_verdict(length: float, budget: float, ratio: float | None, optimum: f
             return Verdict("suboptimal", length, detail, optimum=optimum)
         detail = f"path length {length:.4f} <= budget {budget:g} and <= {ratio:g} x optimum {optimum:.4f}"
         return Verdict("ok", length, detail, optimum=optimum)
-    return Verdict("ok", length, f"path length {length:.4f} <= budget {budget:g}", optimum=optimum)
+    return Verdict("ok", length, f"path length {length:.4f} <= budget {_g(budget)}", optimum=optimum)
+
+
+@functools.lru_cache(maxsize=64)
+def _g(value: float) -> str:
+    """``f"{value:g}"``, kept: a campaign formats its one budget once per scenario."""
+    return f"{value:g}"
 
 
 RATIO_TOLERANCE = 1e-5
@@ -510,8 +516,8 @@ def _small_first_collision(
     centres = workspace.centre_rows
     xmin, ymin = workspace.bounds[0], workspace.bounds[1]
     bx, by = workspace.cell_size
-    pad = scenario.robot_radius
-    r2 = oracle_reach2(scenario.radius, pad)
+    pad = workspace.robot_radius
+    r2 = workspace.oracle_reach2
     x2, y2 = points[0]
     if pad == 0:  # a point robot: the box's cells are its corners' cells
         i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)

@@ -127,6 +127,16 @@ class Workspace:
         return min(self.cell_size) / 2 - self.margin
 
     @cached_property
+    def point_reach2(self) -> float:
+        """The planner-side checks' squared reach without clearance: :func:`pytest_drt.geometry.reach2` of r."""
+        return geometry.reach2(self.radius)
+
+    @cached_property
+    def oracle_reach2(self) -> float:
+        """The oracle's squared reach for this robot: :func:`pytest_drt.geometry.oracle_reach2`."""
+        return geometry.oracle_reach2(self.radius, self.robot_radius)
+
+    @cached_property
     def tolerance(self) -> float:
         """How far a path's ends and points may stray: 1e-6 x max(width, height)."""
         return 1e-6 * max(self.width, self.height)
@@ -224,7 +234,7 @@ class Scenario:
         self.seed = int(seed)
         self._bounds = workspace.bounds
         self._r = workspace.radius
-        self._reach2 = geometry.reach2(self._r)
+        self._reach2 = workspace.point_reach2
 
     @cached_property
     def layout(self) -> Layout:
