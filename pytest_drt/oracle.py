@@ -22,7 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .geometry import cell_index, cell_indices, depth, first_entered, oracle_reach2, segment_gap2, segments_enter
+from .geometry import cell_index, cell_indices, depth, first_entered, segment_gap2, segments_enter
 from .kinds import KIND, SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario, Workspace
 
@@ -225,7 +225,7 @@ def first_collision(
             sy,
             obstacles[None, :, 0],
             obstacles[None, :, 1],
-            oracle_reach2(scenario.radius, scenario.robot_radius),
+            scenario.workspace.oracle_reach2,
         )
         struck = hits.any(axis=1)
         if not struck.any():
@@ -237,7 +237,7 @@ def first_collision(
     xmin, ymin = scenario.bounds[:2]
     bx, by = scenario.workspace.cell_size
     pad = scenario.robot_radius  # a disc robot reaches circles up to its radius beyond the box
-    r2 = oracle_reach2(scenario.radius, pad)
+    r2 = scenario.workspace.oracle_reach2
     # the grid, flat, with empty rows and columns past its last: any block from any cell fits in it
     width = 2 * cols - 1
     padded = np.zeros((2 * rows - 1, width, 3))
@@ -338,7 +338,7 @@ def _quad_first_collision(
     np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
     gap = away - t[:, None] * step
     gap *= gap
-    reach = oracle_reach2(scenario.radius, pad)
+    reach = workspace.oracle_reach2
     hits = gap[:, 0] + gap[:, 1] < reach
     earliest = int(hits.argmax())
     if not hits[earliest]:
@@ -472,7 +472,7 @@ def length_verdict(length: float, budget: float, ratio: float | None, optimum: f
         if length > bound * (1 + RATIO_TOLERANCE):
             detail = f"path length {length:.4f} > {ratio:g} x optimum {optimum:.4f} = {bound:.4f}"
             return Verdict("suboptimal", length, detail, optimum=optimum)
-        detail = f"path length {length:.4f} <= budget {budget:g} and <= {ratio:g} x optimum {optimum:.4f}"
+        detail = f"path length {length:.4f} <= budget {_g(budget)} and <= {ratio:g} x optimum {optimum:.4f}"
         return Verdict("ok", length, detail, optimum=optimum)
     return Verdict("ok", length, f"path length {length:.4f} <= budget {_g(budget)}", optimum=optimum)
 

@@ -96,16 +96,14 @@ class Judge:
         origin: str = "search",
     ) -> ScenarioRecord:
         """The record of one scenario planned with ``trials``."""
-        if len(trials) == 1:  # the usual scenario: its one trial's verdict, without the aggregation
-            judged: tuple[TrialRecord, ...] = (self.trial(trials[0], scenario),)
-            verdict, lead = judged[0].verdict, 0
-        else:
-            judged = tuple(self.trial(trial, scenario) for trial in trials)
-            verdict, lead = self.aggregated(judged)
+        judged = tuple(self.trial(trial, scenario) for trial in trials)
+        verdict, lead = self.aggregated(judged)
         return self._record(scenario, judged, verdict, self.counts(verdict), lead, iteration, origin, profile)
 
     def aggregated(self, trials: Sequence[TrialRecord]) -> tuple[Verdict, int]:
         """The scenario's verdict and the index of the trial that stands for it."""
+        if len(trials) == 1:  # the usual scenario (repeats=1): what the rules below give it, at once
+            return trials[0].verdict, 0
         for index, trial in enumerate(trials):
             if trial.kind not in SCORED_KINDS and trial.kind in self.fail_on:
                 return trial.verdict, index

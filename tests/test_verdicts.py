@@ -146,7 +146,7 @@ def test_explore_with_fail_on_shrinks_only_the_kinds_that_fail():
 
 @pytest.mark.parametrize("fail_on", [None, INCOMPLETE, ("budget",)])
 def test_a_scenario_of_one_trial_is_its_trial_s_verdict_as_the_aggregation_gives_it(fail_on):
-    """One trial (``repeats=1``) skips the aggregation: the record is the one it would give."""
+    """One trial (``repeats=1``) is taken at once: its verdict, as the aggregation's rules give it."""
     from pytest_drt import Workspace, make_settings
     from pytest_drt.runner import Trial
     from pytest_drt.verdicts import Judge
@@ -164,7 +164,7 @@ def test_a_scenario_of_one_trial_is_its_trial_s_verdict_as_the_aggregation_gives
     for trial in trials:
         record = judge.scenario(middle, [trial], 1, None)
         verdict, lead = judge.aggregated(record.trials)
-        assert (record.verdict, record.lead) == (verdict, lead)
+        assert (record.verdict, record.lead) == (verdict, lead) == (record.trials[0].verdict, 0)
         assert (record.failed, record.accepted) == (judge.counts(verdict), verdict.failed and not judge.counts(verdict))
         kinds.add(record.kind)
     assert kinds == {"collision", "budget", "no_path", "invalid", "bounds", "error", "timeout"}
