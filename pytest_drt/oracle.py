@@ -74,6 +74,24 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
     Sequences and iterables of points are read point by point; an array, or an object that only
     converts to one (it has ``__array__`` but cannot be iterated), as a whole.
     """
+    points = _flat_points(path) if type(path) in (list, tuple) else None
+    if points is None:
+        points, reason = _numpy_points(path)
+        if points is None:
+            return None, reason
+    return finite_points(points)
+
+
+def finite_points(points: np.ndarray) -> tuple[np.ndarray | None, str]:
+    """``points`` (k, 2) when every coordinate is finite, else None and the first point that is not."""
+    if not _all_finite(points):
+        row = int(np.nonzero(~np.isfinite(points).all(axis=1))[0][0])
+        return None, f"point {row} is not finite: {points[row].tolist()}"
+    return points, ""
+
+
+def _numpy_points(path: Any) -> tuple[np.ndarray | None, str]:
+    """:func:`as_points` without the finiteness check, as numpy reads ``path``."""
     owned = isinstance(path, np.ndarray)
     if not owned and type(path) not in (list, tuple) and not _array_only(path):  # a subclass is read point by point
         try:
@@ -96,10 +114,31 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
             points = points.astype(float)
     except Exception as exc:  # ragged nesting, overflowing numbers, odd objects
         return None, f"not an array of points ({type(exc).__name__}: {exc})"
-    if not _all_finite(points):
-        row = int(np.nonzero(~np.isfinite(points).all(axis=1))[0][0])
-        return None, f"point {row} is not finite: {points[row].tolist()}"
     return points, ""
+
+
+_POINT_TYPES = {tuple, list}
+_PAIRS = {2}
+
+
+def _flat_points(path: list[Any] | tuple[Any, ...]) -> np.ndarray | None:
+    """A list or tuple of at least 2 points, each a tuple or list of two coordinates that numpy
+    reads as integers or floats, as a float array (k, 2); None for anything else (numpy reads that
+    as a whole, and says what is wrong with it).
+
+    numpy reads the flat list of coordinates with the dtype it gives the nested one (the same
+    elements), for about three quarters of the cost: a long path of tuples reads in less.
+    """
+    if len(path) < 2 or not set(map(type, path)) <= _POINT_TYPES or set(map(len, path)) != _PAIRS:
+        return None
+    try:
+        flat = np.array(list(itertools.chain.from_iterable(path)))
+    except Exception:  # a coordinate that is itself a sequence, ragged: numpy's reading says so
+        return None
+    if flat.ndim != 1 or flat.dtype.kind not in "iuf":
+        return None
+    points: np.ndarray = flat.astype(float, copy=False).reshape(-1, 2)
+    return points
 
 
 _NUMBERS = (float, int)

@@ -1,5 +1,8 @@
 import math
 import tracemalloc
+from collections import namedtuple
+from decimal import Decimal
+from fractions import Fraction
 
 import numpy as np
 import pytest
@@ -7,6 +10,8 @@ import shapely
 
 from pytest_drt import Verdict, Workspace, judge, make_settings, oracle
 from pytest_drt.oracle import VERDICT_KINDS, as_points, examine, first_collision, path_length
+
+Point = namedtuple("Point", "x y")
 
 SPACE = Workspace.from_settings(make_settings(budget=1000, grid=(3, 3)))
 R = SPACE.radius  # 100/3/2 - 100/3/20 = 15.0
@@ -486,13 +491,35 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
         [(0.0, 50.0), (100.0, 50.0, 1.0)],
         [(0.0, 50.0), ("100", 50.0)],
         [(0.0, 50.0), None],
+        [(0.0, 50.0), (Fraction(100), 50.0)],
+        [(0.0, 50.0), (Decimal(100), 50.0)],
+        [(0.0, 50.0), (100.0, 50.0j)],
+        [(0.0, 50.0), (True, False)],
+        [(True, False), (True, False)],
+        [(0, 50), (100, 2**70)],
+        [(0.0, 50.0), ([100.0], 50.0)],
+        [([0.0], [50.0]), ([100.0], [50.0])],
+        [(0.0, 50.0), {100.0, 50.0}],
+        [(0.0, 50.0), np.array([100.0, 50.0])],
+        [(0.0, 50.0), (np.array(100.0), 50.0)],
+        [(0.0, 50.0), (100.0, np.int64(50))],
+        [(0.0, 50.0), "ab"],
+        [(0.0, 50.0), Point(100.0, 50.0)],
     ],
 )
-def test_short_plain_paths_read_as_numpy_reads_them(path):
-    """The quick reading of a short list of Python points gives what the numpy reading gives."""
+@pytest.mark.parametrize("length", ["short", "long"])
+def test_plain_paths_read_as_numpy_reads_them(path, length):
+    """The quick readings of a list of Python points (in Python floats for a short path, as a flat
+    list of coordinates for a long one) give what numpy's reading of the nested list gives: the
+    same verdict, the same array, the same reason to reject it."""
     scenario = Workspace.from_settings(make_settings(budget=1000)).scenario(np.zeros((9, 9), dtype=bool), 1)
+    if length == "long":
+        bend = [(0.0, 50.0 - k) for k in range(1, 200)]  # down, then back: a long path through the same points
+        path = type(path)([path[0], *bend, *path[1:]])
     quick = examine(path, scenario, 1000)
-    read, reason = as_points(path)
+    read, reason = oracle._numpy_points(path)
+    if read is not None:
+        read, reason = oracle.finite_points(read)
     slow = (
         (Verdict("invalid", detail=reason), None)
         if read is None
@@ -502,6 +529,34 @@ def test_short_plain_paths_read_as_numpy_reads_them(path):
     assert (quick[1] is None) == (slow[1] is None)
     if quick[1] is not None:
         assert quick[1].dtype == slow[1].dtype and (quick[1] == slow[1]).all()
+
+
+def point_forms(path):
+    """``path`` (k, 2) as the plain Python forms a planner returns."""
+    rows = path.tolist()
+    return {
+        "tuples": [tuple(point) for point in rows],
+        "lists": rows,
+        "ints": [(int(x), int(y)) for x, y in rows],
+        "mixed": [(int(x), y) if k % 2 else [x, int(y)] for k, (x, y) in enumerate(rows)],
+        "a tuple of tuples": tuple(tuple(point) for point in rows),
+    }
+
+
+def test_a_long_list_of_points_is_read_as_one_flat_list_of_coordinates():
+    """A long list of tuples or lists of two numbers takes the flat reading, whose array is numpy's
+    reading of the nested list; points of another type (a named tuple) take numpy's own."""
+    path = np.array(lower_edge_path(SPACE.scenario(np.zeros((3, 3), dtype=bool), 1), 250))
+    expected = np.asarray(path.tolist()).astype(float)
+    for name, form in point_forms(path).items():
+        read = oracle._flat_points(form)
+        assert read is not None, name
+        reference = np.asarray(form).astype(float)
+        assert read.dtype == np.float64 and read.shape == (250, 2) and (read == reference).all(), name
+        assert (as_points(form)[0] == reference).all(), name
+    named = [Point(*point) for point in path.tolist()]
+    assert oracle._flat_points(named) is None
+    assert (as_points(named)[0] == expected).all()
 
 
 def test_a_short_path_reads_the_same_from_tuples_lists_ints_and_arrays():
@@ -518,14 +573,7 @@ def test_a_short_path_reads_the_same_from_tuples_lists_ints_and_arrays():
             path = np.rint(path)  # whole numbers: ints too
             budget = 250 if round % 2 else 150
             expected = judge(path, scenario, budget)
-            forms = {
-                "tuples": [tuple(point) for point in path.tolist()],
-                "lists": path.tolist(),
-                "ints": [(int(x), int(y)) for x, y in path.tolist()],
-                "mixed": [(int(x), y) if k % 2 else [x, int(y)] for k, (x, y) in enumerate(path.tolist())],
-                "a tuple of tuples": tuple(tuple(point) for point in path.tolist()),
-            }
-            for name, form in forms.items():
+            for name, form in point_forms(path).items():
                 assert oracle._plain_points(form) is not None, name  # the Python route, not numpy's
                 assert judge(form, scenario, budget) == expected, name
             steps = path.tolist()
