@@ -18,14 +18,16 @@ strictly smaller than the circle's reach: its squared distance is below ``reach2
 entering. :data:`TOUCHING` is the one tolerance, and those two functions the one place reading it.
 
 **Boxes.** A circle of radius r = B/2 - b lies inside its own cell, b from the cell's border, so a
-point can only enter the circle of its own cell and a segment only the circles of the cells its
-bounding box overlaps. A cell index rounded the wrong way at a border only adds or drops a cell
-whose circle lies at least b from the box: the verdicts do not depend on it.
+point can only enter the circle of its own cell, and a segment only a circle whose centre lies in its
+bounding box grown by the reach on every side (the box holds the segment's closest point to any
+centre). A cell index rounded the wrong way at a border only adds or drops a cell whose circle
+lies at least b from the point: the verdicts do not depend on it.
 """
 
 from __future__ import annotations
 
 import math
+from math import ceil, floor, sqrt
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -69,7 +71,7 @@ def depth(radius: float, gap2: float) -> float:
 
 class Layout(NamedTuple):
     """A grid and its circles as the scalar checks read them: origin, extent, cell size and counts,
-    which cells hold a circle, and every cell's centre."""
+    which cells hold a circle, and the centres' coordinates."""
 
     xmin: float
     ymin: float
@@ -81,11 +83,13 @@ class Layout(NamedTuple):
     """A cell's height."""
     rows: int
     cols: int
-    held: Any
-    """``held[i][j]`` is true when cell (i, j) holds a circle: nested lists of bools (fast to index
-    from Python), or a numpy bool array (no conversion for a large grid)."""
-    centres: Any
-    """``centres[i][j]`` is the (x, y) of cell (i, j)'s centre, as nested lists of floats."""
+    held: bytes
+    """``held[i * cols + j]`` is 1 when cell (i, j) holds a circle, else 0: the obstacle matrix's
+    bytes, row-major (a copy of the matrix, quick to make and to index from Python)."""
+    xs: list[float]
+    """The x of the centres of each column's cells."""
+    ys: list[float]
+    """The y of the centres of each row's cells: cell (i, j)'s centre is (xs[j], ys[i])."""
 
 
 # cells
@@ -120,16 +124,15 @@ def cell_indices(values: np.ndarray, low: float, size: float, count: int) -> np.
 def point_is_free(x: float, y: float, layout: Layout, reach2: float) -> bool:
     """True when (x, y) lies in the region (borders included) and does not enter the circle of the
     cell holding it, if that cell holds one. O(1): a point can only enter its own cell's circle."""
-    xmin, ymin, xmax, ymax, bx, by, rows, cols, held, centres = layout
+    xmin, ymin, xmax, ymax, bx, by, rows, cols, held, xs, ys = layout
     if not (xmin <= x <= xmax and ymin <= y <= ymax):
         return False
     i = cell_index(y, ymin, by, rows)
     j = cell_index(x, xmin, bx, cols)
-    if not held[i][j]:
+    if not held[i * cols + j]:
         return True
-    cx, cy = centres[i][j]
-    dx: float = x - cx
-    dy: float = y - cy
+    dx: float = x - xs[j]
+    dy: float = y - ys[i]
     return dx * dx + dy * dy >= reach2
 
 
@@ -137,99 +140,93 @@ def point_is_free(x: float, y: float, layout: Layout, reach2: float) -> bool:
 
 
 def first_entered(
-    x1: float,
-    y1: float,
-    x2: float,
-    y2: float,
-    i_low: int,
-    i_high: int,
-    j_low: int,
-    j_high: int,
-    held: Any,
-    centres: Any,
-    reach2: float,
+    x1: float, y1: float, x2: float, y2: float, layout: Layout, reach2: float
 ) -> tuple[int, int, float] | None:
-    """(row, col, squared distance) of the first cell of rows ``i_low..i_high`` x cols
-    ``j_low..j_high``, in row-major order, that holds a circle the segment from (x1, y1) to (x2, y2)
-    enters (comes strictly closer than sqrt(reach2) to its centre); None when it enters none.
+    """(row, col, squared distance) of the first circle of ``layout``, in row-major order, that the
+    segment from (x1, y1) to (x2, y2) enters (comes strictly closer than sqrt(reach2), finite, to
+    its centre); None when it enters none.
 
-    The closest point of the segment to a centre lies at t in [0, 1] along it (its start for a
-    segment of length 0). ``held`` and ``centres`` as in :class:`Layout`. Python floats: this is the
-    scalar segment-to-centre distance, the one every scalar check runs. A centre farther than the
-    reach from the segment's bounding box, on either axis, is passed over before that distance:
-    the box holds the closest point, and the :data:`BOX_MARGIN` on the reach keeps the test
-    conservative, so the pairs it leaves out are pairs the distance would not find entering.
+    Only the cells whose centres lie in the segment's bounding box grown by the reach are looked
+    at, their rows and columns found by index arithmetic widened by :data:`BOX_MARGIN`: the box
+    holds the closest point, so a cell left out is one the distance would not find entering.
+    Python floats: this is the scalar segment check every scalar caller runs, and each distance
+    is :func:`segment_gap2`'s.
     """
-    sx, sy = x2 - x1, y2 - y1
-    length2 = sx * sx + sy * sy
-    reach = math.sqrt(reach2) * (1.0 + BOX_MARGIN)
+    _, _, _, _, bx, by, rows, cols, held, xs, ys = layout
+    reach = sqrt(reach2)
     left, right = (x1 - reach, x2 + reach) if x1 <= x2 else (x2 - reach, x1 + reach)
     low, high = (y1 - reach, y2 + reach) if y1 <= y2 else (y2 - reach, y1 + reach)
-    columns = range(j_low, j_high + 1)
+    x0, y0 = xs[0], ys[0]  # the first column's and row's centres: the n-th is n cells on, rounded
+    j_low, j_high = ceil((left - x0) / bx - BOX_MARGIN), floor((right - x0) / bx + BOX_MARGIN)
+    i_low, i_high = ceil((low - y0) / by - BOX_MARGIN), floor((high - y0) / by + BOX_MARGIN)
+    if j_low < 0:
+        j_low = 0
+    if j_high >= cols:
+        j_high = cols - 1
+    if i_low < 0:
+        i_low = 0
+    if i_high >= rows:
+        i_high = rows - 1
+    if j_low > j_high or i_low > i_high:
+        return None
+    sx, sy = x2 - x1, y2 - y1
+    length2 = sx * sx + sy * sy
     for i in range(i_low, i_high + 1):
-        row = held[i]
-        centre_row = centres[i]
-        for j in columns:
-            if row[j]:
-                cx, cy = centre_row[j]
-                if not (left <= cx <= right and low <= cy <= high):
-                    continue
-                ox, oy = cx - x1, cy - y1
-                if length2 > 0:
-                    t = (ox * sx + oy * sy) / length2
-                    t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
-                else:
-                    t = 0.0
-                gx, gy = ox - t * sx, oy - t * sy
-                gap2 = gx * gx + gy * gy
+        first = i * cols
+        cy = ys[i]
+        for j in range(j_low, j_high + 1):
+            if held[first + j]:
+                gap2 = closest_gap2(x1, y1, sx, sy, length2, xs[j], cy)
                 if gap2 < reach2:
                     return i, j, gap2
     return None
 
 
-BOX_MARGIN = 1e-9
-"""The relative margin on the reach of :func:`first_entered`'s box test: far beyond the rounding of
-its few operations (about 1e-15), so no pair the distance finds entering is passed over."""
+BOX_MARGIN = 1e-6
+"""How far, in cells, :func:`first_entered` widens the rows and columns its box holds: far beyond
+the rounding that places a centre in it or out (about 1e-16 of the coordinates, in cells), so no
+circle the distance finds entering is left out, up to coordinates of 1e9 cells."""
 
-_ONE_HELD = ((True,),)
-"""A one-cell grid holding its circle: what :func:`segment_gap2` scans."""
+
+def closest_gap2(x1: float, y1: float, sx: float, sy: float, length2: float, cx: float, cy: float) -> float:
+    """The squared distance from (cx, cy) to the segment from (x1, y1) along (sx, sy), whose squared
+    length is ``length2``: its closest point lies at t in [0, 1] along it (its start for a segment
+    of length 0). The one scalar distance: :func:`segment_gaps2` does these operations elementwise."""
+    ox, oy = cx - x1, cy - y1
+    if length2 > 0:
+        t = (ox * sx + oy * sy) / length2
+        t = 0.0 if t < 0.0 else 1.0 if t > 1.0 else t
+    else:
+        t = 0.0
+    gx, gy = ox - t * sx, oy - t * sy
+    return gx * gx + gy * gy
 
 
 def segment_gap2(x1: float, y1: float, x2: float, y2: float, cx: float, cy: float) -> float:
-    """The squared distance from (cx, cy) to the segment from (x1, y1) to (x2, y2), in Python floats:
-    :func:`first_entered` over one cell whose centre is (cx, cy), with no limit on the reach."""
-    hit = first_entered(x1, y1, x2, y2, 0, 0, 0, 0, _ONE_HELD, (((cx, cy),),), math.inf)
-    return math.inf if hit is None else hit[2]
+    """The squared distance from (cx, cy) to the segment from (x1, y1) to (x2, y2), in Python floats."""
+    sx, sy = x2 - x1, y2 - y1
+    return closest_gap2(x1, y1, sx, sy, sx * sx + sy * sy, cx, cy)
 
 
 def segment_enters(x1: float, y1: float, x2: float, y2: float, cx: float, cy: float, reach2: float) -> bool:
     """True when the segment from (x1, y1) to (x2, y2) comes strictly closer than sqrt(reach2) to (cx, cy)."""
-    return first_entered(x1, y1, x2, y2, 0, 0, 0, 0, _ONE_HELD, (((cx, cy),),), reach2) is not None
+    return segment_gap2(x1, y1, x2, y2, cx, cy) < reach2
 
 
-def segment_is_free(
-    x1: float, y1: float, x2: float, y2: float, layout: Layout, reach2: float, pad: float = 0.0
-) -> bool:
-    """True when both ends lie in the region (borders included) and the segment enters no circle.
-
-    Looks only at the cells the segment's bounding box, grown by ``pad`` on every side, overlaps: pass
-    the clearance the reach includes beyond r (a circle lies inside its own cell).
-    """
-    xmin, ymin, xmax, ymax, bx, by, rows, cols, held, centres = layout
+def segment_is_free(x1: float, y1: float, x2: float, y2: float, layout: Layout, reach2: float) -> bool:
+    """True when both ends lie in the region (borders included) and the segment enters no circle
+    (``reach2``: r plus any clearance, squared; the box it looks in grows with it)."""
+    xmin, ymin, xmax, ymax = layout[:4]
     if not (xmin <= x1 <= xmax and ymin <= y1 <= ymax and xmin <= x2 <= xmax and ymin <= y2 <= ymax):
         return False
-    i_low = cell_index((y1 if y1 <= y2 else y2) - pad, ymin, by, rows)
-    i_high = cell_index((y2 if y1 <= y2 else y1) + pad, ymin, by, rows)
-    j_low = cell_index((x1 if x1 <= x2 else x2) - pad, xmin, bx, cols)
-    j_high = cell_index((x2 if x1 <= x2 else x1) + pad, xmin, bx, cols)
-    return first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, reach2) is None
+    return first_entered(x1, y1, x2, y2, layout, reach2) is None
 
 
 def segment_gaps2(x: Any, y: Any, sx: Any, sy: Any, cx: Any, cy: Any) -> np.ndarray:
     """The squared distance from each centre (cx, cy) to each segment from (x, y) along (sx, sy).
 
-    The arguments broadcast together. With steps taken as ``x2 - x1, y2 - y1``, the same operations
-    as :func:`first_entered`'s, elementwise: the same bits as :func:`segment_gap2`.
+    The arguments broadcast together. With steps taken as ``x2 - x1, y2 - y1``, the operations of
+    :func:`closest_gap2`, elementwise: the same bits as :func:`segment_gap2`.
     """
     length2 = sx * sx + sy * sy
     ox, oy = cx - x, cy - y

@@ -136,7 +136,7 @@ class OmplPlanner:
         else:  # a disc robot: its centre keeps r + robot_radius from every centre, near cells included
             reach2, segment_is_free = geometry.reach2(scenario.radius, robot), geometry.segment_is_free
             setup.setStateValidityChecker(
-                lambda state: segment_is_free(state[0], state[1], state[0], state[1], layout, reach2, robot)
+                lambda state: segment_is_free(state[0], state[1], state[0], state[1], layout, reach2)
             )
         information = setup.getSpaceInformation()
         information.setMotionValidator(modules["validator"](information, scenario))
@@ -159,18 +159,17 @@ def _validator_class(base: Any) -> type:
     segment_is_free = geometry.segment_is_free
 
     class ExactMotionValidator(base.MotionValidator):  # type: ignore[misc]
-        """Checks a motion exactly: the segment against every circle of the cells it crosses."""
+        """Checks a motion exactly: the segment against every circle it could reach."""
 
         def __init__(self, information: Any, scenario: Scenario) -> None:
             super().__init__(information)
             clearance = CLEARANCE * max(scenario.workspace.width, scenario.workspace.height) + scenario.robot_radius
             self._layout = scenario.layout
             self._reach2 = geometry.reach2(scenario.radius, clearance)
-            self._clearance = clearance
 
         def checkMotion(self, s1: Any, s2: Any) -> bool:  # noqa: N802 - OMPL's name
             # scenario.segment_is_free(..., clearance), its reach computed once per solve
-            return segment_is_free(s1[0], s1[1], s2[0], s2[1], self._layout, self._reach2, self._clearance)
+            return segment_is_free(s1[0], s1[1], s2[0], s2[1], self._layout, self._reach2)
 
     return ExactMotionValidator
 

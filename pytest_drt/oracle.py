@@ -22,7 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .geometry import cell_index, cell_indices, depth, first_entered, segment_gap2, segments_enter
+from .geometry import cell_indices, depth, first_entered, segment_gap2, segments_enter
 from .kinds import KIND, SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario, Workspace
 
@@ -547,44 +547,17 @@ def _small_first_collision(
     points: list[Sequence[float]], scenario: Scenario
 ) -> tuple[int, tuple[int, int], float] | None:
     """:func:`first_collision` for a short path given as Python floats, with the squared distance
-    from the centre to the segment: each segment is checked against the obstacles of the cells its
-    bounding box overlaps (a circle lies inside its cell), in row-major order."""
-    workspace = scenario.workspace
-    rows, cols = workspace.grid
-    held: Any = scenario.matrix.tolist() if rows * cols <= LISTED_CELLS else scenario.matrix
-    centres = workspace.centre_rows
-    xmin, ymin = workspace.bounds[0], workspace.bounds[1]
-    bx, by = workspace.cell_size
-    pad = workspace.robot_radius
-    r2 = workspace.oracle_reach2
+    from the centre to the segment: each segment in turn, :func:`~pytest_drt.geometry.first_entered`."""
+    layout = scenario.layout
+    r2 = scenario.workspace.oracle_reach2
     x2, y2 = points[0]
-    if pad == 0:  # a point robot: the box's cells are its corners' cells
-        i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
-        for segment in range(len(points) - 1):
-            x1, y1, i1, j1 = x2, y2, i2, j2
-            x2, y2 = points[segment + 1]
-            i2, j2 = cell_index(y2, ymin, by, rows), cell_index(x2, xmin, bx, cols)
-            i_low, i_high = (i1, i2) if i1 <= i2 else (i2, i1)  # the cells of the bounding box's corners
-            j_low, j_high = (j1, j2) if j1 <= j2 else (j2, j1)
-            hit = first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, r2)
-            if hit is not None:
-                return segment, (hit[0], hit[1]), hit[2]
-        return None
-    for segment in range(len(points) - 1):  # a disc robot: the box grown by its radius
+    for segment in range(len(points) - 1):
         x1, y1 = x2, y2
         x2, y2 = points[segment + 1]
-        i_low = cell_index(min(y1, y2) - pad, ymin, by, rows)
-        i_high = cell_index(max(y1, y2) + pad, ymin, by, rows)
-        j_low = cell_index(min(x1, x2) - pad, xmin, bx, cols)
-        j_high = cell_index(max(x1, x2) + pad, xmin, bx, cols)
-        hit = first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, r2)
+        hit = first_entered(x1, y1, x2, y2, layout, r2)
         if hit is not None:
             return segment, (hit[0], hit[1]), hit[2]
     return None
-
-
-LISTED_CELLS = 1024
-"""Grids of at most this many cells are read as Python lists by the short-path check."""
 
 
 def _judge_points(
@@ -622,7 +595,8 @@ def _judge_points(
         if found is not None:
             segment, cell = found
             (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()
-            cx, cy = scenario.workspace.centre_rows[cell[0]][cell[1]]
+            xs, ys = scenario.workspace.centre_axes
+            cx, cy = xs[cell[1]], ys[cell[0]]
             hit = segment, cell, segment_gap2(x1, y1, x2, y2, cx, cy)  # the bits the scalar check finds
     else:
         hit = _small_first_collision(listed, scenario)

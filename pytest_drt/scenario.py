@@ -164,10 +164,11 @@ class Workspace:
         return np.stack([grid_x, grid_y], axis=-1)
 
     @cached_property
-    def centre_rows(self) -> list[list[list[float]]]:
-        """:attr:`centres` as nested Python lists, for the O(1) point tests."""
-        rows: list[list[list[float]]] = self.centres.tolist()
-        return rows
+    def centre_axes(self) -> tuple[list[float], list[float]]:
+        """The x of each column's centres and the y of each row's, as Python floats, for the scalar
+        checks: cell (i, j)'s centre is (xs[j], ys[i]), the values of :attr:`centres`."""
+        centres = self.centres
+        return centres[0, :, 0].tolist(), centres[:, 0, 1].tolist()
 
     @cached_property
     def can_hold(self) -> np.ndarray:
@@ -239,10 +240,10 @@ class Scenario:
     @cached_property
     def layout(self) -> Layout:
         """This scenario as :mod:`pytest_drt.geometry`'s scalar checks read it (the obstacle matrix
-        as nested lists): built on the first point or segment test."""
+        as bytes): built on the first point or segment test."""
         space = self.workspace
         (xmin, ymin, xmax, ymax), (bx, by), (rows, cols) = space.bounds, space.cell_size, space.grid
-        return Layout(xmin, ymin, xmax, ymax, bx, by, rows, cols, self.matrix.tolist(), space.centre_rows)
+        return Layout(xmin, ymin, xmax, ymax, bx, by, rows, cols, self.matrix.tobytes(), *space.centre_axes)
 
     def with_seed(self, seed: int) -> Scenario:
         """The same layout with another planner seed (shares the geometry, costs no rebuild)."""
@@ -327,11 +328,11 @@ class Scenario:
     def segment_is_free(self, x1: float, y1: float, x2: float, y2: float, clearance: float = 0.0) -> bool:
         """True when the segment stays in the region and never comes closer than r + clearance to a centre.
 
-        Exact (segment-to-point distance), looking only at the cells the segment's bounding box
-        touches: a circle lies inside its own cell.
+        Exact (segment-to-point distance), looking only at the circles whose centres lie within
+        r + clearance of the segment's bounding box.
         """
         reach2 = self._reach2 if not clearance else geometry.reach2(self._r, clearance)
-        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2, clearance)
+        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2)
 
     def occupancy(self, resolution: float, inflate: float = 0.0) -> Occupancy:
         """A conservative occupancy grid of this scenario for grid planners, at ``resolution``.

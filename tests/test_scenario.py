@@ -377,47 +377,51 @@ def test_the_vectorised_segment_distances_broadcast():
     assert gaps.tolist() == [[16.0, 25.0, 32.0], [9.0, 18.0, 25.0]]
 
 
-def test_first_entered_is_the_first_held_cell_of_the_box_in_row_major_order():
-    rng = np.random.default_rng(3)
-    space = workspace(grid=(12, 12))
+@pytest.mark.parametrize("grid", [(12, 12), (5, 13), (1, 1)])
+def test_first_entered_is_the_first_circle_entered_in_row_major_order(grid):
+    """Of every circle, the first in row-major order that the segment enters, and its squared
+    distance: the cells its box leaves out are cells it does not enter."""
+    rng = np.random.default_rng(grid[0] * 100 + grid[1])
+    space = workspace(grid=grid)
     for _ in range(20):
         scenario = space.scenario(rng.random(space.grid) < 0.6, 1)
-        held, centres = scenario.layout.held, scenario.layout.centres
+        layout = scenario.layout
+        held = [(int(i), int(j)) for i, j in np.argwhere(scenario.matrix)]  # row-major
         for x1, y1, x2, y2 in random_segments(rng, 50).tolist():
-            i_low, i_high = sorted(rng.integers(12, size=2).tolist())
-            j_low, j_high = sorted(rng.integers(12, size=2).tolist())
-            limit = float(rng.choice([space.radius**2, 100.0, 1e4]))
-            box = [(i, j) for i in range(i_low, i_high + 1) for j in range(j_low, j_high + 1) if held[i][j]]
-            gaps = [geometry.segment_gap2(x1, y1, x2, y2, *centres[i][j]) for i, j in box]
-            expected = next(((i, j, gap) for (i, j), gap in zip(box, gaps) if gap < limit), None)
-            found = geometry.first_entered(x1, y1, x2, y2, i_low, i_high, j_low, j_high, held, centres, limit)
-            assert found == expected
+            limit = float(rng.choice([space.radius**2, geometry.reach2(space.radius, 3.0), 100.0, 1e4]))
+            gaps = [geometry.segment_gap2(x1, y1, x2, y2, *space.centres[i, j].tolist()) for i, j in held]
+            expected = next(((i, j, gap) for (i, j), gap in zip(held, gaps) if gap < limit), None)
+            assert geometry.first_entered(x1, y1, x2, y2, layout, limit) == expected
 
 
-def test_the_box_test_passes_over_no_pair_at_the_edge_of_the_reach():
-    """first_entered skips a centre farther than the reach from the segment's box on an axis: for
+@pytest.mark.parametrize("region", [(100, 100), (-5e6, 4.9e6, -5e6 + 90, 4.9e6 + 90), (1e9, 0, 1e9 + 9, 9)])
+def test_the_box_passes_over_no_circle_at_the_edge_of_the_reach(region):
+    """first_entered leaves out a centre outside the segment's box grown by the reach: for
     segments that end at, or run along, the reach within a few roundings, it finds what the
-    distance alone finds (segment_gap2 takes no box test: its reach is infinite)."""
-    space = workspace(grid=(9, 9))
-    scenario = space.scenario(np.ones(space.grid, dtype=bool), 1)
-    held, centres = scenario.layout.held, scenario.layout.centres
+    distance alone finds, in a region at the origin or far from it (map coordinates)."""
+    space = workspace(grid=(9, 9), region=region)
     entered = passed = 0
-    for i, j in [(1, 1), (4, 4), (7, 2)]:
-        cx, cy = centres[i][j]
+    for i, j in [(1, 1), (4, 4), (7, 2), (0, 8)]:
+        matrix = np.zeros(space.grid, dtype=bool)
+        matrix[i, j] = True
+        layout = space.scenario(matrix, 1).layout
+        cx, cy = space.centres[i, j].tolist()
         for limit in (geometry.reach2(space.radius), geometry.reach2(space.radius, 0.3), 2.0):
             reach = math.sqrt(limit)
             for relative in (-1e-12, -4e-16, -2e-16, 0.0, 2e-16, 4e-16, 1e-12):
                 d = reach * (1 + relative)
+                long, short = 5.0 * space.radius / 5, 3.0 * space.radius / 5
                 segments = [
-                    (cx - d - 5.0, cy, cx - d, cy),  # ends at the reach, left of the centre
-                    (cx + d, cy, cx + d + 5.0, cy),  # starts at it, right
-                    (cx, cy + d, cx, cy + d + 5.0),  # above
-                    (cx - 3.0, cy - d, cx + 3.0, cy - d),  # along the reach, below
-                    (cx + d, cy - 3.0, cx + d, cy + 3.0),  # along it, right
+                    (cx - d - long, cy, cx - d, cy),  # ends at the reach, left of the centre
+                    (cx + d, cy, cx + d + long, cy),  # starts at it, right
+                    (cx, cy + d, cx, cy + d + long),  # above
+                    (cx - short, cy - d, cx + short, cy - d),  # along the reach, below
+                    (cx + d, cy - short, cx + d, cy + short),  # along it, right
+                    (cx - d, cy - d, cx - d, cy - d),  # a point at the box's corner
                 ]
                 for x1, y1, x2, y2 in segments:
                     gap2 = geometry.segment_gap2(x1, y1, x2, y2, cx, cy)
-                    found = geometry.first_entered(x1, y1, x2, y2, i, i, j, j, held, centres, limit)
+                    found = geometry.first_entered(x1, y1, x2, y2, layout, limit)
                     assert found == ((i, j, gap2) if gap2 < limit else None)
                     entered += found is not None
                     passed += found is None
@@ -439,7 +443,7 @@ def test_segment_is_free_looks_at_every_circle_it_could_reach(grid):
             inside = all(0 <= v <= 100 for v in (x1, y1, x2, y2))
             clear = all(geometry.segment_gap2(x1, y1, x2, y2, c.x, c.y) >= limit for c in scenario.obstacles)
             assert scenario.segment_is_free(x1, y1, x2, y2, clearance) == (inside and clear)
-            assert geometry.segment_is_free(x1, y1, x2, y2, scenario.layout, limit, clearance) == (inside and clear)
+            assert geometry.segment_is_free(x1, y1, x2, y2, scenario.layout, limit) == (inside and clear)
 
 
 def test_one_touching_tolerance_for_every_check():
