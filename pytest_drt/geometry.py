@@ -143,8 +143,8 @@ def first_entered(
     x1: float, y1: float, x2: float, y2: float, layout: Layout, reach2: float
 ) -> tuple[int, int, float] | None:
     """(row, col, squared distance) of the first circle of ``layout``, in row-major order, that the
-    segment from (x1, y1) to (x2, y2) enters (comes strictly closer than sqrt(reach2), finite, to
-    its centre); None when it enters none.
+    segment from (x1, y1) to (x2, y2) enters (comes strictly closer than sqrt(reach2) to its
+    centre; ``reach2`` finite); None when it enters none.
 
     Only the cells whose centres lie in the segment's bounding box grown by the reach are looked
     at, their rows and columns found by index arithmetic widened by :data:`BOX_MARGIN`: the box
