@@ -228,10 +228,12 @@ def headline(campaign: Data) -> str:
     if len(failures) == 1 or (not campaign["settings"]["explore"] and len(failures) == len(waived) + 1):
         earlier = f" ({plural(len(waived), 'earlier failure')} waived by min_fail_rate)" if waived else ""
         return f"{name} falsified the planner after {plural(campaign['scenarios'], 'scenario')}{earlier}."
+    # without explore, a batch's worse failures may have been waived before this one was shown
+    unwaived = " not waived by min_fail_rate" if waived and not campaign["settings"]["explore"] else ""
     shown = (
         "the worst of each kind is shown"
         if len(reported) > 1
-        else f"the worst {failure['kind']} failure (iteration {failure['iteration']}) is shown"
+        else f"the worst {failure['kind']} failure{unwaived} (iteration {failure['iteration']}) is shown"
     )
     counts = kind_counts(campaign["failure_counts"])
     found = f"found {len(failures)} failing scenarios in {campaign['scenarios']} ({counts})"

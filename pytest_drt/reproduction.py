@@ -60,6 +60,14 @@ class Reproducer:
         shrinker = self._pending[1] if self._pending is not None else None
         return self.shrink_spent + (shrinker.calls if shrinker is not None else 0)
 
+    def reproduce_first(self, records: Sequence[ScenarioRecord]) -> bool:
+        """Reproduce the failures of one batch, the worst first, until one is not waived (the
+        campaign stops there, without ``explore``): True when one was not."""
+        for record in sorted((record for record in records if record.failed), key=_badness):
+            if not self.reproduce(record).waived:
+                return True
+        return False
+
     def reproduce_each_kind(self, history: Sequence[ScenarioRecord]) -> None:
         """Reproduce the worst failure of each failing kind, in the oracle's order. Each kind may
         spend an equal share of what is left of ``shrink_calls``."""

@@ -133,7 +133,8 @@ class Campaign:
     def search(self) -> None:
         """The search: the strategy proposes a batch of layouts (DRT: one, the paper's loop), each is
         planned and judged, the strategy learns from their outcomes. Without ``explore`` it stops at
-        the first failure that is not waived; with it, the worst failure of each kind is reproduced."""
+        the first batch with a failure that is not waived (the worst of the batch's is reproduced);
+        with it, the worst failure of each kind is reproduced."""
         settings = self.settings
         iteration = 0
         while iteration < settings.iterations and not self.control.out_of_time():
@@ -156,10 +157,8 @@ class Campaign:
                 self.search_failures += record.failed
             self.report("search")
             self.strategy.observe(records)
-            if not settings.explore:
-                for record in records:
-                    if record.failed and not self.reproducer.reproduce(record).waived:
-                        return
+            if not settings.explore and self.reproducer.reproduce_first(records):
+                return
         if settings.explore:
             self.reproducer.reproduce_each_kind(self.history)
 

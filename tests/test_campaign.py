@@ -27,6 +27,38 @@ def test_the_campaign_stops_at_the_first_failure():
     assert result.first_failure is result.history[0]
 
 
+def detour(scenario):
+    """Along the lower edge (never a collision), there and back once more for each obstacle."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    back = float(scenario.matrix.sum())
+    return [(x0, y0), (x0, 0.0), (back, 0.0), (x0, 0.0), (x1, 0.0), (x1, y1)]
+
+
+def test_a_batch_with_several_failures_reproduces_its_worst():
+    result = falsify(detour, budget=1, iterations=40, strategy="random", batch=4, seed=5)
+    assert len(result.history) == 4 and len(result.failures) == 4  # the first batch, every scenario failing
+    longest = max(result.history, key=lambda record: record.length)
+    assert longest.iteration != 1  # not the first of the batch: the test tells the two apart
+    assert result.failure is longest and result.reproduction.failure is longest
+    assert f"the worst budget failure (iteration {longest.iteration}) is shown" in failure_message(result)
+
+
+def test_a_batch_whose_worst_failure_is_waived_reproduces_the_next_worst():
+    first_seed = []
+
+    def lost_once(scenario):  # no path for the first seed it sees (quality 0: the worst), else the detour
+        first_seed.append(first_seed[0] if first_seed else scenario.seed)
+        return None if scenario.seed == first_seed[0] else detour(scenario)
+
+    result = falsify(lost_once, budget=1, iterations=40, strategy="random", batch=4, seed=5, min_fail_rate=0.5)
+    (waived,) = result.waived
+    assert waived.failure.kind == "no_path" and waived.failure.iteration == 1
+    longest = max((record for record in result.history if record.length is not None), key=lambda r: r.length)
+    assert result.failure is longest and len(result.history) == 4
+    message = failure_message(result)
+    assert f"the worst budget failure not waived by min_fail_rate (iteration {longest.iteration}) is shown" in message
+
+
 def test_explore_runs_every_iteration_and_keeps_every_failure():
     result = falsify(straight, budget=130, iterations=30, explore=True)
     assert len(result.history) == 30
