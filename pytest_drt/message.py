@@ -230,11 +230,14 @@ def headline(campaign: Data) -> str:
         return f"{name} falsified the planner after {plural(campaign['scenarios'], 'scenario')}{earlier}."
     # without explore, a batch's worse failures may have been waived before this one was shown
     unwaived = " not waived by min_fail_rate" if waived and not campaign["settings"]["explore"] else ""
-    shown = (
-        "the worst of each kind is shown"
-        if len(reported) > 1
-        else f"the worst {failure['kind']} failure{unwaived} (iteration {failure['iteration']}) is shown"
-    )
+    if len(reported) == 1:
+        shown = f"the worst {failure['kind']} failure{unwaived} (iteration {failure['iteration']}) is shown"
+    elif campaign["settings"]["chains"] == 1:
+        shown = "the worst of each kind is shown"
+    elif campaign["settings"]["explore"]:
+        shown = "the worst of each kind in each chain is shown"
+    else:
+        shown = "the worst failure of each chain that failed is shown"
     counts = kind_counts(campaign["failure_counts"])
     found = f"found {len(failures)} failing scenarios in {campaign['scenarios']} ({counts})"
     return f"{name} {found}; {shown}."
