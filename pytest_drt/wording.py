@@ -8,6 +8,8 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any
 
+from .kinds import KIND
+
 ORIGINS = {"drt_example": "drt_example", "database": "saved failure"}
 """How a replayed layout's origin is named."""
 
@@ -128,9 +130,12 @@ FLAKY = "flaky, it failed with its own seed only"
 
 
 def deterministic_text(confirmation: Mapping[str, Any]) -> str:
-    """Why a confirmation stopped after its first batch: every seed gave the same path."""
+    """Why a confirmation stopped after its first batch: every seed gave the same path (or, for a
+    verdict without one, the same verdict)."""
     seeds = confirmation["runs"] + (confirmation["own"] is not None)
-    return f"the same path on {seeds} seeds: the planner does not depend on its seed"
+    kind = confirmation["kind"]
+    same = "the same path" if KIND[kind].has_length else f"the same verdict, {kind},"
+    return f"{same} on {seeds} seeds: the planner does not depend on its seed"
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:

@@ -236,7 +236,10 @@ def wobbling(scenario):
 
 
 def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
-    for planner in no_path_through_the_middle, lambda s: LONG if s.matrix[4, 4] else below(s):
+    for planner, same in (
+        (no_path_through_the_middle, "the same verdict, no_path,"),  # no path to compare: the verdict
+        (lambda s: LONG if s.matrix[4, 4] else below(s), "the same path"),
+    ):
         result = falsify(planner, budget=250)
         confirmation = result.reproduction.confirmation
         layout = result.minimal.record
@@ -245,7 +248,7 @@ def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
         assert confirmation.failures == confirmation.runs == 3 and confirmation.deterministic
         assert confirmation.to_dict()["deterministic"] and not confirmation.flaky
         assert (
-            "confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %): the same path on 4 seeds: "
+            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %): {same} on 4 seeds: "
             "the planner does not depend on its seed" in failure_message(result)
         )
 

@@ -104,7 +104,7 @@ def test_a_failure_shows_why_its_traceback_output_rates_and_regression_line():
     assert '<pre class="log">Traceback (most recent call last):' in block
     assert re.search(r"ValueError: no luck today\s*</pre>", block) and "searching from (0.0, 50.0)" in block
     assert "<th>trials</th><td>error in 2 of 2 trial seeds (100 %, 95 % CI 16-100 %)</td>" in block
-    assert "fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same path on 4 seeds" in block
+    assert "fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same verdict, error, on 4 seeds" in block
     assert f"<code>{html.escape(reproduction['regression'])}</code>" in block
     assert f"<code>{html.escape(RERUN)}</code>" in block
     assert block.count("planner traceback") == 1  # the minimal layout's is the same: shown once
