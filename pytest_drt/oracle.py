@@ -476,12 +476,14 @@ def examine(
     listed = _plain_points(path)
     if listed is not None:  # the usual short answer: read without numpy's checks, the same floats
         points = np.array(listed)
+        verdict = _judge_points(points, scenario, budget, listed)
     else:
-        read, reason = as_points(path)
-        if read is None:
-            return Verdict("invalid", detail=reason), None
-        points = read
-    verdict = _judge_points(points, scenario, budget, listed)
+        with np.errstate(all="ignore"):  # coordinates near float's limits overflow to inf: no warning
+            read, reason = as_points(path)
+            if read is None:
+                return Verdict("invalid", detail=reason), None
+            points = read
+            verdict = _judge_points(points, scenario, budget)
     if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
         verdict = against_optimum(verdict, scenario, budget, ratio)
     return verdict, points
@@ -568,11 +570,15 @@ def _judge_points(
     if listed is None and len(points) <= SMALL_PATH:
         listed = points.tolist()
     if listed is not None:
-        length = math.fsum(map(math.dist, listed, listed[1:]))  # the bits of hypot(x2 - x1, y2 - y1)
+        try:
+            length = math.fsum(map(math.dist, listed, listed[1:]))  # the bits of hypot(x2 - x1, y2 - y1)
+        except OverflowError:  # finite steps whose sum passes float's range (a path far outside)
+            length = math.inf
         steps = None
     else:
         steps = points[1:] - points[:-1]
         length = path_length(points, steps)
+    known = None if length == math.inf else length  # a path far outside the region has no length in floats
     rows: Any = points if listed is None else listed  # the same numbers; Python floats read faster
     tolerance = scenario.workspace.tolerance
     first, last = (listed[0], listed[-1]) if listed is not None else (points[0].tolist(), points[-1].tolist())
@@ -583,11 +589,11 @@ def _judge_points(
             if miss > tolerance:
                 where = "first" if name == "start" else "last"
                 detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
-                return Verdict("endpoints", length, detail)
+                return Verdict("endpoints", known, detail)
     row = _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
-            "bounds", length, f"point {row} {_fmt(rows[row])} lies outside the region {scenario.bounds}", point=row
+            "bounds", known, f"point {row} {_fmt(rows[row])} lies outside the region {scenario.bounds}", point=row
         )
     hit: tuple[int, tuple[int, int], float] | None = None
     if listed is None:

@@ -245,11 +245,23 @@ PATH_STEP = 0.5
 on grids whose cells are smaller than one unit)."""
 
 
+PATH_SAMPLES = 2**16
+"""At most about this many points sampled along a path besides its own: a longer path (a
+planner's thousand laps, or a failure far outside the region) is read clipped to the region,
+its points further apart."""
+
+
 def cells_on_path(workspace: Workspace, path: np.ndarray, step: float = PATH_STEP) -> np.ndarray:
     """The cells (bool, rows x cols) that ``path`` (k, 2) passes through: those of points sampled
-    every ``step`` along it (every point of the polyline included)."""
+    every ``step`` along it (every point of the polyline included; see :data:`PATH_SAMPLES`)."""
     step = min(step, min(workspace.cell_size) / 2)
-    along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    with np.errstate(all="ignore"):  # a failing path's coordinates may be near float's limits
+        along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    if not along[-1] <= step * PATH_SAMPLES:
+        xmin, ymin, xmax, ymax = workspace.bounds
+        path = np.clip(path, (xmin, ymin), (xmax, ymax))
+        along = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        step = max(step, along[-1] / PATH_SAMPLES)
     distances = np.union1d(np.arange(0.0, along[-1], step), along)
     xs, ys = np.interp(distances, along, path[:, 0]), np.interp(distances, along, path[:, 1])
     rows, cols = workspace.grid

@@ -123,6 +123,38 @@ def test_cells_on_path_are_those_a_path_passes_through():
     assert cells_on_path(SPACE, diagonal)[0, 0] and cells_on_path(SPACE, diagonal)[1, 1]
 
 
+def test_cells_on_path_read_a_path_far_outside_or_very_long_clipped_and_in_bounded_memory():
+    import tracemalloc
+
+    far = np.array([[0.0, 50.0], [0.0, 1e308], [100.0, -1e308], [100.0, 50.0]])
+    cells = cells_on_path(SPACE, far)  # as (0, 50) -> (0, 100) -> (100, 0) -> (100, 50), no overflow warning
+    assert cells[4:, 0].all() and cells[:5, 8].all() and cells[4, 4] and cells[8, 0] and cells[0, 8]
+    assert not cells[0, 0] and not cells[8, 8]
+    laps = np.vstack([[(0.0, 50.0)], np.tile([(1.0, 1.0), (99.0, 1.0)], (50_000, 1)), [(100.0, 50.0)]])
+    tracemalloc.start()
+    try:
+        cells = cells_on_path(SPACE, laps)  # 9.8 million units long: 20 million points at half a unit
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 2**20
+    assert cells[0].all() and cells[4, 0] and cells[4, 8] and not cells[5:].any()  # sampled further apart
+
+
+def test_a_guided_campaign_on_paths_far_outside_gives_bounds_verdicts():
+    def far(scenario):
+        (x0, y0), (x1, y1) = scenario.start, scenario.goal
+        return [(x0, y0), (x0, 1e308), (x1, -1e308), (x1, y1)]
+
+    import json
+
+    from pytest_drt.outcome import campaign_data
+
+    result = falsify(far, budget=250, iterations=12, strategy="guided", explore=True)
+    assert {record.kind for record in result.history} == {"bounds"}
+    json.dumps(campaign_data(result), allow_nan=False)  # the report's JSON: no infinite length
+
+
 def test_near_is_chebyshev_distance_one():
     assert (near(cell_mask((4, 4))) == cell_mask(*[(i, j) for i in (3, 4, 5) for j in (3, 4, 5)])).all()
     assert (near(cell_mask((0, 0))) == cell_mask((0, 0), (0, 1), (1, 0), (1, 1))).all()

@@ -98,6 +98,21 @@ def test_bounds():
     assert verdict([(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 50.0)], budget=200).kind == "ok"
 
 
+@pytest.mark.parametrize("points", [4, 200], ids=["short", "long"])
+@pytest.mark.parametrize("form", ["list", "array"])
+def test_a_path_far_outside_is_a_bounds_verdict_without_a_length(points, form):
+    """Coordinates near float's limits: the length overflows (fsum raises, numpy warns, and the
+    suite turns warnings into errors); the verdict stands, with no length."""
+    far = [(0.0, 50.0)] + [(0.0, 1e308), (0.0, -1e308)] * (points // 2 - 1) + [(100.0, 50.0)]
+    path = far if form == "list" else np.array(far)
+    result = verdict(path, MIDDLE)
+    assert result.kind == "bounds" and result.length is None and result.quality == 0.0
+    assert result.detail.startswith("point 1 (0, 1e+308) lies outside the region")
+    first = [(1e308, 0.0), (-1e308, 0.0)] + far[1:]  # the first point is no start either: endpoints
+    ends = verdict(first if form == "list" else np.array(first), MIDDLE)
+    assert ends.kind == "endpoints" and ends.length is None
+
+
 def test_collision_is_exact_not_sampled():
     # the chord's ends are far outside the circle; only its middle dips 1e-6 inside
     y = 50.0 + R - 1e-6

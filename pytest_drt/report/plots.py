@@ -299,6 +299,9 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
     radius = geometry["radius"]
     figure = Figure(figsize=(MAP_WIDTH, MAP_WIDTH * height / width + 1.6))
     axes = figure.add_subplot()
+    axes.set_xlim(xmin - 0.02 * width, xmax + 0.02 * width)
+    axes.set_ylim(ymin - 0.02 * height, ymax + 0.02 * height)
+    axes.set_autoscale_on(False)  # the region, wherever a failing path goes (near float's limits, even)
     axes.add_patch(Rectangle((xmin, ymin), width, height, fill=False, edgecolor="#555555", linewidth=1.2))
     if max(rows, cols) <= GRID_LINES:
         axes.vlines(np.linspace(xmin, xmax, cols + 1)[1:-1], ymin, ymax, colors=GRID_COLOUR, linewidth=0.8, zorder=0)
@@ -386,8 +389,6 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             color=BUDGET_COLOUR,
             pad=22,
         )
-    axes.set_xlim(xmin - 0.02 * width, xmax + 0.02 * width)
-    axes.set_ylim(ymin - 0.02 * height, ymax + 0.02 * height)
     axes.set_aspect("equal")
     cell_axes(axes, geometry)
     axes.legend(

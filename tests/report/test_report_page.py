@@ -203,6 +203,19 @@ def test_a_collision_names_its_segment_and_cell_and_the_map_draws_them():
     assert "segment 0: enters cell (4, 0)" in [text.get_text() for text in axes.get_legend().get_texts()]
 
 
+def test_a_map_shows_the_region_whatever_the_path():
+    settings = make_settings(budget=500.0)
+    workspace = Workspace.from_settings(settings)
+    scenario = workspace.scenario(workspace.matrix([(4, 4)]), 1)
+    path = np.array([settings.start, (0.0, 1e308), (100.0, -1e308), settings.goal])  # near float's limits
+    verdict = judge(path, scenario, 500.0)
+    data = scenario_data(
+        ScenarioRecord(1, scenario.matrix, None, (TrialRecord(1, "returned", 0.0, verdict, path),), verdict, False)
+    )
+    axes = plots.scenario_figure(data, geometry_of(falsify(below, 500, iterations=1)), 500.0).axes[0]
+    assert axes.get_xlim() == pytest.approx((-2.0, 102.0)) and axes.get_ylim() == pytest.approx((-2.0, 102.0))
+
+
 def test_a_thinned_paths_collision_keeps_the_segment_of_the_whole_path():
     settings = make_settings(budget=1000.0)
     workspace = Workspace.from_settings(settings)
