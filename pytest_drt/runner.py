@@ -114,8 +114,14 @@ def check_planner(planner: Any) -> None:
 
 
 def unsendable(trial: Trial, error: Exception) -> Trial:
-    """``trial`` with its answer, which could not be pickled (``error``), replaced by an
-    :class:`Unpicklable` saying so: what a worker process sends back instead."""
+    """``trial`` with its answer, which could not be pickled (``error``), replaced by what a worker
+    process sends back instead: the points the oracle reads of it (an iterable of points that holds
+    a lock, say, is judged as in process), else an :class:`Unpicklable` saying why not."""
+    from .oracle import as_points
+
+    points, _ = as_points(trial.answer)
+    if points is not None:
+        return replace(trial, answer=points)
     text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({error})"
     return replace(trial, answer=Unpicklable(text))
 

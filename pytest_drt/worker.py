@@ -52,6 +52,13 @@ class WorkerStartError(RuntimeError):
     """The worker process could not load the planner."""
 
 
+MAIN_HINT = (
+    " (it, or something it holds, is defined in the script that was run, __main__, which a worker process"
+    " does not run: define it in a module of its own and import it from there)"
+)
+"""Why a planner from ``__main__`` pickles but does not load: pickle names it ``__main__.name``."""
+
+
 def check_picklable(planner: Planner) -> bytes:
     """The pickled planner, or PlannerNotPicklable saying why it cannot be sent to a worker."""
     try:
@@ -119,7 +126,8 @@ class _Worker:
             raise WorkerStartError(f"{describe_exit(code)} while loading the planner:\n{tail}") from None
         if message[0] != "ready":
             self.stop()
-            raise WorkerStartError(f"the worker process could not load the planner:\n{message[1]}")
+            hint = MAIN_HINT if "<module '__main__'" in message[1] else ""
+            raise WorkerStartError(f"the worker process could not load the planner{hint}:\n{message[1]}")
 
     def alive(self) -> bool:
         return self.process.poll() is None

@@ -105,3 +105,21 @@ def notes_and_exits(scenario):
             attempts.write("attempt\n")
         os._exit(0)
     return below(scenario)
+
+
+class LockedPath:
+    """Points that cannot be pickled (the object holds a lock), readable as an iterable."""
+
+    def __init__(self, points):
+        import threading
+
+        self.points, self.lock = points, threading.Lock()
+
+    def __iter__(self):
+        return iter(self.points)
+
+
+def returns_a_locked_path(scenario):
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    straight = scenario.matrix[4, :4].any()  # through row 4: a collision
+    return LockedPath([(x0, y0), (x1, y1)] if straight else [(x0, y0), (x0, 0.0), (x1, 0.0), (x1, y1)])

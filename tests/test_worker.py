@@ -101,6 +101,19 @@ def test_a_planner_that_cannot_be_pickled_is_a_clear_error():
         make_runner(local, make_settings(budget=250, isolate=True))
 
 
+def test_a_planner_from_the_script_that_was_run_is_a_clear_error(monkeypatch):
+    """A function of ``__main__`` pickles by name, and a worker's ``__main__`` has no such name."""
+    from pytest_drt.worker import WorkerStartError
+
+    def from_a_script(scenario):
+        return None
+
+    from_a_script.__module__, from_a_script.__qualname__ = "__main__", "from_a_script"
+    monkeypatch.setattr(sys.modules["__main__"], "from_a_script", from_a_script, raising=False)
+    with pytest.raises(WorkerStartError, match=r"is defined in the script that was run, __main__, which a worker"):
+        falsify(from_a_script, isolate=True, **FAST)
+
+
 def test_a_chatty_planner_keeps_only_its_last_lines():
     for isolate in (False, True):
         result = falsify(faulty.chatters, isolate=isolate, **FAST)
@@ -114,6 +127,13 @@ def test_an_answer_that_cannot_be_sent_back_is_invalid():
     result = falsify(faulty.prints_and_returns_garbage, isolate=True, **FAST)
     assert result.failure.kind == "invalid" and "cannot be sent back" in result.failure.verdict.detail
     assert result.failure.trials[0].output == "hello from the planner"
+
+
+def test_an_answer_that_cannot_be_sent_back_but_reads_as_points_is_judged_as_in_process():
+    local = falsify(faulty.returns_a_locked_path, explore=True, **FAST)
+    isolated = falsify(faulty.returns_a_locked_path, explore=True, isolate=True, **FAST)
+    assert {record.kind for record in local.history} == {"collision", "ok"}
+    assert [r.verdict for r in isolated.history] == [r.verdict for r in local.history]
 
 
 @pytest.mark.parametrize("isolate", [False, True])
