@@ -518,8 +518,21 @@ class Occupancy:
         When every cell is free and each follows the one before it as one of its 8 neighbours,
         every segment stays inside free cells (a diagonal move passes through the shared corner).
         """
-        centres = [self.centre(int(row), int(col)) for row, col in cells]
-        return [self._start_point, *centres, self._goal_point]
+        if isinstance(cells, np.ndarray):
+            if cells.size and (cells.ndim != 2 or cells.shape[1] != 2):
+                raise ValueError(f"cells must be (row, col) pairs, got an array of shape {cells.shape}")
+            pairs: Any = cells.T
+        else:
+            listed = cells if isinstance(cells, (list, tuple)) else list(cells)
+            if listed and set(map(len, listed)) != {2}:
+                raise ValueError("cells must be (row, col) pairs, each of two indices")
+            pairs = tuple(zip(*listed))  # the rows, then the columns: numpy reads two flat lists quickly
+        if not len(pairs):
+            return [self._start_point, self._goal_point]
+        rows, cols = np.asarray(pairs[0]).astype(np.intp), np.asarray(pairs[1]).astype(np.intp)  # int() of each
+        x, y = self._x_edges, self._y_edges
+        xs, ys = (x[cols] + x[cols + 1]) / 2, (y[rows] + y[rows + 1]) / 2  # centre()'s floats, all at once
+        return [self._start_point, *zip(xs.tolist(), ys.tolist()), self._goal_point]
 
     def __repr__(self) -> str:
         ny, nx = self.shape

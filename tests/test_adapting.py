@@ -250,6 +250,26 @@ def test_path_runs_from_the_start_through_cell_centres_to_the_goal():
     assert occupancy.path([]) == [(0.0, 50.0), (100.0, 50.0)]
 
 
+def test_path_gives_each_cell_centre_s_floats_whatever_holds_the_cells():
+    rng = np.random.default_rng(3)
+    scenario = workspace().scenario(rng.random((9, 9)) < 0.4, 1)
+    for resolution in (0.5, 0.37, 3.0):  # 0.37 divides nothing: cells slightly smaller
+        occupancy = scenario.occupancy(resolution)
+        ny, nx = occupancy.shape
+        cells = np.column_stack([rng.integers(0, ny, 50), rng.integers(0, nx, 50)])
+        expected = [scenario.start, *[occupancy.centre(int(r), int(c)) for r, c in cells], scenario.goal]
+        listed = [tuple(cell) for cell in cells.tolist()]
+        ends = [scenario.start, scenario.goal]
+        forms = [cells, cells.astype(np.int32), cells + 0.5, listed, (cell for cell in listed)]  # + 0.5: int() of each
+        for form, wanted in [*((form, expected) for form in forms), (np.empty((0, 2)), ends), ([], ends)]:
+            path = occupancy.path(form)
+            assert path == wanted and all(type(point) is tuple and type(point[0]) is float for point in path)
+    with pytest.raises(ValueError, match=r"cells must be \(row, col\) pairs"):
+        occupancy.path([(1, 2, 3)])
+    with pytest.raises(ValueError, match=r"cells must be \(row, col\) pairs, got an array of shape \(4,\)"):
+        occupancy.path(np.arange(4))
+
+
 @pytest.mark.parametrize(
     ("arguments", "message"),
     [
