@@ -55,8 +55,8 @@ and each arc as the tangent lines of that slightly larger circle at angles at mo
 apart (polygon vertices on a circle of radius R' / cos(step / 2)), so each chord touches the
 circle or passes outside it. The tangency angles include every multiple of 90 degrees an arc passes, so the
 drawn arc stays in the arc's bounding box, that is in the region (points are finally clipped to
-the region, which moves them by rounding only). Its length is a little above :attr:`length`
-(about 3e-5 of the arcs' length, plus the margin).
+the region, which moves them by rounding only). Its length is a little above :attr:`length`:
+by at most tan(ARC_STEP / 2) / (ARC_STEP / 2) - 1 = 2.54e-5 of the arcs' length, plus the margin.
 
 Results are cached per layout (workspace, obstacle cells, robot radius) by an LRU cache of
 ``CACHE_SIZE`` entries. Time and memory grow with the number of pairs of circles (four candidate
@@ -135,8 +135,8 @@ class ShortestPath:
     """The exact geodesic length: tangent segments plus arcs along the inflated circles."""
     points: tuple[Point, ...]
     """A polyline from start to goal that keeps out of every inflated circle (arcs drawn as
-    chords outside them); its length is at least :attr:`length` and exceeds it by about 3e-5 of
-    the arcs' length."""
+    chords outside them); its length is at least :attr:`length` and exceeds it by at most 2.54e-5
+    of the arcs' length."""
 
 
 def shortest_path(scenario: Scenario, robot_radius: float = 0.0) -> ShortestPath | None:

@@ -524,10 +524,14 @@ def _g(value: float) -> str:
     return f"{value:g}"
 
 
-RATIO_TOLERANCE = 1e-5
+RATIO_TOLERANCE = 3e-5
 """A path within this relative amount above ``ratio`` x optimum is not ``suboptimal``: the optimum
-is exact up to floating point, and ``scenario.shortest_path().points``, drawn outside its arcs, is
-about 1e-6 longer, so with ``ratio=1`` the optimum's own polyline passes."""
+is exact up to floating point, and ``scenario.shortest_path().points`` draws each arc as a
+polygon about a circle a hair larger, at most :data:`~pytest_drt.optimal.ARC_STEP` (1 degree) a
+side, so it is longer by at most tan(step / 2) / (step / 2) - 1 = 2.54e-5 of its arcs' length
+(about 1e-6 of the whole on the default grid, where arcs are short; up to 2.5e-5 where arcs make
+most of the path, a 2 x 2 grid of circles of radius 22.5). With ``ratio=1`` the optimum's own
+polyline passes on every grid."""
 
 
 def against_optimum(verdict: Verdict, scenario: Scenario, budget: float, ratio: float | None) -> Verdict:

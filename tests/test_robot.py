@@ -207,6 +207,31 @@ def test_unsolvable_layouts_are_counted_in_the_data_the_summary_and_the_page():
     assert f"{count} layouts, for a robot of radius 3" in render(page_data)
 
 
+def test_the_optimums_own_points_meet_ratio_1_where_arcs_make_most_of_the_path():
+    """Big circles (a 2 x 2 grid: radius 22.5) and a disc robot: the drawn arcs' polygons add up
+    to 2.54e-5 of the path, which RATIO_TOLERANCE covers (it did not at 1e-5)."""
+    from pytest_drt.optimal import ARC_STEP
+    from pytest_drt.oracle import RATIO_TOLERANCE
+
+    assert RATIO_TOLERANCE > math.tan(ARC_STEP / 2) / (ARC_STEP / 2) - 1 + 1e-8  # the polygons' excess, and margin
+    rng = np.random.default_rng(4)
+    worst = 0.0
+    for _ in range(60):
+        grid = (int(rng.integers(2, 5)), int(rng.integers(2, 5)))
+        start, goal = (0.0, float(rng.uniform(0, 100))), (100.0, float(rng.uniform(0, 100)))
+        space = Workspace.from_settings(
+            make_settings(budget=1e9, grid=grid, robot_radius=float(rng.uniform(0, 2)), start=start, goal=goal)
+        )
+        scenario = space.scenario(rng.random(grid) < 0.5, 1)
+        best = scenario.shortest_path()
+        if best is None:
+            continue
+        assert judge(best.points, scenario, math.inf, ratio=1.0).kind == "ok", (grid, start, goal, scenario.cells)
+        drawn = sum(math.dist(a, b) for a, b in zip(best.points, best.points[1:]))
+        worst = max(worst, drawn / best.length - 1)
+    assert 1e-5 < worst < RATIO_TOLERANCE  # such layouts were among them
+
+
 def test_the_optimums_own_points_meet_ratio_1_and_a_ratio_message_names_the_bound():
     from pytest_drt import failure_message
 
