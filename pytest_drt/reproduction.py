@@ -60,7 +60,7 @@ class Reproducer:
         shrinker = self._pending[1] if self._pending is not None else None
         return self.shrink_spent + (shrinker.calls if shrinker is not None else 0)
 
-    def reproduce_first(self, records: Sequence[ScenarioRecord]) -> bool:
+    def reproduce_worst_first(self, records: Sequence[ScenarioRecord]) -> bool:
         """Reproduce the failures of one batch, the worst first, until one is not waived (the
         campaign stops there, without ``explore``): True when one was not."""
         for record in sorted((record for record in records if record.failed), key=_badness):

@@ -119,7 +119,8 @@ def unsendable(trial: Trial, error: Exception) -> Trial:
     a lock, say, is judged as in process), else an :class:`Unpicklable` saying why not."""
     from .oracle import as_points
 
-    points, _ = as_points(trial.answer)
+    with np.errstate(all="ignore"):  # as the oracle reads it: huge numbers overflow without a warning
+        points, _ = as_points(trial.answer)
     if points is not None:
         return replace(trial, answer=points)
     text = f"an answer of type {type(trial.answer).__name__} that cannot be sent back ({error})"

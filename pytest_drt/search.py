@@ -157,7 +157,7 @@ class Campaign:
                 self.search_failures += record.failed
             self.report("search")
             self.strategy.observe(records)
-            if not settings.explore and self.reproducer.reproduce_first(records):
+            if not settings.explore and self.reproducer.reproduce_worst_first(records):
                 return
         if settings.explore:
             self.reproducer.reproduce_each_kind(self.history)

@@ -134,7 +134,8 @@ def deterministic_text(confirmation: Mapping[str, Any]) -> str:
     verdict without one, the same verdict)."""
     seeds = confirmation["runs"] + (confirmation["own"] is not None)
     kind = confirmation["kind"]
-    same = "the same path" if KIND[kind].has_length else f"the same verdict, {kind},"
+    pathless = kind in KIND and not KIND[kind].has_length
+    same = f"the same verdict, {kind}," if pathless else "the same path"
     return f"{same} on {seeds} seeds: the planner does not depend on its seed"
 
 
