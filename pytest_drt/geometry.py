@@ -114,7 +114,8 @@ def cell_indices(values: np.ndarray, low: float, size: float, count: int) -> np.
     lower (never further apart: one). Either is safe for the box scans (module docstring); numpy's
     ``floor_divide``, which agrees with ``//``, costs three times as much on the oracle's long paths.
     """
-    indices: np.ndarray = np.clip(np.floor((values - low) / size), 0, count - 1).astype(np.intp)
+    quotients = np.floor((values - low) / size)
+    indices: np.ndarray = np.minimum(np.maximum(quotients, 0), count - 1).astype(np.intp)  # np.clip's, for less
     return indices
 
 

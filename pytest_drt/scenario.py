@@ -399,7 +399,7 @@ def _window(centres: np.ndarray, origin: float, size: float, count: int, reach: 
     the window holds every cell within ``reach`` of the coordinate (one cell of slack each side)."""
     width = min(count, math.ceil(2 * reach / size) + 4)
     first = geometry.cell_indices(centres - reach, origin, size, count) - 1
-    return np.clip(first, 0, count - width), width
+    return np.minimum(np.maximum(first, 0), count - width), width  # np.clip's numbers, for less
 
 
 def _blocked(
