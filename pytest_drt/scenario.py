@@ -347,10 +347,10 @@ class Scenario:
         centre, and a straight move between the centres of two free cells that share an edge or a
         corner stays inside them. ``inflate`` (>= 0) is the robot's radius, or a safety margin.
 
-        Vectorised over the fine cells of each obstacle's bounding box: milliseconds at resolution
-        0.5 on the default 100 x 100 region. Raises ValueError for a resolution that is not a
-        finite number > 0 or that gives more than 10^8 cells, or an inflate that is not a finite
-        number >= 0.
+        The fine cells each circle blocks are worked out once per grid (see :func:`_stamps`), so a
+        campaign's grids cost about 0.1 ms each at resolution 0.5 on the default 100 x 100 region.
+        Raises ValueError for a resolution that is not a finite number > 0 or that gives more than
+        10^8 cells, or an inflate that is not a finite number >= 0.
         """
         if isinstance(resolution, bool) or not isinstance(resolution, Real) or not 0 < resolution < math.inf:
             raise ValueError(
@@ -370,8 +370,16 @@ class Scenario:
             )
         x_edges = _edges(xmin, xmax, counts[0])
         y_edges = _edges(ymin, ymax, counts[1])
-        centres = self.workspace.centres[self.matrix]
-        blocked = _blocked(x_edges, y_edges, centres, self._r, float(inflate))
+        stamps = _stamps(self.workspace, counts[0], counts[1], float(inflate))
+        if stamps is None:
+            blocked = _blocked(x_edges, y_edges, self.workspace.centres[self.matrix], self._r, float(inflate))
+        else:  # the fine cells each circle blocks, worked out once for the grid: the same cells
+            indices, offsets = stamps
+            held = np.flatnonzero(self.matrix).tolist()
+            blocked = np.zeros(counts[0] * counts[1], dtype=bool)
+            if held:
+                blocked[np.concatenate([indices[offsets[k] : offsets[k + 1]] for k in held])] = True
+            blocked = blocked.reshape(counts[1], counts[0])
         return Occupancy(blocked, x_edges, y_edges, float(inflate), self.start, self.goal)
 
     def __repr__(self) -> str:
@@ -385,6 +393,33 @@ def _edges(low: float, high: float, count: int) -> np.ndarray:
     edges[-1] = high
     clipped: np.ndarray = np.minimum(edges, high)
     return clipped
+
+
+STAMP_CELLS = 1 << 20
+"""At most this many (circle, blocked fine cell) pairs are kept per grid by :func:`_stamps` (8 MB);
+a finer grid computes its blocked cells per scenario instead."""
+
+
+@functools.lru_cache(maxsize=4)
+def _stamps(workspace: Workspace, nx: int, ny: int, inflate: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """For the fine grid of nx x ny cells over ``workspace``'s region: the flat indices of the fine
+    cells each cell's circle blocks, by circle (``indices[offsets[k] : offsets[k + 1]]`` for cell
+    k = i * cols + j), the cells :func:`_blocked` finds; None when the windows of every circle hold
+    more than :data:`STAMP_CELLS` fine cells. A campaign's scenarios share a workspace and a
+    planner its resolution, so each occupancy grid is then one scatter of its circles' cells."""
+    xmin, ymin, xmax, ymax = workspace.bounds
+    x_edges, y_edges = _edges(xmin, xmax, nx), _edges(ymin, ymax, ny)
+    centres = workspace.centres.reshape(-1, 2)
+    radius = workspace.radius
+    x_first, width, y_first, height = _windows(x_edges, y_edges, centres, radius + inflate)
+    if len(centres) * width * height > STAMP_CELLS:
+        return None
+    near, rows, cols = _near(x_edges, y_edges, centres, x_first, y_first, width, height, radius, inflate)
+    which, row, col = np.nonzero(near)  # by circle, then row-major in its window
+    indices = rows[which, row] * nx + cols[which, col]
+    offsets = np.zeros(len(centres) + 1, dtype=np.intp)
+    offsets[1:] = np.cumsum(np.bincount(which, minlength=len(centres)))
+    return indices, offsets
 
 
 _CHUNK = 1 << 20
@@ -402,6 +437,39 @@ def _window(centres: np.ndarray, origin: float, size: float, count: int, reach: 
     return np.minimum(np.maximum(first, 0), count - width), width  # np.clip's numbers, for less
 
 
+def _windows(
+    x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, reach: float
+) -> tuple[np.ndarray, int, np.ndarray, int]:
+    """Each centre's window of fine cells (:func:`_window`) along x, its width, along y, its height."""
+    nx, ny = len(x_edges) - 1, len(y_edges) - 1
+    x_first, width = _window(centres[:, 0], x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
+    y_first, height = _window(centres[:, 1], y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
+    return x_first, width, y_first, height
+
+
+def _near(
+    x_edges: np.ndarray,
+    y_edges: np.ndarray,
+    centres: np.ndarray,
+    x_first: np.ndarray,
+    y_first: np.ndarray,
+    width: int,
+    height: int,
+    radius: float,
+    inflate: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bool (k, height, width): which fine cells of each centre's window the circle blocks (see
+    :func:`_blocked`), with the windows' rows (k, height) and columns (k, width)."""
+    cx = centres[:, 0, None]
+    cy = centres[:, 1, None]
+    cols = x_first[:, None] + np.arange(width)  # (k, width)
+    rows = y_first[:, None] + np.arange(height)  # (k, height)
+    gx = np.maximum(np.maximum(x_edges[cols] - cx, cx - x_edges[cols + 1]), 0.0)
+    gy = np.maximum(np.maximum(y_edges[rows] - cy, cy - y_edges[rows + 1]), 0.0)
+    near = (gy * gy)[:, :, None] + (gx * gx)[:, None, :] <= geometry.blocking_reach2(radius, inflate)
+    return near, rows, cols
+
+
 def _blocked(
     x_edges: np.ndarray, y_edges: np.ndarray, centres: np.ndarray, radius: float, inflate: float
 ) -> np.ndarray:
@@ -416,20 +484,13 @@ def _blocked(
     blocked = np.zeros((ny, nx), dtype=bool)
     if len(centres) == 0:
         return blocked
-    reach = radius + inflate
-    x_first, width = _window(centres[:, 0], x_edges[0], (x_edges[-1] - x_edges[0]) / nx, nx, reach)
-    y_first, height = _window(centres[:, 1], y_edges[0], (y_edges[-1] - y_edges[0]) / ny, ny, reach)
-    reach2 = geometry.blocking_reach2(radius, inflate)
+    x_first, width, y_first, height = _windows(x_edges, y_edges, centres, radius + inflate)
     step = max(1, _CHUNK // (width * height))
     for begin in range(0, len(centres), step):
         part = slice(begin, begin + step)
-        cx = centres[part, 0, None]
-        cy = centres[part, 1, None]
-        cols = x_first[part, None] + np.arange(width)  # (k, width)
-        rows = y_first[part, None] + np.arange(height)  # (k, height)
-        gx = np.maximum(np.maximum(x_edges[cols] - cx, cx - x_edges[cols + 1]), 0.0)
-        gy = np.maximum(np.maximum(y_edges[rows] - cy, cy - y_edges[rows + 1]), 0.0)
-        near = (gy * gy)[:, :, None] + (gx * gx)[:, None, :] <= reach2  # (k, height, width)
+        near, rows, cols = _near(
+            x_edges, y_edges, centres[part], x_first[part], y_first[part], width, height, radius, inflate
+        )
         if width * height <= _SMALL_WINDOW:  # many small windows: one scatter
             which, row, col = np.nonzero(near)
             blocked[rows[which, row], cols[which, col]] = True

@@ -134,6 +134,41 @@ def test_the_windowed_grid_equals_every_cell_against_every_centre(case):
     assert np.array_equal(occupancy.blocked, brute_force_blocked(scenario, occupancy, scenario.radius + inflate))
 
 
+@settings(max_examples=100, deadline=None)
+@given(case=layouts())
+def test_the_grid_from_each_circle_s_cells_worked_out_once_equals_the_one_worked_out_per_scenario(case):
+    from pytest_drt import scenario as scenario_module
+
+    scenario, resolution, inflate = case
+    once = scenario.occupancy(resolution, inflate)
+    stamps = scenario_module._stamps(scenario.workspace, once.shape[1], once.shape[0], float(inflate))
+    x_edges, y_edges = once._x_edges, once._y_edges
+    each = scenario_module._blocked(
+        x_edges, y_edges, scenario.workspace.centres[scenario.matrix], scenario.radius, inflate
+    )
+    assert np.array_equal(once.blocked, each)
+    if stamps is not None:  # and per circle: the cells its stamp names are those it blocks alone
+        indices, offsets = stamps
+        k = int(np.flatnonzero(scenario.workspace.can_hold)[0]) if scenario.workspace.can_hold.any() else 0
+        alone = scenario_module._blocked(
+            x_edges, y_edges, scenario.workspace.centres.reshape(-1, 2)[k : k + 1], scenario.radius, inflate
+        )
+        assert sorted(indices[offsets[k] : offsets[k + 1]].tolist()) == np.flatnonzero(alone).tolist()
+
+
+def test_the_default_grid_takes_its_circles_cells_worked_out_once_and_a_finer_one_does_not(monkeypatch):
+    from pytest_drt import scenario as scenario_module
+
+    scenario = workspace().scenario(np.random.default_rng(8).random((9, 9)) < 0.5, 1)
+    assert scenario_module._stamps(scenario.workspace, 200, 200, 0.0) is not None  # resolution 0.5
+    assert scenario_module._stamps(scenario.workspace, 2000, 2000, 0.0) is None  # 0.05: 81 windows of 224 x 224
+    quick = scenario.occupancy(0.5, 0.25)
+    monkeypatch.setattr(scenario_module, "STAMP_CELLS", 0)
+    scenario_module._stamps.cache_clear()
+    assert np.array_equal(scenario.occupancy(0.5, 0.25).blocked, quick.blocked)
+    scenario_module._stamps.cache_clear()
+
+
 @settings(max_examples=200, deadline=None)
 @given(case=layouts(), data=st.data())
 def test_a_move_between_free_neighbours_stays_free(case, data):
