@@ -340,7 +340,8 @@ class Drawer:
     def _plain(self, name: str, scenario: dict[str, Any], note: str = "") -> str:
         title = _scenario_title(name, scenario)
         caption = title + (f" ({note})" if note else "")
-        return _figure(plots.scenario_plot(scenario, self.campaign["geometry"], self.budget), caption, caption)
+        robot = self.campaign["settings"]["robot_radius"]
+        return _figure(plots.scenario_plot(scenario, self.campaign["geometry"], self.budget, robot), caption, caption)
 
 
 def same_layout(first: dict[str, Any], second: dict[str, Any]) -> bool:

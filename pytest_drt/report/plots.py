@@ -279,16 +279,22 @@ def endpoints(axes: Any, geometry: dict[str, Any], size: float = 1.0) -> list[An
     return [start, goal]
 
 
-def scenario_plot(scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None) -> str:
+def scenario_plot(
+    scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None, robot_radius: float = 0.0
+) -> str:
     """:func:`scenario_figure` as a data URI (dense obstacles at :data:`MAP_RASTER_DPI`)."""
-    return data_uri(scenario_figure(scenario, geometry, budget), MAP_RASTER_DPI)
+    return data_uri(scenario_figure(scenario, geometry, budget, robot_radius), MAP_RASTER_DPI)
 
 
-def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None) -> Figure:
+def scenario_figure(
+    scenario: dict[str, Any], geometry: dict[str, Any], budget: float | None = None, robot_radius: float = 0.0
+) -> Figure:
     """The paper's Fig. 2(c), readable against the regression line: the cell grid, each row and
     column labelled with its index (row 0 at the bottom, as in the matrix), circles, start, goal,
     the planner's path and a legend; a collision's segment and the circle it enters in a colour of
-    their own; a budget failure's length, budget and straight-line distance written on the map."""
+    their own; a budget failure's length, budget and straight-line distance written on the map.
+    For a disc robot (``robot_radius`` > 0) each circle's reach, r + the robot's radius, is
+    dashed around it, and a collision's circle is drawn at that reach, the one the path entered."""
     from matplotlib.collections import EllipseCollection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Rectangle
@@ -327,6 +333,22 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
         )
         circles.set_rasterized(dense)
         axes.add_collection(circles)
+        if robot_radius > 0:  # where the robot's centre may not go
+            reach = EllipseCollection(
+                2 * (radius + robot_radius),
+                2 * (radius + robot_radius),
+                0.0,
+                units="xy",
+                offsets=centres,
+                offset_transform=axes.transData,
+                facecolors="none",
+                edgecolors=OBSTACLE_EDGE,
+                linewidths=0.8,
+                linestyles="--",
+                zorder=2,
+            )
+            reach.set_rasterized(dense)
+            axes.add_collection(reach)
     handles.append(
         Line2D(
             [],
@@ -339,6 +361,17 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             label=f"obstacle ({len(cells)})",
         )
     )
+    if robot_radius > 0 and len(cells):
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=OBSTACLE_EDGE,
+                linewidth=0.8,
+                linestyle="--",
+                label=f"obstacle + robot radius {robot_radius:g}",
+            )
+        )
     path = scenario["path"]
     if path:
         xs, ys = zip(*path)
@@ -368,7 +401,8 @@ def scenario_figure(scenario: dict[str, Any], geometry: dict[str, Any], budget: 
             label=f"segment {collision['segment']}: enters cell ({i}, {j})",
         )
         centre = (xmin + (j + 0.5) * width / cols, ymin + (i + 0.5) * height / rows)
-        axes.add_patch(Circle(centre, radius, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=3.0, zorder=5))
+        entered = radius + robot_radius  # the reach the segment came inside
+        axes.add_patch(Circle(centre, entered, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=3.0, zorder=5))
         handles.append(hit)
     length = scenario["length"]
     if scenario["kind"] == "budget" and length is not None and budget is not None:

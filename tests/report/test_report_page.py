@@ -216,6 +216,22 @@ def test_a_map_shows_the_region_whatever_the_path():
     assert axes.get_xlim() == pytest.approx((-2.0, 102.0)) and axes.get_ylim() == pytest.approx((-2.0, 102.0))
 
 
+def test_a_disc_robot_s_map_dashes_each_reach_and_rings_the_reach_its_collision_entered():
+    result = falsify(straight, 130, iterations=1, confirm=0, shrink=False, robot_radius=1.5)
+    campaign = campaign_data(result)
+    failure, robot = campaign["failure"], campaign["settings"]["robot_radius"]
+    axes = plots.scenario_figure(failure, campaign["geometry"], 130.0, robot).axes[0]
+    radius = campaign["geometry"]["radius"]
+    circles, reach = axes.collections[2:]
+    assert len(reach.get_offsets()) == len(circles.get_offsets()) == len(failure["obstacles"])
+    assert reach.get_linestyle()[0][1] is not None  # dashed
+    (ring,) = [patch for patch in axes.patches if patch.get_edgecolor()[:3] == (216 / 255, 27 / 255, 96 / 255)]
+    assert ring.get_radius() == pytest.approx(radius + 1.5)  # the reach the segment entered, not r
+    assert "obstacle + robot radius 1.5" in [text.get_text() for text in axes.get_legend().get_texts()]
+    point = plots.scenario_figure(failure, campaign["geometry"], 130.0).axes[0]  # a point robot's map: as before
+    assert len(point.collections[2:]) == 1
+
+
 def test_a_thinned_paths_collision_keeps_the_segment_of_the_whole_path():
     settings = make_settings(budget=1000.0)
     workspace = Workspace.from_settings(settings)
