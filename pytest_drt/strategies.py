@@ -94,17 +94,39 @@ class SearchStrategy:
 class Completed(SearchStrategy):
     """A registered strategy's object that has only ``propose()`` and ``observe(outcomes)``, as a
     full :class:`Strategy` (no profile, nothing to close). Its matrices are read as bool, with the
-    cells that cannot hold an obstacle (at the start and the goal) left free."""
+    cells that cannot hold an obstacle (at the start and the goal) left free; anything but a list
+    of rows x cols matrices of True/False (or 0/1) is an error naming the strategy."""
 
-    def __init__(self, inner: Any, workspace: Workspace) -> None:
+    def __init__(self, inner: Any, workspace: Workspace, name: str = "") -> None:
         self.inner = inner
         self.can_hold = workspace.can_hold
+        self.name = name
 
     def propose(self) -> list[np.ndarray]:
-        return [np.asarray(matrix, dtype=bool) & self.can_hold for matrix in self.inner.propose()]
+        proposed = self.inner.propose()
+        where = f"strategy {self.name!r}: propose() must return a list of obstacle matrices"
+        if isinstance(proposed, np.ndarray) and proposed.ndim != 3 or isinstance(proposed, (str, bytes, dict)):
+            raise TypeError(f"{where} (bool arrays of the grid's shape), got {_described(proposed)}")
+        matrices = []
+        for matrix in proposed:
+            array = np.asarray(matrix)
+            if array.shape != self.can_hold.shape:
+                rows, cols = self.can_hold.shape
+                raise ValueError(f"{where} of {rows} x {cols} cells, got one of shape {array.shape}")
+            if array.dtype != bool and not np.isin(array, (0, 1)).all():
+                raise ValueError(f"{where} of True/False (or 0/1) values, got {_described(array)}")
+            matrices.append(array.astype(bool) & self.can_hold)
+        return matrices
 
     def observe(self, outcomes: Sequence[ScenarioRecord]) -> None:
         self.inner.observe(outcomes)
+
+
+def _described(value: Any) -> str:
+    """A strategy's answer in a few words: its type, and an array's shape and dtype."""
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} and dtype {value.dtype}"
+    return type(value).__name__
 
 
 def sign(value: float) -> int:
@@ -474,4 +496,4 @@ def make_strategy(settings: Settings) -> Strategy:
             f"the factory of strategy {settings.strategy!r} returned {built!r}, which has no propose() and "
             "observe(outcomes)"
         )
-    return Completed(built, Workspace.from_settings(settings))
+    return Completed(built, Workspace.from_settings(settings), settings.strategy)

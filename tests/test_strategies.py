@@ -222,6 +222,64 @@ def test_an_unknown_strategy_lists_the_registered_ones(greedy):
         make_settings(budget=1, strategy="hill")
 
 
+@pytest.mark.parametrize(
+    "answer, error, message",
+    [
+        (lambda grid: [np.zeros((8, 8), dtype=bool)], ValueError, r"of 9 x 9 cells, got one of shape \(8, 8\)"),
+        (lambda grid: [np.full(grid, 0.7)], ValueError, r"of True/False \(or 0/1\) values, got an array of shape"),
+        (lambda grid: np.zeros(grid, dtype=bool), TypeError, r"got an array of shape \(9, 9\) and dtype bool"),
+        (lambda grid: "matrix", TypeError, "got str"),
+    ],
+    ids=["shape", "probabilities", "one matrix, not a list", "a string"],
+)
+def test_a_registered_strategy_s_bad_proposals_are_errors_naming_it(answer, error, message):
+    from pytest_drt import falsify, register_strategy
+    from pytest_drt.strategy_registry import unregister_strategy
+
+    class Proposes:
+        def __init__(self, settings, rng):
+            self.grid = settings.grid
+
+        def propose(self):
+            return answer(self.grid)
+
+        def observe(self, outcomes):
+            pass
+
+    register_strategy("proposes", Proposes)
+    try:
+        with pytest.raises(error, match=r"strategy 'proposes': propose\(\) must return a list of obstacle matrices"):
+            falsify(counted_detour, budget=1e9, strategy="proposes", iterations=2)
+        with pytest.raises(error, match=message):
+            falsify(counted_detour, budget=1e9, strategy="proposes", iterations=2)
+    finally:
+        unregister_strategy("proposes")
+
+
+def test_a_registered_strategy_may_propose_0_1_integers_and_a_stack_of_matrices():
+    from pytest_drt import falsify, register_strategy
+    from pytest_drt.strategy_registry import unregister_strategy
+
+    class Stacked:
+        def __init__(self, settings, rng):
+            self.grid = settings.grid
+
+        def propose(self):
+            stack = np.zeros((2, *self.grid), dtype=np.int64)
+            stack[1, 4, 4] = 1
+            return stack
+
+        def observe(self, outcomes):
+            pass
+
+    register_strategy("stacked", Stacked)
+    try:
+        result = falsify(counted_detour, budget=1e9, strategy="stacked", iterations=4)
+    finally:
+        unregister_strategy("stacked")
+    assert [record.obstacle_count for record in result.history] == [0, 1, 0, 1]
+
+
 def test_register_strategy_refuses_bad_entries(greedy):
     from pytest_drt import register_strategy
 
