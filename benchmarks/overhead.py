@@ -13,6 +13,9 @@
    scenario (draw C from X, the path's length, eq. (1)), target at most 3.5 x; and the same path
    split into 250 points, as a list of tuples and as an array, target at most 2 x the 4-point
    scenario.
+5. The engine's share of a real grid planner's campaign (when libtcod is installed,
+   ``pip install tcod``): libtcod's A* on ``scenario.occupancy(0.5)``, its cells through
+   ``Occupancy.path`` (about 210 points), 300 scenarios, best of 3.
 """
 
 import statistics
@@ -150,11 +153,44 @@ def targets() -> None:
         print(f"   {name + ':':<40}{seconds * 1e6:6.1f} us  {verdict}")
 
 
+def tcod_astar(scenario):
+    """libtcod's A* as a user adapts it: its 8-connected grid search on the free fine cells."""
+    import tcod
+
+    grid = scenario.occupancy(0.5)
+    cells = tcod.path.AStar(grid.free.astype(np.int8), diagonal=1.41).get_path(*grid.start, *grid.goal)
+    if not cells and grid.start != grid.goal:
+        return None
+    return grid.path([grid.start, *cells])
+
+
+def grid_planner_share() -> None:
+    try:
+        import tcod  # noqa: F401
+    except ImportError:
+        print("5. the engine's share with libtcod's A*: skipped (pip install tcod)")
+        return
+    best = None
+    for _ in range(3):
+        started = time.process_time()
+        result = falsify(tcod_astar, budget=1e9, iterations=300, explore=True, shrink=False, confirm=0, seed=1)
+        cpu = (time.process_time() - started) / len(result.history)
+        planner = result.planner_seconds / len(result.history)
+        if best is None or cpu - planner < best[0] - best[1]:
+            best = cpu, planner
+    cpu, planner = best
+    print(
+        f"5. libtcod's A* on occupancy(0.5): {cpu * 1e3:.2f} ms CPU per scenario, the planner's call "
+        f"{planner * 1e3:.2f} ms, the engine {(cpu - planner) * 1e6:.0f} us ({(cpu - planner) / cpu:.0%})"
+    )
+
+
 def main() -> None:
     per_scenario()
     memory()
     adapter()
     targets()
+    grid_planner_share()
 
 
 if __name__ == "__main__":
