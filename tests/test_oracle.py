@@ -7,6 +7,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pytest_drt import Verdict, Workspace, judge, make_settings, oracle
 from pytest_drt.oracle import VERDICT_KINDS, as_points, examine, first_collision, path_length
@@ -111,6 +113,40 @@ def test_a_path_far_outside_is_a_bounds_verdict_without_a_length(points, form):
     first = [(1e308, 0.0), (-1e308, 0.0)] + far[1:]  # the first point is no start either: endpoints
     ends = verdict(first if form == "list" else np.array(first), MIDDLE)
     assert ends.kind == "endpoints" and ends.length is None
+
+
+COORDINATES = st.one_of(
+    st.floats(-120.0, 220.0),  # in the region, or near it
+    st.floats(allow_nan=True, allow_infinity=True),  # anything a float holds, 1e308 included
+    st.integers(-(2**70), 2**70),
+    st.sampled_from([0, 50, 100, 0.0, 50.0, 100.0]),
+)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    middle=st.lists(st.tuples(COORDINATES, COORDINATES), max_size=12),
+    ends=st.booleans(),
+    repeat=st.sampled_from([1, 8]),  # 8: past SMALL_PATH, numpy's route
+    form=st.sampled_from(["list", "array", "lists"]),
+    layout=st.sampled_from(["empty", "middle"]),
+)
+def test_any_answer_of_numbers_gets_a_verdict_without_a_warning(middle, ends, repeat, form, layout):
+    """Whatever numbers a planner returns, the oracle gives a verdict (the suite turns any numpy
+    warning into an error), and its length is finite or None."""
+    points = list(middle) * repeat
+    if ends:
+        points = [(0.0, 50.0), *points, (100.0, 50.0)]
+    answer = points if form == "list" else [list(p) for p in points] if form == "lists" else None
+    if form == "array":
+        try:
+            answer = np.array(points, dtype=float) if points else np.empty((0, 2))
+        except OverflowError:  # an int past float's range: numpy refuses the array itself
+            answer = points
+    result = verdict(answer, EMPTY if layout == "empty" else MIDDLE, budget=1e6)
+    assert result.kind in VERDICT_KINDS
+    assert result.length is None or (math.isfinite(result.length) and result.length >= 0)
+    assert math.isfinite(result.quality) or result.length == 0
 
 
 def test_collision_is_exact_not_sampled():
