@@ -19,6 +19,15 @@ def straight(scenario):
     return [scenario.start, scenario.goal]
 
 
+def counted_detour(scenario):
+    """Along the lower edge, with a back-and-forth of length 2 for every obstacle: longer with more."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    path = [(x0, y0), (x0, 0.0), (x1, 0.0)]
+    for _ in range(int(scenario.matrix.sum())):
+        path += [(x1 - 1.0, 0.0), (x1, 0.0)]
+    return path + [(x1, y1)]
+
+
 def pair_planner(scenario):
     """No path exactly when cells (4, 4) and (4, 5) both hold obstacles (unless the environment
     variable FIXED is set: the planner "fixed"), else :func:`below`."""

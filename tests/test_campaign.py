@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from planners import below, straight
+from planners import below, counted_detour, straight
 
 from pytest_drt import SettingsError, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
@@ -27,15 +27,8 @@ def test_the_campaign_stops_at_the_first_failure():
     assert result.first_failure is result.history[0]
 
 
-def detour(scenario):
-    """Along the lower edge (never a collision), there and back once more for each obstacle."""
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    back = float(scenario.matrix.sum())
-    return [(x0, y0), (x0, 0.0), (back, 0.0), (x0, 0.0), (x1, 0.0), (x1, y1)]
-
-
 def test_a_batch_with_several_failures_reproduces_its_worst():
-    result = falsify(detour, budget=1, iterations=40, strategy="random", batch=4, seed=5)
+    result = falsify(counted_detour, budget=1, iterations=40, strategy="random", batch=4, seed=5)
     assert len(result.history) == 4 and len(result.failures) == 4  # the first batch, every scenario failing
     longest = max(result.history, key=lambda record: record.length)
     assert longest.iteration != 1  # not the first of the batch: the test tells the two apart
@@ -46,9 +39,11 @@ def test_a_batch_with_several_failures_reproduces_its_worst():
 def test_a_batch_whose_worst_failure_is_waived_reproduces_the_next_worst():
     first_seed = []
 
-    def lost_once(scenario):  # no path for the first seed it sees (quality 0: the worst), else the detour
+    def lost_once(
+        scenario,
+    ):  # no path for the first seed it sees (quality 0: the worst), else the detour
         first_seed.append(first_seed[0] if first_seed else scenario.seed)
-        return None if scenario.seed == first_seed[0] else detour(scenario)
+        return None if scenario.seed == first_seed[0] else counted_detour(scenario)
 
     result = falsify(lost_once, budget=1, iterations=40, strategy="random", batch=4, seed=5, min_fail_rate=0.5)
     (waived,) = result.waived

@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from planners import counted_detour
 
 from pytest_drt import SettingsError, Workspace, make_settings
 from pytest_drt.strategies import DynamicRandomTesting, RandomTesting, drt_update, make_strategy, sign
@@ -91,15 +92,6 @@ def test_make_strategy_reads_the_settings():
     assert drt.profile.shape == (2, 5) and (drt.profile == 0.25).all()
     assert (drt.delta, drt.delta_prime) == (0.2, 0.1)
     assert isinstance(make_strategy(make_settings(budget=1, strategy="random")), RandomTesting)
-
-
-def counted_detour(scenario):
-    """Along the lower edge, with a back-and-forth of length 2 for every obstacle: longer with more."""
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    path = [(x0, y0), (x0, 0.0), (x1, 0.0)]
-    for _ in range(int(scenario.matrix.sum())):
-        path += [(x1 - 1.0, 0.0), (x1, 0.0)]
-    return path + [(x1, y1)]
 
 
 def test_cem_learns_to_draw_longer_paths():
