@@ -227,7 +227,7 @@ tens of segments, tens of obstacles), with the same floating-point operations pe
 
 
 def first_collision(
-    points: np.ndarray, scenario: Scenario, steps: np.ndarray | None = None
+    points: np.ndarray, scenario: Scenario, steps: np.ndarray | None = None, *, within: bool = False
 ) -> tuple[int, tuple[int, int]] | None:
     """(segment index, obstacle cell) of the first segment passing strictly closer than r to a centre.
 
@@ -242,7 +242,9 @@ def first_collision(
     spans rounded up to a power of two (at least 2, at most the grid's): 2 x 2 cells for most
     segments of a long path, the whole grid for a segment across it. Each (segment, obstacle) pair
     is computed with the same floating-point operations whichever block it is reached from.
-    ``steps``: the segments, ``points[1:] - points[:-1]``, when the caller has them.
+    ``steps``: the segments, ``points[1:] - points[:-1]``, when the caller has them; ``within``:
+    the caller has checked that every point lies in the region (to the tolerance), which lets a
+    long path of short segments take :func:`_own_cells_first_collision`.
     """
     matrix = scenario.matrix
     count = np.count_nonzero(matrix)
@@ -250,6 +252,9 @@ def first_collision(
         return None
     points = np.asarray(points, dtype=float)
     if len(points) <= SEGMENT_CHUNK + 1 and (len(points) - 1) * count > DIRECT_PAIRS:
+        found = _own_cells_first_collision(points, scenario, steps) if within else False
+        if found is not False:
+            return found
         found = _quad_first_collision(points, scenario, steps)
         if found is not False:
             return found
@@ -388,6 +393,102 @@ def _quad_first_collision(
     inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], reach)
     i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
     return segment, (int(i), int(j))
+
+
+def _own_cells_first_collision(
+    points: np.ndarray, scenario: Scenario, steps: np.ndarray | None = None
+) -> tuple[int, tuple[int, int]] | None | Literal[False]:
+    """:func:`first_collision` for a path in the region whose segments are all shorter than
+    :func:`_own_cells_reach`'s bound: each segment against the circles of its two ends' cells
+    only, about two thirds of :func:`_quad_first_collision`'s work. False when a segment is
+    longer, or the robot's reach leaves its cell.
+
+    A circle (grown by the robot's radius) lies in its own cell; a segment whose ends both lie
+    outside a cell and that comes within the reach of its centre crosses the cell's inscribed
+    square through the disc, a chord at least 2 min(h, sqrt(2) h - reach) long (h the square's half
+    side; the shortest cuts a corner across the diagonal). A shorter segment can only enter the
+    circles of the cells its ends lie in. The bound keeps a margin for a point within a rounding
+    (or the tolerance) of a border counted in the next cell. Each (segment, obstacle) pair takes
+    :func:`segment_gaps2`'s floating-point operations (a zero-length segment's t is 0)."""
+    workspace = scenario.workspace
+    limit2 = _own_cells_reach(workspace)
+    if not limit2:
+        return False
+    if steps is None:
+        steps = points[1:] - points[:-1]
+    squares = steps * steps
+    length2 = squares[:, 0] + squares[:, 1]
+    if np.maximum.reduce(length2) >= limit2:
+        return False
+    low, inverse_x, inverse_y, centres = _own_cells_grid(workspace)
+    rows, cols = scenario.grid
+    items = _as_items(points)
+    offsets = (items - low).view(np.float64)  # x - xmin, y - ymin, in turn
+    col = (offsets[0::2] * inverse_x).astype(np.intp)  # toward zero: a point within the tolerance below is in cell 0
+    row = (offsets[1::2] * inverse_y).astype(np.intp)
+    np.minimum(col, cols - 1, out=col)  # a point on the upper border: the last cell's
+    np.minimum(row, rows - 1, out=row)
+    row *= cols
+    row += col  # each point's cell, flat
+    occupied = scenario.matrix.ravel()[row].nonzero()[0]  # the points in an occupied cell
+    if not len(occupied):
+        return None
+    last = len(points) - 2
+    segment = np.concatenate((np.minimum(occupied, last), np.maximum(occupied - 1, 0)))  # from it, into it
+    near = centres[row[occupied]]
+    away = np.concatenate((near, near))
+    away -= items[segment]
+    step = _as_items(steps)[segment]
+    away_x, away_y, step_x, step_y = away.real, away.imag, step.real, step.imag
+    dot = away_x * step_x
+    dot += away_y * step_y
+    length2 = length2[segment]
+    if np.count_nonzero(length2) == len(length2):
+        t = dot / length2
+    else:  # a repeated point: its t is 0
+        t = np.divide(dot, length2, out=np.zeros(len(dot)), where=length2 > 0)
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+    gap_x = away_x - t * step_x
+    gap_y = away_y - t * step_y
+    gap_x *= gap_x
+    gap_y *= gap_y
+    gap_x += gap_y
+    hits = gap_x < workspace.oracle_reach2
+    if not hits.any():
+        return None
+    first = int(np.minimum.reduce(segment[hits]))
+    obstacles = workspace.centres[scenario.matrix]
+    (x1, y1), (x2, y2) = points[first], points[first + 1]
+    inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], workspace.oracle_reach2)
+    i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
+    return first, (int(i), int(j))
+
+
+OWN_CELLS_MARGIN = 1e-3
+"""The share of the chord bound :func:`_own_cells_first_collision` keeps in hand, and the least
+gap (as a share of the half side) between the reach and its cell's border it needs."""
+
+
+@functools.lru_cache(maxsize=16)
+def _own_cells_reach(workspace: Workspace) -> float:
+    """The squared length a segment must stay under for :func:`_own_cells_first_collision`, or 0
+    when the robot's reach comes too near its cell's border."""
+    half = min(workspace.cell_size) / 2
+    reach = math.sqrt(workspace.oracle_reach2)
+    if reach >= half * (1 - OWN_CELLS_MARGIN):
+        return 0.0
+    chord = 2 * min(half, math.sqrt(2) * half - reach)
+    limit = chord * (1 - OWN_CELLS_MARGIN) - 4 * workspace.tolerance
+    return max(limit, 0.0) ** 2
+
+
+@functools.lru_cache(maxsize=16)
+def _own_cells_grid(workspace: Workspace) -> tuple[complex, float, float, np.ndarray]:
+    """What :func:`_own_cells_first_collision` reads of a workspace: the low corner (as x + iy),
+    the cells' inverse sizes, and the centres, flat in row-major order, as x + iy."""
+    bx, by = workspace.cell_size
+    centres = np.ascontiguousarray(workspace.centres).reshape(-1, 2).view(np.complex128).ravel()
+    return complex(*workspace.bounds[:2]), 1.0 / bx, 1.0 / by, centres
 
 
 def _as_items(points: np.ndarray) -> np.ndarray:
@@ -601,7 +702,7 @@ def _judge_points(
         )
     hit: tuple[int, tuple[int, int], float] | None = None
     if listed is None:
-        found = first_collision(points, scenario, steps)
+        found = first_collision(points, scenario, steps, within=True)
         if found is not None:
             segment, cell = found
             (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()

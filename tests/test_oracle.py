@@ -1,3 +1,4 @@
+import functools
 import math
 import tracemalloc
 from collections import namedtuple
@@ -488,6 +489,77 @@ def test_long_and_short_paths_give_the_same_depth(monkeypatch):
                 gap = (shapely.LineString([a, b]) if a != b else shapely.Point(a)).distance(centre)
                 assert short.depth == pytest.approx(scenario.radius - gap, abs=1e-9)
     assert seen > 20
+
+
+def connected(points, step):
+    """``points`` with points added on the way between each and the next: segments under ``step``."""
+    parts = [points[:1]]
+    for a, b in zip(points[:-1], points[1:]):
+        count = int(np.hypot(*(b - a)) // step) + 1
+        parts.append(a + (b - a) * (np.arange(1, count + 1) / count)[:, None])
+    return np.concatenate(parts)
+
+
+@pytest.mark.parametrize("layout", sorted(LAYOUTS))
+@pytest.mark.parametrize("robot", [0.0, 0.2])
+def test_the_own_cells_check_of_short_segments_matches_the_reference(layout, robot):
+    """Paths in the region whose segments are all shorter than the chord bound: each segment is
+    checked against its ends' cells only, and finds what every obstacle does."""
+    rng = np.random.default_rng(11)
+    seen = set()
+    for _ in range(4):
+        scenario = random_scenario(rng, {**LAYOUTS[layout], "robot_radius": robot})
+        space = scenario.workspace
+        if not scenario.matrix.any():
+            continue
+        limit = oracle._own_cells_reach(space) ** 0.5
+        assert 0.4 * min(space.cell_size) < limit < min(space.cell_size)  # about half a cell
+        lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
+        steps = rng.normal(size=(400, 2)) * rng.choice([0.05, 0.2]) * min(space.cell_size)
+        steps *= np.minimum(1.0, 0.9 * limit / np.hypot(steps[:, 0], steps[:, 1]))[:, None]
+        walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)  # on the borders too
+        # segments just under the bound cutting corners and grazing circles: diagonals through
+        # cell corners, tangents one ulp either side, the upper border, repeated points
+        centres = space.centres[scenario.matrix]
+        picked = centres[rng.integers(len(centres), size=30)]
+        sides = rng.choice([-1.0, 1.0], size=(30, 2))
+        reach = space.radius + robot
+        tangent = picked + sides * [reach, 0.0]
+        tangent = np.nextafter(tangent, tangent + rng.choice([-1, 0, 1], size=(30, 1)))
+        ends = np.stack([tangent - [0.0, 0.4 * limit], tangent + [0.0, 0.4 * limit]], axis=1)
+        corners = picked + sides * np.array(space.cell_size) / 2
+        cuts = np.stack([corners - sides * [0.7 * limit, 0.0], corners - sides * [0.0, 0.7 * limit]], axis=1)
+        pieces = connected(np.concatenate([ends, cuts]).reshape(-1, 2), 0.9 * limit)
+        edge = np.column_stack([np.linspace(lows[0], highs[0], 300), np.full(300, highs[1])])
+        for name, points in (
+            ("walk", walk),
+            ("repeats", np.repeat(walk, 2, axis=0)),
+            ("pieces", np.clip(pieces, lows, highs)),
+            ("edge", edge),
+        ):
+            steps = points[1:] - points[:-1]
+            assert np.hypot(steps[:, 0], steps[:, 1]).max() < limit, name
+            quick = oracle._own_cells_first_collision(points, scenario)
+            assert quick is not False, name
+            assert quick == reference_first_collision(points, scenario), name
+            if name == "walk":  # and the first collision of every suffix
+                own = functools.partial(oracle.first_collision, within=True)
+                assert every_collision(own, points[:150], scenario) == every_collision(
+                    reference_first_collision, points[:150], scenario
+                ), name
+            seen.add((name, quick is None))
+        long = np.array([space.start, space.goal])
+        assert oracle._own_cells_first_collision(np.repeat(long, 2, axis=0), scenario) is False
+    assert {("pieces", False), ("edge", True)} <= seen  # collisions and clear paths
+
+
+def test_the_own_cells_check_is_not_taken_by_a_robot_whose_reach_leaves_its_cell():
+    space = Workspace.from_settings(make_settings(budget=1000, robot_radius=0.9))  # b = 0.56
+    assert oracle._own_cells_reach(space) == 0.0
+    scenario = space.scenario(np.ones(space.grid, dtype=bool), 1)
+    points = np.column_stack([np.linspace(0, 100, 400), np.full(400, 50.0)])
+    assert oracle._own_cells_first_collision(points, scenario) is False
+    assert oracle.first_collision(points, scenario, within=True) == reference_first_collision(points, scenario)
 
 
 @pytest.mark.parametrize("layout", ["9x9", "20x20", "exact 9x9", "non-square grid", "one row", "one column"])
