@@ -578,6 +578,9 @@ def examine(
     if listed is not None:  # the usual short answer: read without numpy's checks, the same floats
         points = np.array(listed)
         verdict = _judge_points(points, scenario, budget, listed)
+    elif _long_float_array(path) and _in_region(path, scenario.workspace):  # a grid planner's usual answer
+        points = path.copy()  # the planner's own array: it may change it later
+        verdict = _judge_points(points, scenario, budget, inside=True)
     else:
         with np.errstate(all="ignore"):  # coordinates near float's limits overflow to inf: no warning
             read, reason = as_points(path)
@@ -588,6 +591,48 @@ def examine(
     if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
         verdict = against_optimum(verdict, scenario, budget, ratio)
     return verdict, points
+
+
+def _long_float_array(path: Any) -> bool:
+    """True for a float array (k, 2) longer than :data:`SMALL_PATH`."""
+    return (
+        type(path) is np.ndarray
+        and path.dtype == np.float64
+        and path.ndim == 2
+        and path.shape[1] == 2
+        and len(path) > SMALL_PATH
+    )
+
+
+def _in_region(points: np.ndarray, workspace: Workspace) -> bool:
+    """True when every point of ``points`` (k, 2) lies in the region to the tolerance (so it is
+    finite: a NaN fails every comparison), on a region whose coordinates cannot overflow the
+    oracle's arithmetic. A region with the same bounds on both axes takes two reductions."""
+    limits = _region_limits(workspace)
+    if limits is None:
+        return False
+    low_x, low_y, high_x, high_y = limits
+    lowest, highest = np.minimum.reduce, np.maximum.reduce
+    if low_x == low_y and high_x == high_y:
+        flat = points.ravel()
+        return bool(low_x <= lowest(flat) and highest(flat) <= high_x)
+    xs, ys = points[:, 0], points[:, 1]
+    return bool(low_x <= lowest(xs) and highest(xs) <= high_x and low_y <= lowest(ys) and highest(ys) <= high_y)
+
+
+REGION_SCALE = 1e100
+"""Regions whose coordinates stay below this (in absolute value) are judged without numpy's error
+state set: squares and sums of their differences cannot overflow."""
+
+
+@functools.lru_cache(maxsize=16)
+def _region_limits(workspace: Workspace) -> tuple[float, float, float, float] | None:
+    """The region grown by the tolerance, as (xmin, ymin, xmax, ymax), or None past :data:`REGION_SCALE`."""
+    xmin, ymin, xmax, ymax = workspace.bounds
+    if max(map(abs, workspace.bounds)) >= REGION_SCALE:
+        return None
+    tolerance = workspace.tolerance
+    return xmin - tolerance, ymin - tolerance, xmax + tolerance, ymax + tolerance
 
 
 def no_path(scenario: Scenario) -> Verdict:
@@ -668,10 +713,16 @@ def _small_first_collision(
 
 
 def _judge_points(
-    points: np.ndarray, scenario: Scenario, budget: float, listed: list[Sequence[float]] | None = None
+    points: np.ndarray,
+    scenario: Scenario,
+    budget: float,
+    listed: list[Sequence[float]] | None = None,
+    *,
+    inside: bool = False,
 ) -> Verdict:
     """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)
-    (``listed``: the same points as lists of floats, when the caller has them)."""
+    (``listed``: the same points as lists of floats, when the caller has them; ``inside``: the
+    caller found every point in the region, :func:`_in_region`)."""
     if listed is None and len(points) <= SMALL_PATH:
         listed = points.tolist()
     if listed is not None:
@@ -695,7 +746,7 @@ def _judge_points(
                 where = "first" if name == "start" else "last"
                 detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
                 return Verdict("endpoints", known, detail)
-    row = _first_outside(points, listed, scenario.bounds, tolerance)
+    row = None if inside else _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
             "bounds", known, f"point {row} {_fmt(rows[row])} lies outside the region {scenario.bounds}", point=row

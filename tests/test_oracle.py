@@ -491,6 +491,38 @@ def test_long_and_short_paths_give_the_same_depth(monkeypatch):
     assert seen > 20
 
 
+@pytest.mark.parametrize("region", [(100, 100), (-30, 10, 50, 70)])
+def test_a_long_array_in_the_region_is_judged_as_the_same_list(region, monkeypatch):
+    """A grid planner's answer, a long float array in the region, skips the bounds scan and numpy's
+    error state; its verdict is the list's, field by field, in the region and out of it."""
+    space = Workspace.from_settings(make_settings(budget=150, region=region, grid=(9, 9)))
+    rng = np.random.default_rng(5)
+    lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
+    fields = ("kind", "length", "detail", "segment", "cell", "point", "depth")
+    kinds = set()
+    for _ in range(12):
+        scenario = space.scenario(rng.random(space.grid) < 0.3, 1)
+        route = connected(np.array([space.start, *(lows + rng.random((4, 2)) * (highs - lows)), space.goal]), 1.0)
+        stray = route.copy()
+        stray[len(stray) // 2] = highs + [space.tolerance * 2, 0.0]  # just outside: bounds
+        edge = route.copy()
+        edge[len(edge) // 2] = highs + space.tolerance / 2  # within the tolerance: in
+        for points in (route, stray, edge):
+            expected = examine(points.tolist(), scenario, 150)[0]
+            assert [getattr(examine(points, scenario, 150)[0], name) for name in fields] == [
+                getattr(expected, name) for name in fields
+            ]
+            kinds.add(expected.kind)
+    assert {"bounds", "collision"} <= kinds
+    broken = route.copy()
+    broken[3, 1] = np.nan
+    assert examine(broken, scenario, 150)[0].kind == "invalid"
+    assert oracle._in_region(route, space) and not oracle._in_region(broken, space)
+    expected = examine(route.tolist(), scenario, 150)[0]
+    monkeypatch.setattr(oracle, "_first_outside", None)  # not called for an array in the region
+    assert examine(route, scenario, 150)[0].detail == expected.detail
+
+
 def connected(points, step):
     """``points`` with points added on the way between each and the next: segments under ``step``."""
     parts = [points[:1]]
