@@ -424,11 +424,16 @@ def _own_cells_first_collision(
     rows, cols = scenario.grid
     items = _as_items(points)
     offsets = (items - low).view(np.float64)  # x - xmin, y - ymin, in turn
-    col = (offsets[0::2] * inverse_x).astype(np.intp)  # toward zero: a point within the tolerance below is in cell 0
-    row = (offsets[1::2] * inverse_y).astype(np.intp)
-    np.minimum(col, cols - 1, out=col)  # a point on the upper border: the last cell's
-    np.minimum(row, rows - 1, out=row)
-    row *= cols
+    if inverse_x == inverse_y and rows == cols:  # square cells and grid: each step once on both axes
+        cells = (offsets * inverse_x).astype(np.intp)  # toward zero: a point within the tolerance below is in cell 0
+        np.minimum(cells, cols - 1, out=cells)  # a point on the upper border: the last cell's
+        col, row = cells[0::2], cells[1::2] * cols
+    else:
+        col = (offsets[0::2] * inverse_x).astype(np.intp)
+        row = (offsets[1::2] * inverse_y).astype(np.intp)
+        np.minimum(col, cols - 1, out=col)
+        np.minimum(row, rows - 1, out=row)
+        row *= cols
     row += col  # each point's cell, flat
     occupied = scenario.matrix.ravel()[row].nonzero()[0]  # the points in an occupied cell
     if not len(occupied):
