@@ -438,16 +438,15 @@ def _own_cells_first_collision(
     occupied = scenario.matrix.ravel()[row].nonzero()[0]  # the points in an occupied cell
     if not len(occupied):
         return None
-    last = len(points) - 2
-    segment = np.concatenate((np.minimum(occupied, last), np.maximum(occupied - 1, 0)))  # from it, into it
+    segment = np.concatenate((occupied, occupied - 1))  # from it, into it: -1 and k - 1 clip to a real one
     near = centres[row[occupied]]
     away = np.concatenate((near, near))
-    away -= items[segment]
-    step = _as_items(steps)[segment]
+    away -= items[:-1].take(segment, mode="clip")
+    step = _as_items(steps).take(segment, mode="clip")
     away_x, away_y, step_x, step_y = away.real, away.imag, step.real, step.imag
     dot = away_x * step_x
     dot += away_y * step_y
-    length2 = length2[segment]
+    length2 = length2.take(segment, mode="clip")
     if np.count_nonzero(length2) == len(length2):
         t = dot / length2
     else:  # a repeated point: its t is 0
@@ -461,7 +460,7 @@ def _own_cells_first_collision(
     hits = gap_x < workspace.oracle_reach2
     if not hits.any():
         return None
-    first = int(np.minimum.reduce(segment[hits]))
+    first = min(max(int(np.minimum.reduce(segment[hits])), 0), len(points) - 2)  # clipped as the pairs were
     obstacles = workspace.centres[scenario.matrix]
     (x1, y1), (x2, y2) = points[first], points[first + 1]
     inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], workspace.oracle_reach2)
