@@ -289,7 +289,6 @@ def first_collision(
     padded[:rows, :cols, 2] = matrix
     centre_x, centre_y = padded[..., 0].ravel(), padded[..., 1].ravel()
     held = padded[..., 2].ravel() > 0
-    obstacle_x, obstacle_y = obstacles[:, 0].copy(), obstacles[:, 1].copy()
     for first in range(0, len(points) - 1, SEGMENT_CHUNK):
         chunk = points[first : first + SEGMENT_CHUNK + 1]
         x, y = chunk[:-1, 0], chunk[:-1, 1]
@@ -319,9 +318,7 @@ def first_collision(
                     hit = int(pairs[np.argmax(hits)])
                     break
         if hit is not None:
-            hits = segments_enter(x[hit], y[hit], sx[hit], sy[hit], obstacle_x, obstacle_y, r2)
-            i, j = np.argwhere(matrix)[np.argmax(hits)]
-            return first + hit, (int(i), int(j))
+            return first + hit, _first_obstacle(points, scenario, first + hit)
     return None
 
 
@@ -369,30 +366,47 @@ def _quad_first_collision(
     if steps is None:
         steps = points[1:] - points[:-1]
     start = _as_items(points)[which]  # a point as one complex item: a quick gather
-    step = _as_items(steps)[which].view(np.float64).reshape(-1, 2)
-    away = (centres[candidates.ravel()[pair]] - start).view(np.float64).reshape(-1, 2)  # per part, as floats
-    products = away * step
-    dot = products[:, 0] + products[:, 1]
-    squares = step * step
-    length2 = squares[:, 0] + squares[:, 1]
+    step = _as_items(steps)[which]
+    length2 = step.real * step.real
+    length2 += step.imag * step.imag
+    hits = _pairs_enter(centres[candidates.ravel()[pair]] - start, step, length2, workspace.oracle_reach2)
+    earliest = int(hits.argmax())
+    if not hits[earliest]:
+        return None
+    segment = int(which[earliest])
+    return segment, _first_obstacle(points, scenario, segment)
+
+
+def _pairs_enter(away: np.ndarray, step: np.ndarray, length2: np.ndarray, reach2: float) -> np.ndarray:
+    """True where a segment comes strictly closer than sqrt(reach2) to a centre, per (segment,
+    centre) pair: ``away`` the centre minus the segment's start and ``step`` the segment, both as
+    x + iy, ``length2`` the segment's squared length. :func:`segment_gaps2`'s floating-point
+    operations, on the parts (a zero-length segment's t is 0)."""
+    away_x, away_y, step_x, step_y = away.real, away.imag, step.real, step.imag
+    dot = away_x * step_x
+    dot += away_y * step_y
     if np.count_nonzero(length2) == len(length2):
         t = dot / length2
     else:  # a repeated point: its t is 0
         t = np.divide(dot, length2, out=np.zeros(len(dot)), where=length2 > 0)
     np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
-    gap = away - t[:, None] * step
-    gap *= gap
-    reach = workspace.oracle_reach2
-    hits = gap[:, 0] + gap[:, 1] < reach
-    earliest = int(hits.argmax())
-    if not hits[earliest]:
-        return None
-    segment = int(which[earliest])
+    gap_x = away_x - t * step_x
+    gap_y = away_y - t * step_y
+    gap_x *= gap_x
+    gap_y *= gap_y
+    gap_x += gap_y
+    hits: np.ndarray = gap_x < reach2
+    return hits
+
+
+def _first_obstacle(points: np.ndarray, scenario: Scenario, segment: int) -> tuple[int, int]:
+    """The first obstacle cell, in row-major order, that segment ``segment`` of ``points`` enters."""
+    workspace = scenario.workspace
     obstacles = workspace.centres[scenario.matrix]
     (x1, y1), (x2, y2) = points[segment], points[segment + 1]
-    inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], reach)
+    inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], workspace.oracle_reach2)
     i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
-    return segment, (int(i), int(j))
+    return int(i), int(j)
 
 
 def _own_cells_first_collision(
@@ -408,8 +422,7 @@ def _own_cells_first_collision(
     square through the disc, a chord at least 2 min(h, sqrt(2) h - reach) long (h the square's half
     side; the shortest cuts a corner across the diagonal). A shorter segment can only enter the
     circles of the cells its ends lie in. The bound keeps a margin for a point within a rounding
-    (or the tolerance) of a border counted in the next cell. Each (segment, obstacle) pair takes
-    :func:`segment_gaps2`'s floating-point operations (a zero-length segment's t is 0)."""
+    (or the tolerance) of a border counted in the next cell. The pairs: :func:`_pairs_enter`."""
     workspace = scenario.workspace
     limit2 = _own_cells_reach(workspace)
     if not limit2:
@@ -443,29 +456,11 @@ def _own_cells_first_collision(
     away = np.concatenate((near, near))
     away -= items[:-1].take(segment, mode="clip")
     step = _as_items(steps).take(segment, mode="clip")
-    away_x, away_y, step_x, step_y = away.real, away.imag, step.real, step.imag
-    dot = away_x * step_x
-    dot += away_y * step_y
-    length2 = length2.take(segment, mode="clip")
-    if np.count_nonzero(length2) == len(length2):
-        t = dot / length2
-    else:  # a repeated point: its t is 0
-        t = np.divide(dot, length2, out=np.zeros(len(dot)), where=length2 > 0)
-    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
-    gap_x = away_x - t * step_x
-    gap_y = away_y - t * step_y
-    gap_x *= gap_x
-    gap_y *= gap_y
-    gap_x += gap_y
-    hits = gap_x < workspace.oracle_reach2
+    hits = _pairs_enter(away, step, length2.take(segment, mode="clip"), workspace.oracle_reach2)
     if not hits.any():
         return None
     first = min(max(int(np.minimum.reduce(segment[hits])), 0), len(points) - 2)  # clipped as the pairs were
-    obstacles = workspace.centres[scenario.matrix]
-    (x1, y1), (x2, y2) = points[first], points[first + 1]
-    inside = segments_enter(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1], workspace.oracle_reach2)
-    i, j = np.argwhere(scenario.matrix)[np.argmax(inside)]
-    return first, (int(i), int(j))
+    return first, _first_obstacle(points, scenario, first)
 
 
 OWN_CELLS_MARGIN = 1e-3
@@ -584,7 +579,7 @@ def examine(
         verdict = _judge_points(points, scenario, budget, listed)
     elif _long_float_array(path) and _in_region(path, scenario.workspace):  # a grid planner's usual answer
         points = path.copy()  # the planner's own array: it may change it later
-        verdict = _judge_points(points, scenario, budget, inside=True)
+        verdict = _judge_points(points, scenario, budget, within=True)
     else:
         with np.errstate(all="ignore"):  # coordinates near float's limits overflow to inf: no warning
             read, reason = as_points(path)
@@ -613,10 +608,13 @@ def _in_region(points: np.ndarray, workspace: Workspace) -> bool:
     finite: a NaN fails every comparison), on a region whose coordinates cannot overflow the
     oracle's arithmetic. A region with the same bounds on both axes takes two reductions."""
     limits = _region_limits(workspace)
-    if limits is None:
-        return False
-    low_x, low_y, high_x, high_y = limits
-    lowest, highest = np.minimum.reduce, np.maximum.reduce
+    return limits is not None and _within(points, *limits)
+
+
+def _within(points: np.ndarray, low_x: float, low_y: float, high_x: float, high_y: float) -> bool:
+    """True when every point of ``points`` (k, 2) lies in [low_x, high_x] x [low_y, high_y] (False
+    for a NaN): the extremes of each axis, or of all the coordinates when both axes' limits agree."""
+    lowest, highest = np.minimum.reduce, np.maximum.reduce  # the ufuncs: no Python wrapper on the way
     if low_x == low_y and high_x == high_y:
         flat = points.ravel()
         return bool(low_x <= lowest(flat) and highest(flat) <= high_x)
@@ -722,10 +720,10 @@ def _judge_points(
     budget: float,
     listed: list[Sequence[float]] | None = None,
     *,
-    inside: bool = False,
+    within: bool = False,
 ) -> Verdict:
     """Endpoints, bounds, collision, budget, in that order, for a well-formed path (k, 2)
-    (``listed``: the same points as lists of floats, when the caller has them; ``inside``: the
+    (``listed``: the same points as lists of floats, when the caller has them; ``within``: the
     caller found every point in the region, :func:`_in_region`)."""
     if listed is None and len(points) <= SMALL_PATH:
         listed = points.tolist()
@@ -750,7 +748,7 @@ def _judge_points(
                 where = "first" if name == "start" else "last"
                 detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
                 return Verdict("endpoints", known, detail)
-    row = None if inside else _first_outside(points, listed, scenario.bounds, tolerance)
+    row = None if within else _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:
         return Verdict(
             "bounds", known, f"point {row} {_fmt(rows[row])} lies outside the region {scenario.bounds}", point=row
@@ -795,10 +793,9 @@ def _first_outside(
             if not (low_x <= x <= high_x and low_y <= y <= high_y):
                 return row
         return None
-    xs, ys = points[:, 0], points[:, 1]
-    lowest, highest = np.minimum.reduce, np.maximum.reduce  # the ufuncs: no Python wrapper on the way
-    if low_x <= lowest(xs) and highest(xs) <= high_x and low_y <= lowest(ys) and highest(ys) <= high_y:
+    if _within(points, low_x, low_y, high_x, high_y):
         return None
+    xs, ys = points[:, 0], points[:, 1]
     outside = (xs < low_x) | (xs > high_x) | (ys < low_y) | (ys > high_y)
     return int(np.argmax(outside))
 
