@@ -118,7 +118,6 @@ def _numpy_points(path: Any) -> tuple[np.ndarray | None, str]:
 
 
 _POINT_TYPES = {tuple, list}
-_PAIRS = {2}
 
 
 def _flat_points(path: list[Any] | tuple[Any, ...]) -> np.ndarray | None:
@@ -126,19 +125,20 @@ def _flat_points(path: list[Any] | tuple[Any, ...]) -> np.ndarray | None:
     reads as integers or floats, as a float array (k, 2); None for anything else (numpy reads that
     as a whole, and says what is wrong with it).
 
-    numpy reads the flat list of coordinates with the dtype it gives the nested one (the same
-    elements), for about three quarters of the cost: a long path of tuples reads in less.
+    numpy reads the two axes (the points transposed by ``zip``, which also finds a point of
+    another length) with the dtype it gives the nested list (the same elements), for about two
+    thirds of the cost of the nested reading: a long path of tuples reads in less.
     """
-    if len(path) < 2 or not set(map(type, path)) <= _POINT_TYPES or set(map(len, path)) != _PAIRS:
+    if len(path) < 2 or not set(map(type, path)) <= _POINT_TYPES:
         return None
     try:
-        flat = np.array(list(itertools.chain.from_iterable(path)))
-    except Exception:  # a coordinate that is itself a sequence, ragged: numpy's reading says so
+        xs, ys = zip(*path, strict=True)
+        axes = np.array((xs, ys))
+    except Exception:  # a point of another length, a coordinate that is a sequence: numpy's reading says so
         return None
-    if flat.ndim != 1 or flat.dtype.kind not in "iuf":
+    if axes.ndim != 2 or axes.dtype.kind not in "iuf":
         return None
-    points: np.ndarray = flat.astype(float, copy=False).reshape(-1, 2)
-    return points
+    return np.ascontiguousarray(axes.T, dtype=float)
 
 
 _NUMBERS = (float, int)
@@ -577,12 +577,12 @@ def examine(
     if listed is not None:  # the usual short answer: read without numpy's checks, the same floats
         points = np.array(listed)
         verdict = _judge_points(points, scenario, budget, listed)
-    elif _long_float_array(path) and _in_region(path, scenario.workspace):  # a grid planner's usual answer
-        points = path.copy()  # the planner's own array: it may change it later
+    elif (read := _quick_points(path)) is not None and _in_region(read, scenario.workspace):
+        points = read  # a grid planner's usual answer: no bounds scan, finiteness check or error state
         verdict = _judge_points(points, scenario, budget, within=True)
     else:
         with np.errstate(all="ignore"):  # coordinates near float's limits overflow to inf: no warning
-            read, reason = as_points(path)
+            read, reason = as_points(path) if read is None else finite_points(read)
             if read is None:
                 return Verdict("invalid", detail=reason), None
             points = read
@@ -590,6 +590,16 @@ def examine(
     if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
         verdict = against_optimum(verdict, scenario, budget, ratio)
     return verdict, points
+
+
+def _quick_points(path: Any) -> np.ndarray | None:
+    """The answer as a float array (k, 2) of the oracle's own when numpy reads it in one step: a
+    copy of a float array longer than :data:`SMALL_PATH` (the planner may change its own later), or
+    a list or tuple of (x, y) tuples or lists (:func:`_flat_points`); None for anything else. Its
+    coordinates may still be infinite or NaN."""
+    if type(path) in (list, tuple):
+        return _flat_points(path)
+    return path.copy() if _long_float_array(path) else None
 
 
 def _long_float_array(path: Any) -> bool:

@@ -492,9 +492,10 @@ def test_long_and_short_paths_give_the_same_depth(monkeypatch):
 
 
 @pytest.mark.parametrize("region", [(100, 100), (-30, 10, 50, 70)])
-def test_a_long_array_in_the_region_is_judged_as_the_same_list(region, monkeypatch):
-    """A grid planner's answer, a long float array in the region, skips the bounds scan and numpy's
-    error state; its verdict is the list's, field by field, in the region and out of it."""
+def test_a_long_path_in_the_region_is_judged_as_the_general_route_judges_it(region, monkeypatch):
+    """A grid planner's answer, a long float array or list of tuples in the region, skips the bounds
+    scan, the finiteness check and numpy's error state; its verdict is the general route's (every
+    check in turn), field by field, in the region and out of it."""
     space = Workspace.from_settings(make_settings(budget=150, region=region, grid=(9, 9)))
     rng = np.random.default_rng(5)
     lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
@@ -508,19 +509,22 @@ def test_a_long_array_in_the_region_is_judged_as_the_same_list(region, monkeypat
         edge = route.copy()
         edge[len(edge) // 2] = highs + space.tolerance / 2  # within the tolerance: in
         for points in (route, stray, edge):
-            expected = examine(points.tolist(), scenario, 150)[0]
-            assert [getattr(examine(points, scenario, 150)[0], name) for name in fields] == [
-                getattr(expected, name) for name in fields
-            ]
+            expected = oracle._judge_points(as_points(points)[0], scenario, 150)
+            for form in (points, [tuple(point) for point in points.tolist()]):
+                assert [getattr(examine(form, scenario, 150)[0], name) for name in fields] == [
+                    getattr(expected, name) for name in fields
+                ]
             kinds.add(expected.kind)
     assert {"bounds", "collision"} <= kinds
     broken = route.copy()
     broken[3, 1] = np.nan
-    assert examine(broken, scenario, 150)[0].kind == "invalid"
+    assert examine(broken, scenario, 150)[0].kind == examine(broken.tolist(), scenario, 150)[0].kind == "invalid"
     assert oracle._in_region(route, space) and not oracle._in_region(broken, space)
-    expected = examine(route.tolist(), scenario, 150)[0]
-    monkeypatch.setattr(oracle, "_first_outside", None)  # not called for an array in the region
-    assert examine(route, scenario, 150)[0].detail == expected.detail
+    expected = oracle._judge_points(route, scenario, 150)
+    for name in ("_first_outside", "finite_points"):
+        monkeypatch.setattr(oracle, name, None)  # not called for a path in the region
+    for form in (route, route.tolist()):
+        assert examine(form, scenario, 150)[0].detail == expected.detail
 
 
 def connected(points, step):
