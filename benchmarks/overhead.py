@@ -12,7 +12,8 @@
    of 4 points (down to the lower edge, along it, up to the goal) against the numpy floor of one
    scenario (draw C from X, the path's length, eq. (1)), target at most 3.5 x; and the same path
    split into 250 points, as a list of tuples and as an array, target at most 2 x the 4-point
-   scenario.
+   scenario. Each is the best of 5 rounds, the four measured in turn in each round (a busy spell
+   of the host then slows every row alike), with how far a row moved between rounds.
 5. The engine's share of a real grid planner's campaign (when libtcod is installed,
    ``pip install tcod``): libtcod's A* on ``scenario.occupancy(0.5)``, its cells through
    ``Occupancy.path`` (about 210 points), 300 scenarios, best of 3.
@@ -126,10 +127,10 @@ def floor(count: int = 20000) -> float:
     return (time.process_time() - started) / count
 
 
-def engine_cpu(path, count: int = 2000) -> float:
-    """CPU seconds per scenario of a campaign, the planner's own time taken out (best of 3)."""
+def engine_cpu(path, count: int = 2000, repeat: int = 3) -> float:
+    """CPU seconds per scenario of a campaign, the planner's own time taken out (best of ``repeat``)."""
     best = []
-    for _ in range(3):
+    for _ in range(repeat):
         started = time.process_time()
         result = falsify(lambda scenario: path, budget=1e9, iterations=count, explore=True, shrink=False, confirm=0)
         assert {record.kind for record in result.history} == {"ok"}
@@ -137,12 +138,18 @@ def engine_cpu(path, count: int = 2000) -> float:
     return min(best)
 
 
+TARGET_ROUNDS = 5
+
+
 def targets() -> None:
     print("4. issue 16's targets (CPU time per scenario, 9 x 9)")
-    bare = floor()
-    four = engine_cpu(edge_path(4))
-    long_list = engine_cpu(edge_path(250))
-    long_array = engine_cpu(np.array(edge_path(250)))
+    paths = {"4": edge_path(4), "list": edge_path(250), "array": np.array(edge_path(250))}
+    rounds: dict[str, list[float]] = {"floor": [], **{name: [] for name in paths}}
+    for _ in range(TARGET_ROUNDS):  # in turn: a slow spell of the host slows every row alike
+        rounds["floor"].append(floor(4000))
+        for name, path in paths.items():
+            rounds[name].append(engine_cpu(path, 1000, repeat=1))
+    bare, four, long_list, long_array = (min(rounds[name]) for name in ("floor", "4", "list", "array"))
     rows = [
         ("numpy floor (draw C, length, eq. (1))", bare, ""),
         ("4-point path", four, f"= {four / bare:.2f} x the floor (target <= 3.5)"),
@@ -151,6 +158,11 @@ def targets() -> None:
     ]
     for name, seconds, verdict in rows:
         print(f"   {name + ':':<40}{seconds * 1e6:6.1f} us  {verdict}")
+    moved = max(max(times) / min(times) for times in rounds.values()) - 1
+    print(
+        f"   (best of {TARGET_ROUNDS} rounds; a row moved by up to {moved:.0%} between them: past about 10 %, the "
+        "host was busy and the ratios say less)"
+    )
 
 
 def tcod_astar(scenario):
