@@ -668,8 +668,8 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
 )
 @pytest.mark.parametrize("length", ["short", "long"])
 def test_plain_paths_read_as_numpy_reads_them(path, length):
-    """The quick readings of a list of Python points (in Python floats for a short path, as a flat
-    list of coordinates for a long one) give what numpy's reading of the nested list gives: the
+    """The quick readings of a list of Python points (in Python floats for a short path, as its two
+    axes for a long one) give what numpy's reading of the nested list gives: the
     same verdict, the same array, the same reason to reject it."""
     scenario = Workspace.from_settings(make_settings(budget=1000)).scenario(np.zeros((9, 9), dtype=bool), 1)
     if length == "long":
@@ -702,9 +702,10 @@ def point_forms(path):
     }
 
 
-def test_a_long_list_of_points_is_read_as_one_flat_list_of_coordinates():
-    """A long list of tuples or lists of two numbers takes the flat reading, whose array is numpy's
-    reading of the nested list; points of another type (a named tuple) take numpy's own."""
+def test_a_long_list_of_points_is_read_as_its_two_axes():
+    """A long list of tuples or lists of two numbers takes the quick reading (its two axes), whose
+    array is numpy's reading of the nested list; points of another type (a named tuple) take
+    numpy's own."""
     path = np.array(lower_edge_path(SPACE.scenario(np.zeros((3, 3), dtype=bool), 1), 250))
     expected = np.asarray(path.tolist()).astype(float)
     for name, form in point_forms(path).items():
