@@ -74,12 +74,15 @@ def as_points(path: Any) -> tuple[np.ndarray | None, str]:
     Sequences and iterables of points are read point by point; an array, or an object that only
     converts to one (it has ``__array__`` but cannot be iterated), as a whole.
     """
-    points = _flat_points(path) if type(path) in (list, tuple) else None
-    if points is None:
-        points, reason = _numpy_points(path)
-        if points is None:
-            return None, reason
-    return finite_points(points)
+    points = _quick_points(path)
+    return finite_points(points) if points is not None else _numpy_finite_points(path)
+
+
+def _numpy_finite_points(path: Any) -> tuple[np.ndarray | None, str]:
+    """:func:`as_points` for an answer :func:`_quick_points` does not read: numpy's reading, then
+    the finiteness check."""
+    points, reason = _numpy_points(path)
+    return (None, reason) if points is None else finite_points(points)
 
 
 def finite_points(points: np.ndarray) -> tuple[np.ndarray | None, str]:
@@ -582,7 +585,7 @@ def examine(
         verdict = _judge_points(points, scenario, budget, within=True)
     else:
         with np.errstate(all="ignore"):  # coordinates near float's limits overflow to inf: no warning
-            read, reason = as_points(path) if read is None else finite_points(read)
+            read, reason = finite_points(read) if read is not None else _numpy_finite_points(path)
             if read is None:
                 return Verdict("invalid", detail=reason), None
             points = read
