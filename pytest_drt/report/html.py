@@ -173,7 +173,7 @@ def _summary_table(document: dict[str, Any]) -> str:
     """One row per test, failed first (then interrupted, then passed), with its outcome as a badge;
     a failing row is marked (``row-failed``: a red left edge)."""
     tests = page_order(document["tests"])
-    rows = summary_rows({"tests": tests}, no_budget="inf")
+    rows = summary_rows({"tests": tests})
     numeric = {1, 2, 5}
 
     def cell(tag: str, column: int, text: str) -> str:

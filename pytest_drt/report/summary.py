@@ -10,7 +10,8 @@ WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
 
 HEADER = ("test", "scenarios", "longest / budget", "verdict", "obstacles", "time")
-"""``longest`` is the longest path; ``verdict`` is the failure reported (a failure counts worst)."""
+"""``longest`` is the longest path, ``budget`` the bound it was judged by (:func:`bound_text`);
+``verdict`` is the failure reported (a failure counts worst)."""
 OUTCOMES = ("failed", "interrupted", "passed", "skipped")
 """The tests' outcomes in the order the page lists them: what failed first."""
 COUNTED = ("failed", "passed", "interrupted")
@@ -38,13 +39,22 @@ def outcome_counts(tests: list[dict[str, Any]]) -> list[tuple[str, int]]:
     return [(outcome, counts[outcome]) for outcome in (*COUNTED, *others)]
 
 
-def _row(test: dict[str, Any], no_budget: str = "none") -> tuple[str, ...]:
+def bound_text(settings: dict[str, Any]) -> str:
+    """The bound a campaign judged lengths by, for the summary: ``130``, ``1.06 x optimum``, both
+    (``130, 1.06 x optimum``), or ``inf`` (the settings as JSON: an infinite budget is null)."""
+    budget, ratio = settings["budget"], settings.get("ratio")
+    bounds = [] if budget is None else [f"{budget:g}"]
+    if ratio is not None:
+        bounds.append(f"{ratio:g} x optimum")
+    return ", ".join(bounds) or "inf"
+
+
+def _row(test: dict[str, Any]) -> tuple[str, ...]:
     drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
     replays = sum(len(c["replays"]) for c in drt)
     lengths = [length for c in drt for length in c["lengths"] if length is not None]
     lengths += [replay["length"] for c in drt for replay in c["replays"] if replay["length"] is not None]
-    budget = drt[0]["settings"]["budget"]
     longest = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
     verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]
@@ -69,14 +79,14 @@ def _row(test: dict[str, Any], no_budget: str = "none") -> tuple[str, ...]:
         minimal = failing["minimal"]
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
     seconds = sum(c["seconds"] for c in test["campaigns"])
-    budget_text = no_budget if budget is None else f"{budget:g}"
     count = f"{scenarios} + {replays} replayed" if replays and not scenarios else str(scenarios)
-    return (test["nodeid"], count, f"{longest} / {budget_text}", verdict, obstacles, f"{seconds:.2f}s")
+    judged = f"{longest} / {bound_text(drt[0]['settings'])}"
+    return (test["nodeid"], count, judged, verdict, obstacles, f"{seconds:.2f}s")
 
 
-def summary_rows(document: dict[str, Any], no_budget: str = "none") -> list[tuple[str, ...]]:
-    """The header and one row of text cells per test; an infinite budget (null) reads ``no_budget``."""
-    return [HEADER] + [_row(test, no_budget) for test in document["tests"]]
+def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
+    """The header and one row of text cells per test (the terminal's and the HTML page's)."""
+    return [HEADER] + [_row(test) for test in document["tests"]]
 
 
 def summary_lines(document: dict[str, Any], width: int | None = None) -> list[str]:

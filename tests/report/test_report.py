@@ -156,7 +156,7 @@ def test_terminal_summary_has_one_aligned_row_per_drt_test(project, monkeypatch)
     assert [row.split()[0] for row in rows] == list(NODES)
     assert rows[0].split()[1:6] == ["1", "100.0", "/", "130", "collision"]
     assert rows[1].split()[1:6] == ["20", "200.0", "/", "250", "ok"]
-    assert "none" in rows[2]
+    assert rows[2].split()[1:6] == ["15", "200.0", "/", "inf", "ok"]  # an infinite budget: as the page reads it
     end = header.index("scenarios") + len("scenarios")  # numbers are right-aligned under their header
     assert all(row[:end].endswith(count) for row, count in zip(rows, ["1", "20", "15", "10"]))
     assert rows[3].split()[5:8] == ["ok", "(1", "waived)"]
@@ -172,7 +172,7 @@ def test_summary_lines_align_numbers_right():
         ]
     }
     header, first, second = summary_lines(document)
-    assert first.index("150.0 / 130") + len("150.0 / 130") == second.index("101.2 / none") + len("101.2 / none")
+    assert first.index("150.0 / 130") + len("150.0 / 130") == second.index("101.2 / inf") + len("101.2 / inf")
     assert header.startswith("test ")
 
 

@@ -21,7 +21,7 @@ from pytest_drt.outcome import campaign_data
 from pytest_drt.report import plots
 from pytest_drt.report.data import document, report_entry
 from pytest_drt.report.html import render, setting_text, unread_parameters
-from pytest_drt.report.summary import outcome_counts, page_order
+from pytest_drt.report.summary import outcome_counts, page_order, summary_rows
 from pytest_drt.settings import STRATEGY_SETTINGS
 from pytest_drt.strategy_registry import strategies
 
@@ -213,6 +213,22 @@ def test_the_settings_table_leaves_out_strategy_parameters_the_strategy_does_not
         "Not shown: delta, delta_prime, elite, epsilon, rerun, smoothing (strategy random does not read them)."
         in comparison
     )
+
+
+@pytest.mark.parametrize(
+    "settings, bound",
+    [
+        ({"budget": 250}, "250"),
+        ({"ratio": 1.06}, "1.06 x optimum"),
+        ({"budget": 250, "ratio": 1.5}, "250, 1.5 x optimum"),
+    ],
+)
+def test_the_summary_names_the_bound_in_the_terminal_and_on_the_page(settings, bound):
+    result = falsify(straight, iterations=2, **settings)
+    doc, page = page_of(("t.py::t", "passed", [campaign_data(result)]))
+    longest = f"{max(record.length for record in result.history):.1f}"
+    assert summary_rows(doc)[1][2] == f"{longest} / {bound}"  # the terminal's table
+    assert f"<td class=num>{longest} / {bound}</td>" in page  # the same words on the page
 
 
 def test_infinite_settings_read_inf_and_a_null_ratio_none():
