@@ -84,11 +84,24 @@ def run_campaign(
             f"runner must have run(calls), parallelism, __enter__ and __exit__ (pytest_drt.Runner), got {runner!r}"
         )
     if warn:
-        for reason in vacuous_reasons(settings):
-            warnings.warn(DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}"), stacklevel=2)
+        warn_if_vacuous(settings, stacklevel=3)
     if settings.chains > 1:
         return run_chains(runner, settings, examples, progress, on_stopped)
     return Campaign(runner, settings, examples, progress, on_stopped=on_stopped).run()
+
+
+def vacuous_warnings(settings: Settings) -> list[DrtVacuousWarning]:
+    """The :class:`pytest_drt.DrtVacuousWarning` of each reason these settings test nothing useful."""
+    return [
+        DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}")
+        for reason in vacuous_reasons(settings)
+    ]
+
+
+def warn_if_vacuous(settings: Settings, stacklevel: int = 2) -> None:
+    """Issue :func:`vacuous_warnings`, at the line ``stacklevel`` frames up (2: the caller's)."""
+    for warning in vacuous_warnings(settings):
+        warnings.warn(warning, stacklevel=stacklevel)
 
 
 def compare_with_random(runner: Runner, result: Result) -> Result:
@@ -132,4 +145,5 @@ def falsify(
     chosen = make_settings(**settings) if budget is None else make_settings(budget=budget, **settings)
     if runner is None:
         runner = make_runner(planner, chosen, executor)
-    return run_campaign(runner, chosen, examples, on_stopped=on_stopped)
+    warn_if_vacuous(chosen, stacklevel=3)  # at the line that called falsify
+    return run_campaign(runner, chosen, examples, warn=False, on_stopped=on_stopped)

@@ -37,6 +37,7 @@ class DrtScenarios:
         compare: str | None,
         progress: ProgressDisplay,
         dask: DaskSession | None = None,
+        item: pytest.Item | None = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -55,6 +56,7 @@ class DrtScenarios:
         self._dask = dask
         self.checked = False
         """True once :meth:`check` was called (a test that never calls it fails)."""
+        self._item = item
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -66,7 +68,7 @@ class DrtScenarios:
         """
         __tracebackhide__ = True
         self.checked = True
-        from ..campaign import compare_with_random, make_runner, run_campaign
+        from ..campaign import compare_with_random, make_runner, run_campaign, vacuous_warnings
         from ..message import failure_text
         from ..worker import PlannerNotPicklable
 
@@ -82,8 +84,13 @@ class DrtScenarios:
                 runner = make_runner(planner, self.settings)
         except PlannerNotPicklable as error:
             pytest.fail(f"usage error: {error}", pytrace=False)
+        if self._item is not None:  # the warnings name the test's own line, as pytest's do
+            for warning in vacuous_warnings(self.settings):
+                self._item.warn(warning)
         try:
-            result = run_campaign(runner, self.settings, replays, self._progress, on_stopped=self._keep_stopped)
+            result = run_campaign(
+                runner, self.settings, replays, self._progress, warn=self._item is None, on_stopped=self._keep_stopped
+            )
         finally:
             self._progress.finish()
         data = self._keep(result)
@@ -131,7 +138,7 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     sinks.append(HookSink(item))
     progress = ProgressDisplay(request.config, item.nodeid)
     dask = dask_session(request.config) if drt.dask else None
-    return DrtScenarios(settings, rerun, item.stash[EXAMPLES_KEY], saved, sinks, drt.compare, progress, dask)
+    return DrtScenarios(settings, rerun, item.stash[EXAMPLES_KEY], saved, sinks, drt.compare, progress, dask, item)
 
 
 def dask_session(config: pytest.Config) -> DaskSession:

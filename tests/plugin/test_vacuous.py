@@ -24,8 +24,9 @@ def test_a_vacuous_campaign_warns_why(settings, reason):
     options = {"budget": 250, "iterations": 3, **settings}
     with pytest.warns(
         DrtVacuousWarning, match="this campaign tests nothing useful: " + reason.replace("(", r"\(").replace(")", r"\)")
-    ):
+    ) as caught:
         falsify(below, **options)
+    assert {warning.filename for warning in caught} == {__file__}  # the line that called falsify
 
 
 def test_a_sound_campaign_does_not_warn(recwarn):
@@ -51,6 +52,7 @@ def test_a_vacuous_pytest_test_warns_in_the_session(pytester, shared_planners):
     result = pytester.runpytest_subprocess("--drt-no-db")  # inline runs share this session's filters
     result.assert_outcomes(passed=1, warnings=1)
     assert "DrtVacuousWarning: pytest-drt: this campaign tests nothing useful: initial=0" in result.stdout.str()
+    result.stdout.fnmatch_lines(["*test_empty.py:4: DrtVacuousWarning*"])  # the test's line, not the plugin's
 
 
 def test_a_memory_error_in_the_planner_is_an_error():
