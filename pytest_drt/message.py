@@ -22,6 +22,7 @@ from .wording import (
     percent,
     plural,
     rate_text,
+    regression_label,
     regression_line,
     rerun_fallback,
     waived_line,
@@ -206,8 +207,7 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
             f"note: the minimal layout fails less often than {threshold}, so the regression line replays the "
             "layout as found; with shrink_seeds > 1, shrinking keeps only layouts that fail on enough seeds"
         )
-    off = "; shrinking is off" if reproduction["minimal"] is None else ""
-    lines.append(f"regression (paste above the test{off}): " + reproduction["regression"])
+    lines.append(f"regression ({regression_label(reproduction)}): " + reproduction["regression"])
     return "\n".join(lines)
 
 

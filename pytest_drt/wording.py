@@ -57,6 +57,21 @@ def regression_line(cells: Iterable[Iterable[int]], seed: int) -> str:
     return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
 
 
+def already_above(reproduction: Mapping[str, Any]) -> bool:
+    """True when a failure is a ``drt_example`` replayed and its regression line replays that very
+    layout with that seed: the line stands above the test already."""
+    failure = reproduction["failure"]
+    same_cells = sorted(map(tuple, reproduction["obstacles"])) == sorted(map(tuple, failure["obstacles"]))
+    return failure["origin"] == "drt_example" and same_cells and reproduction["seed"] == failure["seed"]
+
+
+def regression_label(reproduction: Mapping[str, Any]) -> str:
+    """What a failure's regression line is for: to paste above the test, or already there."""
+    if already_above(reproduction):
+        return "already above the test: the drt_example that failed"
+    return "paste above the test" + ("; shrinking is off" if reproduction["minimal"] is None else "")
+
+
 def kind_counts(counts: Mapping[str, int], noun: str = "failure") -> str:
     """``3 budget failures, 1 collision failure``, in name order: counts that cannot be read as a
     budget or a setting."""

@@ -24,6 +24,7 @@ from ..wording import (
     kind_counts,
     percent,
     rate_text,
+    regression_label,
     regression_line,
     rerun_fallback,
     shrinking_brief,
@@ -389,7 +390,7 @@ def _failure_block(
     ]
     parts.append(_rows(facts))
     if reproduction is not None:
-        cells, label = len(reproduction["obstacles"]), "regression line (paste above the test):"
+        cells, label = len(reproduction["obstacles"]), f"regression line ({regression_label(reproduction)}):"
         regression = str(reproduction["regression"])
     else:
         cells, label = len(failure["obstacles"]), "replays it (not shrunk yet):"

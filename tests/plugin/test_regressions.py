@@ -51,6 +51,8 @@ def test_a_pasted_drt_example_reproduces_the_failure(pytester):
     assert "A drt_example layout still breaks the planner; the search did not run." in text
     assert "verdict: no_path at drt_example #1 (replayed before the search)" in text
     assert "minimal: 2 -> 2 obstacles (1-minimal" in text
+    assert f"regression (already above the test: the drt_example that failed): {line}" in text  # not pasted twice
+    assert "paste above the test" not in text
 
 
 def test_examples_run_as_written_before_the_search(pytester):
@@ -66,6 +68,7 @@ def test_examples_run_as_written_before_the_search(pytester):
     assert "verdict: no_path at drt_example #2" in text  # the first one passes, the second fails
     assert "seeds: campaign" in text and "scenario (planner) 2" in text
     assert "minimal: 3 -> 2 obstacles" in text
+    assert "regression (paste above the test): @pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed=2)" in text
 
 
 def test_passing_examples_let_the_search_run(pytester):

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from planners import below, straight
+from planners import below, pair_planner, straight
 
 from pytest_drt import Example, falsify
 from pytest_drt.campaign import compare_with_random, make_runner
@@ -213,6 +213,17 @@ def test_the_settings_table_leaves_out_strategy_parameters_the_strategy_does_not
         "Not shown: delta, delta_prime, elite, epsilon, rerun, smoothing (strategy random does not read them)."
         in comparison
     )
+
+
+def test_a_failing_drt_example_is_not_offered_to_paste_again():
+    pasted = Example(((4, 4), (4, 5)), 3, origin="drt_example")
+    grown = Example(((0, 1), (4, 4), (4, 5)), 3, origin="drt_example")  # shrinks to a smaller layout
+    labels = []
+    for example in (pasted, grown):
+        result = falsify(pair_planner, budget=1000, examples=[example], confirm=0)
+        _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
+        labels.append(re.findall(r'<p class="label">regression line \(([^)]*)\):</p>', page))
+    assert labels == [["already above the test: the drt_example that failed"], ["paste above the test"]]
 
 
 @pytest.mark.parametrize(
