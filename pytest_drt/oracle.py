@@ -105,8 +105,10 @@ def _numpy_points(path: Any) -> tuple[np.ndarray | None, str]:
         points = np.asarray(path)
         owned = owned or points is path  # the planner's own array: copied, it may change it later
         if points.dtype == object:
-            if not all(isinstance(v, Real) and not isinstance(v, bool) for v in points.ravel()):
-                return None, "points must hold numbers"
+            flat = points.ravel()
+            odd = next((k for k, v in enumerate(flat) if not isinstance(v, Real) or isinstance(v, bool)), None)
+            if odd is not None:
+                return None, _not_a_number(flat[odd], int(np.unravel_index(odd, points.shape)[0]), points.ndim)
         elif points.dtype.kind not in "iuf":
             return None, f"points must hold numbers, got dtype {points.dtype}"
         if points.ndim != 2 or points.shape[1] != 2:
@@ -118,6 +120,19 @@ def _numpy_points(path: Any) -> tuple[np.ndarray | None, str]:
     except Exception as exc:  # ragged nesting, overflowing numbers, odd objects
         return None, f"not an array of points ({type(exc).__name__}: {exc})"
     return points, ""
+
+
+def _not_a_number(value: Any, point: int, ndim: int) -> str:
+    """Why a path holding ``value`` at point ``point`` is no array of numbers, naming its type."""
+    try:
+        shown = repr(value)
+    except Exception:  # a repr that raises: the type says enough
+        shown = "?"
+    shown = shown if len(shown) <= 60 else shown[:57] + "..."
+    kind = type(value).__name__
+    if ndim == 1:  # the points themselves are no (x, y) pairs
+        return f"points must be (x, y) pairs of numbers: point {point} is {shown} ({kind})"
+    return f"points must hold numbers: point {point} holds {shown} ({kind})"
 
 
 _POINT_TYPES = {tuple, list}

@@ -52,6 +52,21 @@ def test_error_keeps_the_traceback_and_scores_zero():
     assert "ZeroDivisionError" in result.detail and "Traceback" in result.traceback
 
 
+class GridNode:
+    """A grid library's node, returned by mistake instead of its (x, y)."""
+
+    def __init__(self, x, y):
+        self.x, self.y = x, y
+
+    def __repr__(self):
+        return f"GridNode(x={self.x}, y={self.y})"
+
+
+class Unprintable:
+    def __repr__(self):
+        raise RuntimeError("no repr")
+
+
 @pytest.mark.parametrize("path", [None, [], (), np.zeros((0, 2))])
 def test_no_path(path):
     assert verdict(path).kind == "no_path"
@@ -70,7 +85,11 @@ def test_no_path(path):
         ([(True, False), (True, True)], "numbers"),
         (42, "expected a sequence"),
         ("not a path", "numbers"),
-        ([(0, 50), (object(), 50)], "numbers"),
+        ([(0, 50), (object(), 50)], "points must hold numbers: point 1 holds <object object at"),
+        ([(0, 50), (100, None)], "points must hold numbers: point 1 holds None (NoneType)"),
+        ([GridNode(0, 50), GridNode(100, 50)], "pairs of numbers: point 0 is GridNode(x=0, y=50) (GridNode)"),
+        ([GridNode(0, "5" * 99), GridNode(1, 2)], "point 0 is GridNode(x=0, y=" + "5" * 41 + "... (GridNode)"),
+        ([(0, 50), (100, Unprintable())], "point 1 holds ? (Unprintable)"),
     ],
 )
 def test_invalid(path, reason):
