@@ -182,7 +182,7 @@ def confirmation_lines(confirmation: Data) -> list[str]:
     if confirmation["flaky"]:
         line += ": " + FLAKY
     if confirmation["deterministic"]:
-        line += ": " + deterministic_text(confirmation)
+        line += "; " + deterministic_text(confirmation)
     lines = [line]
     if not confirmation["reproduced"]:
         lines.append(not_reproduced(confirmation))

@@ -147,11 +147,13 @@ FLAKY = "flaky, it failed with its own seed only"
 def deterministic_text(confirmation: Mapping[str, Any]) -> str:
     """Why a confirmation stopped after its first batch: every seed gave the same path (or, for a
     verdict without one, the same verdict)."""
-    seeds = confirmation["runs"] + (confirmation["own"] is not None)
+    fresh = confirmation["runs"]
+    own = confirmation["own"] is not None
     kind = confirmation["kind"]
     pathless = kind in KIND and not KIND[kind].has_length
     same = f"the same verdict, {kind}," if pathless else "the same path"
-    return f"{same} on {seeds} seeds: the planner does not depend on its seed"
+    which = f" (its own and {fresh} fresh)" if own else ""
+    return f"{same} on {fresh + own} seeds{which}: the planner does not depend on its seed"
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:

@@ -8,6 +8,7 @@ from planners import below
 from pytest_drt import Example, SettingsError, failure_message, falsify
 from pytest_drt.seeds import confirmation_seed
 from pytest_drt.stats import clopper_pearson
+from pytest_drt.wording import regression_line
 
 LONG = [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (100.0, 50.0)]
 """Along the region's edges, length 300: never collides, breaks a budget of 250."""
@@ -220,7 +221,11 @@ def test_with_shrink_seeds_a_regression_line_is_a_fixpoint():
     assert layout.cells == ((4, 8),) and layout.seed == seed
     again = falsify(rare_and_common, examples=[Example(layout.cells, layout.seed, "drt_example")], **options)
     assert again.reproduction.layout.cells == layout.cells and again.reproduction.layout.seed == layout.seed
-    assert failure_message(again).splitlines()[-1] == failure_message(found).splitlines()[-1]  # the same line
+    line = failure_message(found).splitlines()[-1]
+    assert line == f"regression (paste above the test): {regression_line(layout.cells, layout.seed)}"
+    assert failure_message(again).splitlines()[-1] == line.replace(  # the same line, pasted already
+        "paste above the test", "already above the test: the drt_example that failed"
+    )
 
 
 def no_path_through_the_middle(scenario):
@@ -248,8 +253,8 @@ def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
         assert confirmation.failures == confirmation.runs == 3 and confirmation.deterministic
         assert confirmation.to_dict()["deterministic"] and not confirmation.flaky
         assert (
-            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %): {same} on 4 seeds: "
-            "the planner does not depend on its seed" in failure_message(result)
+            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same} on 4 seeds (its own and "
+            "3 fresh): the planner does not depend on its seed" in failure_message(result)
         )
 
 
