@@ -242,9 +242,11 @@ def planner_tables(
 ) -> str:
     """The markdown tables of one planner; ``data[seed set label][strategy]`` is a lengths array.
     ``summary`` and ``a12s`` gather, per strategy, the ratio of calls to random's p99 and the
-    worst-length comparison of each seed set."""
+    worst-length comparison of each seed set, then of the seed sets together (:func:`both_seed_sets`)."""
     strategies = [s for s in STRATEGIES if all(s in by_strategy for by_strategy in data.values())]
     quarters, worsts, last, exceed = [], [], [], []
+    every_calls: dict[str, list[np.ndarray]] = {}
+    every_worst: dict[str, list[np.ndarray]] = {}
     for label, by_strategy in data.items():
         base = by_strategy[BASELINE]
         pooled = base[np.isfinite(base)]
@@ -264,6 +266,7 @@ def planner_tables(
                 ]
             )
             w = worst(lengths)
+            every_worst.setdefault(strategy, []).append(w)
             low, median, high = np.nanpercentile(w, [10, 50, 90])
             comparison = compare(w, base_worst, rng) if strategy != BASELINE else None
             a12s.setdefault(strategy, []).append(comparison)
@@ -282,11 +285,13 @@ def planner_tables(
                 ratio = float(np.median(calls)) / base_calls
                 row += [number(threshold), median_calls(calls, config.scenarios, rng), f"{ratio:.2f}"]
                 if threshold == p99:
+                    every_calls.setdefault(strategy, []).append(calls)
                     row.append(str(int(np.isinf(calls).sum())))
                     summary.setdefault(strategy, []).append((label, ratio))
             above = np.where(np.isfinite(lengths), lengths, -np.inf) > p99
             row.append(f"{above.mean():.1%}")
             exceed.append(row)
+    both_seed_sets(every_calls, every_worst, summary, a12s)
     quarter_header = [f"Q{q} ({q_range})" for q, q_range in enumerate(quarter_ranges(config.scenarios), start=1)]
     parts = [
         f"## {name}",
@@ -318,6 +323,25 @@ def planner_tables(
         ),
     ]
     return "\n".join(parts)
+
+
+def both_seed_sets(
+    calls: dict[str, list[np.ndarray]],
+    worsts: dict[str, list[np.ndarray]],
+    summary: dict[str, list[tuple[str, float]]],
+    a12s: dict[str, list[Comparison | None]],
+) -> None:
+    """The seed sets together (issue 16's "full benchmark"): per strategy, the ratio of the median
+    calls to random's p99 over every campaign (each against its own seed set's p99) and the A12 of
+    every campaign's worst length over every random campaign's, appended to ``summary`` and
+    ``a12s``. Its bootstrap has a generator of its own, so the per-set intervals stay as they were."""
+    rng = np.random.default_rng(BOOTSTRAP_SEED + 1)
+    base_calls = float(np.median(np.concatenate(calls[BASELINE])))
+    base_worst = np.concatenate(worsts[BASELINE])
+    for strategy in calls:
+        summary[strategy].append(("all", float(np.median(np.concatenate(calls[strategy]))) / base_calls))
+        if strategy != BASELINE:
+            a12s[strategy].append(compare(np.concatenate(worsts[strategy]), base_worst, rng))
 
 
 def summary_lines(
@@ -449,13 +473,15 @@ def main() -> None:
         [
             "## Summary",
             "",
-            "Per planner and strategy, over the seed sets: median planner calls to random testing's P99 as a ratio "
+            "Per planner and strategy, per seed set and over both (`both`: all their campaigns together, each "
+            "against its own set's P99): median planner calls to random testing's P99 as a ratio "
             "of random's (issue 16's target for guided: at most 0.5), and the A12 of the worst lengths over "
             "random's (target: at least 0.8).",
             "",
             markdown(
-                ["planner", "strategy", *[f"calls ratio {seed_label(s)}" for s in config.seed_sets]]
-                + [f"A12 {seed_label(s)}" for s in config.seed_sets],
+                ["planner", "strategy", *[f"calls ratio {seed_label(s)}" for s in config.seed_sets], "calls ratio both"]
+                + [f"A12 {seed_label(s)}" for s in config.seed_sets]
+                + ["A12 both"],
                 summary_rows,
             ),
         ]
