@@ -185,7 +185,8 @@ class Confirmation:
     kinds: tuple[str, ...]
     """The verdict kind with each fresh seed."""
     own: str | None
-    """The verdict with the layout's lead trial seed, planned once more; None when it was not replanned."""
+    """The verdict with the layout's lead trial seed, planned once more (for a saved failure that
+    was not shrunk again: its replay); None when it was not replanned."""
     seconds: float
     """Time inside the planner."""
     own_seed: int | None = None
@@ -193,7 +194,8 @@ class Confirmation:
     deterministic: bool = False
     """True when confirmation stopped after its first batch (the own seed, replanned, and 3 fresh
     ones) because every trial gave the same path and the failure's verdict: the planner does not
-    depend on its seed, and ``seeds`` holds the fresh seeds actually run. Never without the own seed."""
+    depend on its seed, and ``seeds`` holds the fresh seeds actually run. Never without the own
+    seed (a saved failure's replay counts as it)."""
 
     @property
     def runs(self) -> int:

@@ -24,9 +24,10 @@ CONFIRM_BATCH = 8
 PROBE = 4
 """Confirmation's first batch, with the own seed: it and the first 3 fresh ones. When all of them
 give the same path and verdict, and the own seed failed the same way again, the planner does not
-depend on its seed and confirmation stops there. Without the own seed (screening, inherited
-layouts) every fresh seed runs: fresh seeds that agree with each other say nothing about the seed
-that failed."""
+depend on its seed and confirmation stops there. A saved failure replayed and inherited (not
+shrunk again) has just been planned with its own seed: that replay stands for the own seed, and
+the batch is 3 fresh ones. Without the own seed (screening) every fresh seed runs: fresh seeds
+that agree with each other say nothing about the seed that failed."""
 
 
 class Reproducer:
@@ -124,7 +125,8 @@ class Reproducer:
         confirmation = None
         if settings.confirm and not self.control.out_of_time():
             self.tick("confirm")
-            confirmation = self.confirm(layout, failure.kind, recheck=not inherited)
+            planned = layout.trials[layout.lead] if inherited else None  # its replay, just now
+            confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned)
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
@@ -132,20 +134,27 @@ class Reproducer:
         self._pending = None
         return reproduction
 
-    def confirm(self, layout: ScenarioRecord, kind: str, *, recheck: bool) -> Confirmation:
+    def confirm(
+        self, layout: ScenarioRecord, kind: str, *, recheck: bool, planned: TrialRecord | None = None
+    ) -> Confirmation:
         """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
-        once more (a planner that is deterministic for a seed gives the same verdict). With
-        ``recheck`` the first batch is the own seed and 3 fresh ones (:data:`PROBE`): when they all
-        gave the same path and verdict and the own seed failed as ``kind`` again, the planner does
-        not depend on its seed and confirmation stops there (``deterministic``). The other seeds go
-        to the runner in batches of :data:`CONFIRM_BATCH`; once ``max_time`` is spent, the
-        confirmation holds the seeds run so far."""
+        once more (a planner that is deterministic for a seed gives the same verdict), or, given
+        ``planned`` (that seed's trial, just planned: a saved failure's replay), with that answer
+        instead of a new call. With ``recheck`` the first batch is the own seed and 3 fresh ones
+        (:data:`PROBE`): when they all gave the same path and verdict and the own seed failed as
+        ``kind`` again, the planner does not depend on its seed and confirmation stops there
+        (``deterministic``). The other seeds go to the runner in batches of
+        :data:`CONFIRM_BATCH`; once ``max_time`` is spent, the confirmation holds the seeds run so
+        far."""
         seeds = [confirmation_seed(layout.seed, index) for index in range(1, self.settings.confirm + 1)]
         scenario = self.workspace.scenario(layout.matrix, layout.seed)
-        own = [layout.lead_seed] if recheck else []
+        known = [] if planned is None else [planned]  # the own seed's answer, not planned again
+        own = [layout.lead_seed] if recheck and planned is None else []
         calls = [Call(scenario, seed) for seed in own + seeds]
-        probe = PROBE if recheck and self.settings.confirm >= PROBE - 1 else 0
-        records = [self.judge.trial(trial, scenario) for trial in self.runner.run(calls[:probe])] if probe else []
+        probe = PROBE - len(known) if recheck and self.settings.confirm >= PROBE - 1 else 0
+        records = known + (
+            [self.judge.trial(trial, scenario) for trial in self.runner.run(calls[:probe])] if probe else []
+        )
         deterministic = len(records) == PROBE and records[0].kind == kind and _same_answers(records)
         if not deterministic:
             width = max(CONFIRM_BATCH, self.runner.parallelism)
@@ -156,12 +165,13 @@ class Reproducer:
                     self.judge.trial(trial, scenario) for trial in self.runner.run(calls[start : start + width])
                 ]
         kinds = tuple(record.kind for record in records)
+        head = 1 if recheck else 0  # the own seed's record leads
         return Confirmation(
             kind,
-            tuple(seeds[: len(kinds) - len(own)]),
-            kinds[len(own) :],
+            tuple(seeds[: len(kinds) - head]),
+            kinds[head:],
             kinds[0] if recheck else None,
-            sum(record.seconds for record in records),
+            sum(record.seconds for record in records[len(known) :]),
             layout.lead_seed if recheck else None,
             deterministic,
         )
