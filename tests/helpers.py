@@ -22,3 +22,25 @@ def failure_text(result):
     begin = next(i for i, line in enumerate(lines) if line.startswith(("DRT campaign", "A drt_example", "A saved")))
     end = next(i for i, line in enumerate(lines) if "drt summary" in line or "short test summary" in line)
     return "\n".join(lines[begin:end])
+
+
+def counted_source(planner):
+    """Test-module source defining ``counted``, ``planner`` with every call's seed kept, and a
+    teardown that prints how many calls the module made (read by :func:`planner_calls`, run -s)."""
+    return f"""
+CALLS = []
+
+
+def counted(scenario):
+    CALLS.append(scenario.seed)
+    return {planner}(scenario)
+
+
+def teardown_module():
+    print("\\nPLANNER CALLS", len(CALLS))
+"""
+
+
+def planner_calls(result):
+    """The planner calls a module made with :func:`counted_source`'s ``counted``."""
+    return int(next(line for line in result.stdout.lines if line.startswith("PLANNER CALLS")).split()[-1])

@@ -4,7 +4,7 @@ import json
 import re
 
 import pytest
-from helpers import failure_text
+from helpers import counted_source, failure_text, planner_calls
 
 from pytest_drt.database import FailureDatabase
 
@@ -150,25 +150,7 @@ def test_the_database_replays_a_saved_failure_first_and_drops_it_once_it_passes(
 
 
 def test_a_replayed_saved_failure_of_a_seed_blind_planner_is_confirmed_with_3_fresh_seeds(pytester):
-    counted = """
-import pytest
-from planners import pair_planner
-
-CALLS = []
-
-
-def counted(scenario):
-    CALLS.append(scenario.seed)
-    return pair_planner(scenario)
-
-
-def teardown_module():
-    print("\\nPLANNER CALLS", len(CALLS))
-"""
-    write(pytester, body=counted + TEST.replace("check(pair_planner)", "check(counted)"))
-
-    def calls(result):
-        return int(next(line for line in result.stdout.lines if line.startswith("PLANNER CALLS")).split()[-1])
+    write(pytester, body=counted_source("pair_planner") + TEST.replace("check(pair_planner)", "check(counted)"))
 
     confirmed = (
         "confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same verdict, no_path, on 4 seeds "
@@ -181,7 +163,7 @@ def teardown_module():
     replayed.assert_outcomes(failed=1)
     assert "saved 1-minimal and failing the same way again with its seed: not shrunk again" in replayed.stdout.str()
     assert confirmed in replayed.stdout.str()  # its replay stands for its own seed: 3 fresh ones, not 20
-    assert calls(replayed) == 1 + 3
+    assert planner_calls(replayed) == 1 + 3
 
 
 def test_examples_come_before_saved_failures(pytester):

@@ -4,7 +4,7 @@ import re
 import textwrap
 
 import pytest
-from helpers import failure_text
+from helpers import counted_source, failure_text, planner_calls
 
 pytestmark = pytest.mark.usefixtures("shared_planners")  # the test files below import tests/planners.py
 
@@ -89,32 +89,18 @@ def test_a_replayed_1_minimal_saved_failure_costs_one_call_plus_confirmation(pyt
     write(pytester, "budget=250, confirm=7", body="drt_scenarios.check(counted)")
     pytester.makeconftest("")
     source = (pytester.path / "test_wanders.py").read_text()
-    counted = """
-CALLS = []
-
-
-def counted(scenario):
-    CALLS.append(scenario.seed)
-    return wanders(scenario)
-
-
-def teardown_module():
-    print("\\nPLANNER CALLS", len(CALLS))
-"""
+    counted = counted_source("wanders")
     (pytester.path / "test_wanders.py").write_text(source.replace("\n@pytest.mark.drt", counted + "\n@pytest.mark.drt"))
-
-    def calls(result):
-        return int(next(line for line in result.stdout.lines if line.startswith("PLANNER CALLS")).split()[-1])
 
     found = pytester.runpytest("-s")
     found.assert_outcomes(failed=1)
     assert "minimal: " in found.stdout.str() and "1-minimal" in found.stdout.str()
-    assert calls(found) > 1 + 7
+    assert planner_calls(found) > 1 + 7
     replayed = pytester.runpytest("-s")
     replayed.assert_outcomes(failed=1)
     text = replayed.stdout.str()
     assert "saved 1-minimal and failing the same way again with its seed: not shrunk again" in text
-    assert calls(replayed) == 1 + 7
+    assert planner_calls(replayed) == 1 + 7
 
 
 @pytest.mark.parametrize(
