@@ -83,7 +83,11 @@ class DrtScenarios:
             else:
                 runner = make_runner(planner, self.settings)
         except PlannerNotPicklable as error:
-            pytest.fail(f"usage error: {error}", pytrace=False)
+            unpicklable = str(error)
+        else:
+            unpicklable = ""
+        if unpicklable:  # failed outside the except: the report shows the message once, not chained
+            pytest.fail(f"usage error: {unpicklable}", pytrace=False)
         if self._item is not None:  # the warnings name the test's own line, as pytest's do
             for warning in vacuous_warnings(self.settings):
                 self._item.warn(warning)
