@@ -108,6 +108,8 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
     if len(trials) > 1:
         failing = sum(trial["kind"] == scenario["kind"] for trial in trials)
         lines.append(f"trials: {scenario['kind']} in {rate_text(failing, len(trials), 'trial seeds')}")
+    if scenario["origin"] == "database":  # the seed alone does not find it again: the saved layout does
+        rerun += " (it replays this saved failure from the failure database; elsewhere the regression line does)"
     lines += [
         seeds_line(scenario, campaign),
         f"rerun: {rerun}",

@@ -141,6 +141,9 @@ def test_the_database_replays_a_saved_failure_first_and_drops_it_once_it_passes(
     text = second.stdout.str()
     assert "A saved failure layout still breaks the planner; the search did not run." in text
     assert "verdict: no_path at saved failure #1 (replayed before the search)" in text
+    rerun = next(line for line in second.stdout.lines if line.startswith("rerun: "))
+    hint = "(it replays this saved failure from the failure database; elsewhere the regression line does)"
+    assert rerun.endswith(hint)
     assert database(pytester).load("test_pair.py::test_pair") == saved
 
     monkeypatch.setenv("FIXED", "1")
