@@ -48,7 +48,7 @@ class DatabaseSink:
 
 class JUnitSink:
     """The test's own campaigns as JUnit properties: scenarios, longest length, budget, verdict,
-    and the confirmed rate and waived layouts when they apply."""
+    and the ratio, the layouts replayed, the confirmed rate and waived layouts when they apply."""
 
     def __init__(self, properties: list[tuple[str, object]]) -> None:
         self.properties = properties
@@ -63,6 +63,10 @@ class JUnitSink:
             ("drt_budget", number(budget)),
             ("drt_verdict", "ok" if failure is None else failure["kind"]),
         ]
+        if data["settings"].get("ratio") is not None:
+            self.properties.append(("drt_ratio", number(data["settings"]["ratio"])))
+        if data["replays"]:  # drt_example layouts and saved failures, planned before the search
+            self.properties.append(("drt_replayed", len(data["replays"])))
         reported = [reproduction for reproduction in data["reproductions"] if not reproduction["waived"]]
         confirmation = reported[0]["confirmation"] if reported else None
         if confirmation is not None:

@@ -231,6 +231,31 @@ def test_junit_xml_carries_drt_properties(project):
     assert not list(cases["test_plain"].iter("property"))
 
 
+def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_planners):
+    pytester.makepyfile(
+        test_junit="""
+        import pytest
+        from planners import below
+
+        @pytest.mark.drt(ratio=3, iterations=3)
+        def test_ratio(drt_scenarios):
+            drt_scenarios.check(below)
+
+        @pytest.mark.drt_example(obstacles=[(1, 1)], seed=5)
+        @pytest.mark.drt(budget=1000, iterations=3)
+        def test_replays(drt_scenarios):
+            drt_scenarios.check(below)
+        """
+    )
+    pytester.runpytest("--junitxml=junit.xml", "--drt-no-db").assert_outcomes(passed=2)
+    cases = {case.get("name"): case for case in ElementTree.parse(pytester.path / "junit.xml").iter("testcase")}
+    ratio, replays = (
+        {p.get("name"): p.get("value") for p in cases[name].iter("property")} for name in ("test_ratio", "test_replays")
+    )
+    assert (ratio["drt_budget"], ratio["drt_ratio"], "drt_replayed" in ratio) == ("inf", "3", False)
+    assert (replays["drt_replayed"], "drt_ratio" in replays, replays["drt_scenarios"]) == ("1", False, "3")
+
+
 def test_xdist_gives_one_merged_report_and_one_summary(project):
     pytest.importorskip("xdist")
     result = project.runpytest_subprocess("-n", "2", "--drt-report-json=report.json", "--drt-report", "--drt-no-db")
