@@ -48,7 +48,13 @@ class Interrupts:
         if self.last is not None and now - self.last < GRACE_SECONDS:
             return
         self.last = now
-        raise KeyboardInterrupt("SIGTERM" if signum == signal.SIGTERM else "")
+        raise KeyboardInterrupt(TERMINATED if signum == signal.SIGTERM else "")
+
+
+TERMINATED = (
+    "SIGTERM: pytest-drt stops the session as Ctrl-C does; the tests' findings are kept (report, failure database)"
+)
+"""What a SIGTERM says where no campaign was running to catch it (pytest-xdist's controller, between tests)."""
 
 
 DEFAULTS: dict[int, tuple[Any, ...]] = {

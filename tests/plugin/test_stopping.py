@@ -200,6 +200,20 @@ def test_under_xdist_ctrl_c_keeps_the_stopped_tests_campaigns(pytester):
     assert all(test["outcome"] == "interrupted" and test["campaigns"][0]["scenarios"] > 0 for test in stopped.values())
 
 
+def test_under_xdist_sigterm_to_the_controller_says_what_it_does(pytester):
+    pytest.importorskip("xdist")
+    process = start(pytester, "-n", "2", "--drt-report-json=report.json", body=ONE_TEST)
+    wait_for(pytester.path / "after")
+    process.send_signal(signal.SIGTERM)  # the controller only, as a CI runner may: no campaign runs there
+    output, _ = process.communicate(timeout=60)
+    assert process.returncode == pytest.ExitCode.INTERRUPTED, output
+    assert (
+        "KeyboardInterrupt: SIGTERM: pytest-drt stops the session as Ctrl-C does; the tests' findings are kept"
+        in output
+    )
+    assert json.loads((pytester.path / "report.json").read_text())["interrupted"]
+
+
 def test_pytest_timeout_signal_method_keeps_what_was_found(pytester):
     pytest.importorskip("pytest_timeout")
     body = """
