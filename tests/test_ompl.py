@@ -250,6 +250,29 @@ def test_the_docs_list_every_planner_the_adapter_accepts():
     assert all(name in docs for name in names)
 
 
+def test_the_docs_recipe_for_an_exact_motion_validator_of_ones_own_works():
+    import re
+    from pathlib import Path
+
+    from ompl import base, geometric
+
+    text = (Path(__file__).resolve().parent.parent / "docs" / "planners.md").read_text()
+    recipe = next(block for block in re.findall(r"```python\n(.*?)```", text, re.S) if "class ExactMotion" in block)
+    namespace: dict = {}
+    exec(recipe.split("# after setup")[0], namespace)  # the class; the lines after it need a setup
+    space = square_space()
+    setup = geometric.SimpleSetup(space)
+    scenario = random_scenario(7, density=0.7)
+    information = setup.getSpaceInformation()
+    validator = namespace["ExactMotion"](information, scenario)
+    information.setMotionValidator(validator)  # the recipe's last line
+    s1, s2 = space.allocState(), space.allocState()
+    for x1, y1, x2, y2 in (np.random.default_rng(7).random((500, 4)) * 100).tolist():
+        s1[0], s1[1], s2[0], s2[1] = x1, y1, x2, y2
+        assert validator.checkMotion(s1, s2) == scenario.segment_is_free(x1, y1, x2, y2)
+    assert information.getMotionValidator() is not None and base.MotionValidator in type(validator).__mro__
+
+
 def test_the_motion_validator_answers_as_segment_is_free_with_its_clearance():
     from ompl import base
 
