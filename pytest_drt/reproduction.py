@@ -159,8 +159,10 @@ class Reproducer:
         if not deterministic:
             width = max(CONFIRM_BATCH, self.runner.parallelism)
             for start in range(probe, len(calls), width):
-                if start and self.control.out_of_time():
-                    break
+                if start:
+                    self.tick("confirm")  # a long confirmation (a hanging planner) still shows progress
+                    if self.control.out_of_time():
+                        break
                 records += [
                     self.judge.trial(trial, scenario) for trial in self.runner.run(calls[start : start + width])
                 ]

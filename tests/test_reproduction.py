@@ -5,7 +5,7 @@ import random
 import pytest
 from planners import below
 
-from pytest_drt import Example, SettingsError, failure_message, falsify
+from pytest_drt import Example, SettingsError, failure_message, falsify, make_settings
 from pytest_drt.seeds import confirmation_seed
 from pytest_drt.stats import clopper_pearson
 from pytest_drt.wording import regression_line
@@ -256,6 +256,16 @@ def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
             f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same} on 4 seeds (its own and "
             "3 fresh): the planner does not depend on its seed" in failure_message(result)
         )
+
+
+def test_a_long_confirmation_reports_progress_between_its_batches():
+    from pytest_drt.campaign import make_runner, run_campaign
+
+    settings = make_settings(budget=250)  # confirm=20: the own seed and 3 fresh ones, then 17 in batches of 8
+    phases = []
+    result = run_campaign(make_runner(wobbling, settings), settings, progress=lambda p: phases.append(p.phase))
+    assert result.reproduction.confirmation.runs == 20 and not result.reproduction.confirmation.deterministic
+    assert phases.count("confirm") == 1 + 3  # before it, and before each later batch (seeds 4, 12 and 20)
 
 
 def test_a_planner_that_draws_from_random_is_confirmed_with_every_fresh_seed():
