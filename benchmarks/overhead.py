@@ -153,11 +153,22 @@ def targets() -> None:
     rows = [
         ("numpy floor (draw C, length, eq. (1))", bare, ""),
         ("4-point path", four, f"= {four / bare:.2f} x the floor (target <= 3.5)"),
-        ("250-point path, list of tuples", long_list, f"= {long_list / four:.2f} x 4 points (target <= 2)"),
-        ("250-point path, numpy array", long_array, f"= {long_array / four:.2f} x 4 points (target <= 2)"),
+        (
+            "250-point path, list of tuples",
+            long_list,
+            f"= {long_list / four:.2f} x 4 points (target <= 2), {long_list / bare:.1f} x the floor",
+        ),
+        (
+            "250-point path, numpy array",
+            long_array,
+            f"= {long_array / four:.2f} x 4 points (target <= 2), {long_array / bare:.1f} x the floor",
+        ),
     ]
     for name, seconds, verdict in rows:
         print(f"   {name + ':':<40}{seconds * 1e6:6.1f} us  {verdict}")
+    # a cheaper scenario lowers both rows' base: the two targets hold together only when a 250-point
+    # scenario costs at most 2 x 3.5 = 7 floors, whatever the 4-point one costs
+    print("   (both targets together: a 250-point scenario at most 7 x the floor)")
     moved = max(max(times) / min(times) for times in rounds.values()) - 1
     print(
         f"   (best of {TARGET_ROUNDS} rounds; a row moved by up to {moved:.0%} between them: past about 10 %, the "
