@@ -152,8 +152,8 @@ def deterministic_text(confirmation: Mapping[str, Any]) -> str:
     kind = confirmation["kind"]
     pathless = kind in KIND and not KIND[kind].has_length
     same = f"the same verdict, {kind}," if pathless else "the same path"
-    which = f" (its own and {fresh} fresh)" if own else ""
-    return f"{same} on {fresh + own} seeds{which}: the planner does not depend on its seed"
+    which = f" ({'its own and ' if own else ''}{fresh} fresh)"
+    return f"{same} on {fresh + own} seeds: the planner does not depend on its seed{which}"
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:

@@ -253,8 +253,8 @@ def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
         assert confirmation.failures == confirmation.runs == 3 and confirmation.deterministic
         assert confirmation.to_dict()["deterministic"] and not confirmation.flaky
         assert (
-            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same} on 4 seeds (its own and "
-            "3 fresh): the planner does not depend on its seed" in failure_message(result)
+            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same} on 4 seeds: the planner "
+            "does not depend on its seed (its own and 3 fresh)" in failure_message(result)
         )
 
 
