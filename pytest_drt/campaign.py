@@ -105,13 +105,15 @@ def warn_if_vacuous(settings: Settings, stacklevel: int = 2) -> None:
 
 
 def compare_with_random(runner: Runner, result: Result) -> Result:
-    """Pure random testing beside ``result``'s campaign: as many scenarios, its own seed
-    (:func:`pytest_drt.seeds.comparison_seed`), every iteration run, nothing shrunk or confirmed."""
+    """Pure random testing beside ``result``'s campaign: as many scenarios (one campaign of them,
+    whatever its ``chains``), its own seed (:func:`pytest_drt.seeds.comparison_seed`), every
+    iteration run, nothing shrunk or confirmed."""
     settings = replace(
         result.settings,
         strategy="random",
         seed=comparison_seed(result.settings.seed),
         iterations=max(len(result.history), 1),
+        chains=1,  # the history holds every chain's scenarios already
         explore=True,
         shrink=False,
         confirm=0,

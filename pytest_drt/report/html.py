@@ -564,25 +564,33 @@ def _campaign_section(campaign: dict[str, Any], drawer: Drawer, failures_above: 
     return f'<div class="comparison">{body}</div>' if comparison else body
 
 
-def _a12_text(comparison: dict[str, Any]) -> str:
-    """A12 of the lengths in plain words, with its bootstrap interval and what it rests on."""
+def _a12_text(comparison: dict[str, Any], who: str = "DRT") -> str:
+    """A12 of the lengths in plain words, with its bootstrap interval and what it rests on; ``who``
+    names the campaign compared with random testing (its strategy's title)."""
     a12 = comparison["a12_lengths"]
     low, high = comparison["a12_lengths_interval"]
     m, n = comparison["samples"]
     longer, ties = comparison["longer"], comparison["ties"]
+    who = escape(who)
     if ties:
         plain = (
-            f"DRT's path was longer in {percent(longer)} of the pairs and as long in {percent(ties)}: counting "
-            f"ties as half, DRT's paths were longer than random testing's in {percent(a12)} of pairs"
+            f"{who}'s path was longer in {percent(longer)} of the pairs and as long in {percent(ties)}: counting "
+            f"ties as half, {who}'s paths were longer than random testing's in {percent(a12)} of pairs"
         )
     else:
-        plain = f"DRT's paths were longer than random testing's in {percent(a12)} of pairs"
+        plain = f"{who}'s paths were longer than random testing's in {percent(a12)} of pairs"
     return (
-        f"<p>Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>{a12:.2f}</b> "
-        f"(95 % bootstrap interval {low:.2f}-{high:.2f}). {plain} (each of DRT's {m} path lengths against each "
-        f"of random testing's {n}; 0.5 means no difference, above 0.5 DRT's paths are longer). The interval "
+        f"<p>Vargha-Delaney A12 of {who}'s path lengths over random testing's: <b>{a12:.2f}</b> "
+        f"(95 % bootstrap interval {low:.2f}-{high:.2f}). {plain} (each of {who}'s {m} path lengths against each "
+        f"of random testing's {n}; 0.5 means no difference, above 0.5 {who}'s paths are longer). The interval "
         f"comes from resampling each side's scenarios {comparison['resamples']} times.</p>"
     )
+
+
+def strategy_title(strategy: str) -> str:
+    """How the page names a strategy's campaigns: its registered title (``DRT``, ``Guided``), else its name."""
+    entry = strategies().get(strategy)
+    return entry.title or entry.name if entry is not None else strategy
 
 
 def _test_section(test: dict[str, Any]) -> str:
@@ -614,7 +622,7 @@ def _test_section(test: dict[str, Any]) -> str:
     else:
         parts.append("<p>The search did not run: a replayed layout failed first.</p>")
     if test["comparison"]:
-        parts.append(_a12_text(test["comparison"]))
+        parts.append(_a12_text(test["comparison"], strategy_title(main["strategy"])))
     elif any(campaign["role"] == "comparison" for campaign in campaigns):
         parts.append("<p>No A12: one of the campaigns measured no path length.</p>")
     for campaign, drawer, shown in zip(campaigns, drawers, hoisted):
@@ -631,10 +639,11 @@ def _session_comparison(document: dict[str, Any]) -> str:
     low, high = comparison["a12_longest_interval"]
     m, n = comparison["longest_samples"]
     return (
-        f"<p>Across {pairs} campaign pairs, A12 of DRT's longest paths over random testing's: "
+        f"<p>Across {pairs} campaign pairs, A12 of the searching campaigns' longest paths over random testing's: "
         f"<b>{comparison['a12_longest']:.2f}</b> (95 % bootstrap interval {low:.2f}-{high:.2f}, over {m} and {n} "
-        f"campaigns): in {percent(comparison['a12_longest'])} of campaign pairs DRT's longest path was the longer, "
-        "ties counting half.</p>"
+        f"campaigns): in {percent(comparison['a12_longest'])} of campaign pairs the searching campaign's longest "
+        "path was the longer, ties counting half. It pools every drt test of the session, whatever its planner "
+        "or budget.</p>"
     )
 
 

@@ -317,6 +317,15 @@ def test_compare_gives_a12_in_plain_words_with_a_bootstrap_interval():
     assert "(95 % bootstrap interval 1.00-1.00)" in page and "each of DRT's 30 path lengths" in page
 
 
+def test_the_comparison_names_the_strategy_and_matches_a_chained_campaigns_scenarios():
+    main = falsify(below, 500, iterations=10, chains=2, strategy="guided", explore=True)
+    random = compare_with_random(make_runner(below, main.settings), main)
+    assert len(main.history) == len(random.history) == 20  # as many scenarios: not 20 per chain
+    _, page = page_of(("t.py::t", "passed", [campaign_data(main), campaign_data(random, "comparison")]))
+    assert "A12 of Guided's path lengths over random testing's" in page and "each of Guided's 20 path lengths" in page
+    assert "DRT's" not in page
+
+
 # 5. size: folded passed tests, links back, a 200 x 200 test
 
 
