@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 from .runner import cut_line
 from .seeds import chain_seed
-from .strategy_registry import strategies
+from .strategy_registry import strategy_label
 from .wording import (
     BOUNDS,
     FLAKY,
@@ -25,6 +25,7 @@ from .wording import (
     regression_label,
     regression_line,
     rerun_fallback,
+    rerun_note,
     waived_line,
     where,
 )
@@ -108,8 +109,8 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
     if len(trials) > 1:
         failing = sum(trial["kind"] == scenario["kind"] for trial in trials)
         lines.append(f"trials: {scenario['kind']} in {rate_text(failing, len(trials), 'trial seeds')}")
-    if scenario["origin"] == "database":  # the seed alone does not find it again: the saved layout does
-        rerun += " (it replays this saved failure from the failure database; elsewhere the regression line does)"
+    if note := rerun_note(scenario):
+        rerun += f" ({note})"
     lines += [
         seeds_line(scenario, campaign),
         f"rerun: {rerun}",
@@ -215,8 +216,7 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
 
 def campaign_name(strategy: str) -> str:
     """``DRT campaign``, ``Cross-entropy campaign``, ...: after the strategy's title."""
-    entry = strategies().get(strategy)
-    return entry.campaign_name if entry is not None else f"{strategy} campaign"
+    return f"{strategy_label(strategy)} campaign"
 
 
 def headline(campaign: Data) -> str:

@@ -53,9 +53,14 @@ class StrategyEntry:
         return factory
 
     @property
+    def label(self) -> str:
+        """How messages and the report name it: its title (``"DRT"``, ``"Guided"``), else its name."""
+        return self.title or self.name
+
+    @property
     def campaign_name(self) -> str:
         """``"DRT campaign"``, ``"Cross-entropy campaign"``, ...; the name itself without a title."""
-        return f"{self.title or self.name} campaign"
+        return f"{self.label} campaign"
 
 
 BUILT_IN = (
@@ -140,6 +145,12 @@ def unregister_strategy(name: str) -> None:
     if any(entry.name == name for entry in BUILT_IN):
         raise ValueError(f"strategy {name!r} is built in and cannot be removed")
     _REGISTRY.pop(name, None)
+
+
+def strategy_label(name: str) -> str:
+    """:attr:`StrategyEntry.label` of the strategy ``name``; the name itself when none is registered."""
+    entry = strategies().get(name)
+    return entry.label if entry is not None else name
 
 
 def strategies() -> dict[str, StrategyEntry]:

@@ -57,6 +57,16 @@ def regression_line(cells: Iterable[Iterable[int]], seed: int) -> str:
     return f"@pytest.mark.drt_example(obstacles=[{obstacles}], seed={seed})"
 
 
+SAVED_RERUN = "it replays this saved failure from the failure database; elsewhere the regression line does"
+"""What the rerun command of a failure replayed from the failure database needs said: the seed
+alone does not find that layout again."""
+
+
+def rerun_note(scenario: Mapping[str, Any]) -> str:
+    """:data:`SAVED_RERUN` for a failure replayed from the failure database, else nothing."""
+    return SAVED_RERUN if scenario["origin"] == "database" else ""
+
+
 def already_above(reproduction: Mapping[str, Any]) -> bool:
     """True when a failure is a ``drt_example`` replayed and its regression line replays that very
     layout with that seed: the line stands above the test already."""

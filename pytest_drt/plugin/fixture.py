@@ -36,8 +36,8 @@ class DrtScenarios:
         sinks: list[Sink],
         compare: str | None,
         progress: ProgressDisplay,
+        item: pytest.Item,
         dask: DaskSession | None = None,
-        item: pytest.Item | None = None,
     ) -> None:
         self.settings = settings
         """This test's validated campaign settings."""
@@ -57,6 +57,7 @@ class DrtScenarios:
         self.checked = False
         """True once :meth:`check` was called (a test that never calls it fails)."""
         self._item = item
+        """The test: warnings name its line."""
 
     def check(self, planner: Callable[[Any], Any]) -> Result:
         """Run the campaign against ``planner``; fail the test if it finds a failing scenario.
@@ -88,12 +89,11 @@ class DrtScenarios:
             unpicklable = ""
         if unpicklable:  # failed outside the except: the report shows the message once, not chained
             pytest.fail(f"usage error: {unpicklable}", pytrace=False)
-        if self._item is not None:  # the warnings name the test's own line, as pytest's do
-            for warning in vacuous_warnings(self.settings):
-                self._item.warn(warning)
+        for warning in vacuous_warnings(self.settings):  # at the test's own line, as pytest's warnings are
+            self._item.warn(warning)
         try:
             result = run_campaign(
-                runner, self.settings, replays, self._progress, warn=self._item is None, on_stopped=self._keep_stopped
+                runner, self.settings, replays, self._progress, warn=False, on_stopped=self._keep_stopped
             )
         finally:
             self._progress.finish()
@@ -142,7 +142,7 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     sinks.append(HookSink(item))
     progress = ProgressDisplay(request.config, item.nodeid)
     dask = dask_session(request.config) if drt.dask else None
-    return DrtScenarios(settings, rerun, item.stash[EXAMPLES_KEY], saved, sinks, drt.compare, progress, dask, item)
+    return DrtScenarios(settings, rerun, item.stash[EXAMPLES_KEY], saved, sinks, drt.compare, progress, item, dask)
 
 
 def dask_session(config: pytest.Config) -> DaskSession:

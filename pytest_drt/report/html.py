@@ -18,7 +18,7 @@ from html import escape
 from typing import Any
 
 from ..settings import SETTINGS, STRATEGY_SETTINGS, Number, Whole
-from ..strategy_registry import strategies
+from ..strategy_registry import strategies, strategy_label
 from ..wording import (
     confirmation_brief,
     kind_counts,
@@ -587,12 +587,6 @@ def _a12_text(comparison: dict[str, Any], who: str = "DRT") -> str:
     )
 
 
-def strategy_title(strategy: str) -> str:
-    """How the page names a strategy's campaigns: its registered title (``DRT``, ``Guided``), else its name."""
-    entry = strategies().get(strategy)
-    return entry.title or entry.name if entry is not None else strategy
-
-
 def _test_section(test: dict[str, Any]) -> str:
     """A test: first its campaigns' failures (why, regression line, rerun command, maps), then the
     path lengths, the A12 and each campaign's facts, settings and profile."""
@@ -622,7 +616,7 @@ def _test_section(test: dict[str, Any]) -> str:
     else:
         parts.append("<p>The search did not run: a replayed layout failed first.</p>")
     if test["comparison"]:
-        parts.append(_a12_text(test["comparison"], strategy_title(main["strategy"])))
+        parts.append(_a12_text(test["comparison"], strategy_label(main["strategy"])))
     elif any(campaign["role"] == "comparison" for campaign in campaigns):
         parts.append("<p>No A12: one of the campaigns measured no path length.</p>")
     for campaign, drawer, shown in zip(campaigns, drawers, hoisted):
