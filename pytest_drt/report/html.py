@@ -27,6 +27,7 @@ from ..wording import (
     regression_label,
     regression_line,
     rerun_fallback,
+    rerun_note,
     shrinking_brief,
     where_brief,
 )
@@ -399,7 +400,8 @@ def _failure_block(
         parts.append(f'<p class="label">{label}</p>' + _copyable(regression))
     else:
         parts.append(f'<p class="label">{label} {cells} obstacles: too long for the page, in the JSON report.</p>')
-    parts.append('<p class="label">rerun:</p>' + _copyable(_rerun(campaign)))
+    note = rerun_note(failure)
+    parts.append(f'<p class="label">rerun{f" ({escape(note)})" if note else ""}:</p>' + _copyable(_rerun(campaign)))
     texts = [("", failure)]
     if minimal is not None:  # only what differs from the failure's
         texts.append(

@@ -215,6 +215,15 @@ def test_the_settings_table_leaves_out_strategy_parameters_the_strategy_does_not
     )
 
 
+def test_a_saved_failures_rerun_says_the_database_replays_it():
+    saved = Example(((4, 4), (4, 5)), 3, origin="database")
+    _, page = page_of(("t.py::t", "failed", [campaign_data(falsify(pair_planner, budget=1000, examples=[saved]))]))
+    label = '<p class="label">rerun (it replays this saved failure from the failure database; elsewhere the '
+    assert label + "regression line does):</p>" in page
+    searched = campaign_data(falsify(straight, 130, iterations=3, confirm=0))
+    assert '<p class="label">rerun:</p>' in page_of(("t.py::t", "failed", [searched]))[1]  # a search's: no note
+
+
 def test_a_failing_drt_example_is_not_offered_to_paste_again():
     pasted = Example(((4, 4), (4, 5)), 3, origin="drt_example")
     grown = Example(((0, 1), (4, 4), (4, 5)), 3, origin="drt_example")  # shrinks to a smaller layout
