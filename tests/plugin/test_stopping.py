@@ -300,7 +300,8 @@ def test_a_lambda_under_isolation_is_a_usage_error_not_a_pickling_traceback(pyte
         "usage error: isolate=True runs the planner in a worker process (so do workers= and executors), which" in text
     )
     assert "Traceback (most recent call last)" not in text and "pickle" in text.lower()
-    assert "During handling of the above exception" not in text and text.count("runs the planner in a worker") == 1
+    failures = text[: text.index("short test summary info")]  # on CI (CI=true) pytest prints the summary line whole
+    assert "During handling of the above exception" not in text and failures.count("runs the planner in a worker") == 1
 
 
 def test_the_timeout_option_and_marker(pytester):
