@@ -111,7 +111,9 @@ def edge_path(count: int) -> list[tuple[float, float]]:
 
 
 def floor(count: int = 20000) -> float:
-    """CPU seconds per scenario of the paper's loop in bare numpy: draw C, the path's length, eq. (1)."""
+    """CPU seconds per scenario of the paper's loop in bare numpy, written lean (ufuncs and
+    methods, none of ``np.diff``'s or ``np.clip``'s Python wrappers, which cost more than the
+    arithmetic on 81 cells): draw C, the path's length, eq. (1)."""
     rng = np.random.default_rng(0)
     profile = np.full((9, 9), 0.5)
     path = np.array(edge_path(4))
@@ -119,10 +121,12 @@ def floor(count: int = 20000) -> float:
     started = time.process_time()
     for _ in range(count):
         matrix = rng.random(profile.shape) < profile
-        quality = 1.0 / float(np.hypot(*np.diff(path, axis=0).T).sum())
+        steps = path[1:] - path[:-1]
+        quality = 1.0 / float(np.hypot(steps[:, 0], steps[:, 1]).sum())
         if previous is not None:
             sign = (previous > quality) - (previous < quality)
-            profile = np.clip(profile + np.where(matrix, sign * 0.1, -sign * 0.05), 0.0, 1.0)
+            profile = profile + np.where(matrix, sign * 0.1, -sign * 0.05)
+            np.minimum(np.maximum(profile, 0.0, out=profile), 1.0, out=profile)
         previous = quality
     return (time.process_time() - started) / count
 
