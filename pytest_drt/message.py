@@ -230,12 +230,12 @@ def headline(campaign: Data) -> str:
     if len(failures) == 1 or (not campaign["settings"]["explore"] and len(failures) == len(waived) + 1):
         earlier = f" ({plural(len(waived), 'earlier failure')} waived by min_fail_rate)" if waived else ""
         return f"{name} falsified the planner after {plural(campaign['scenarios'], 'scenario')}{earlier}."
-    # without explore, a batch's worse failures may have been waived before this one was shown
-    unwaived = " not waived by min_fail_rate" if waived and not campaign["settings"]["explore"] else ""
+    # worse failures may have been waived before this one was shown (with explore: of its own kind)
+    unwaived = " not waived by min_fail_rate" if waived else ""
     if len(reported) == 1:
         shown = f"the worst {failure['kind']} failure{unwaived} (iteration {failure['iteration']}) is shown"
     elif campaign["settings"]["chains"] == 1:
-        shown = "the worst of each kind is shown"
+        shown = f"the worst of each kind{unwaived} is shown"
     elif campaign["settings"]["explore"]:
         shown = "the worst of each kind in each chain is shown"
     else:

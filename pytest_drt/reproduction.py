@@ -70,18 +70,24 @@ class Reproducer:
         return False
 
     def reproduce_each_kind(self, history: Sequence[ScenarioRecord]) -> None:
-        """Reproduce the worst failure of each failing kind, in the oracle's order. Each kind may
-        spend an equal share of what is left of ``shrink_calls``."""
-        worst: dict[str, ScenarioRecord] = {}
-        for record in history:
-            if record.failed:
-                best = worst.get(record.kind)
-                if best is None or _badness(record) < _badness(best):
-                    worst[record.kind] = record
-        kinds = [kind for kind in FAILING_KINDS if kind in worst]
+        """Reproduce the worst failure of each failing kind, in the oracle's order; when
+        ``min_fail_rate`` waives it, the next worst of that kind, until one is not waived (as a
+        campaign without ``explore`` goes on searching). A layout already waived is not screened
+        again. Each kind may spend an equal share of what is left of ``shrink_calls``."""
+        failing: dict[str, list[ScenarioRecord]] = {}
+        for record in sorted((record for record in history if record.failed), key=_badness):
+            failing.setdefault(record.kind, []).append(record)
+        kinds = [kind for kind in FAILING_KINDS if kind in failing]
         for done, kind in enumerate(kinds):
             share = (self.settings.shrink_calls - self.shrink_spent) // (len(kinds) - done)
-            self.reproduce(worst[kind], max_calls=share)  # out of time: not shrunk, not confirmed
+            waived: set[bytes] = set()
+            for record in failing[kind]:
+                layout = record.matrix.tobytes()
+                if layout in waived:
+                    continue
+                if not self.reproduce(record, max_calls=share).waived or self.control.out_of_time():
+                    break  # reproduced (out of time: not shrunk, not confirmed)
+                waived.add(layout)
 
     def reproduce(
         self, failure: ScenarioRecord, example: Example | None = None, *, max_calls: int | None = None

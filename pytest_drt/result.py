@@ -63,12 +63,13 @@ class Result:
 
     @property
     def waived_ids(self) -> frozenset[int]:
-        """``id`` of each failure that ``min_fail_rate`` waived (with ``explore``, each failure of a
-        waived kind of its chain: the worst failure of each kind stands for its kind)."""
+        """``id`` of each failure that ``min_fail_rate`` waived (with ``explore``, each failure of
+        its chain whose layout was waived for its kind: a layout is screened once)."""
         waived = self.waived
         if self.settings.explore:
-            kinds = {(reproduction.failure.chain, reproduction.kind) for reproduction in waived}
-            return frozenset(id(record) for record in self.failures if (record.chain, record.kind) in kinds)
+            layouts = {(r.failure.chain, r.kind, r.failure.matrix.tobytes()) for r in waived}
+            failures = self.failures
+            return frozenset(id(f) for f in failures if (f.chain, f.kind, f.matrix.tobytes()) in layouts)
         return frozenset(id(reproduction.failure) for reproduction in waived)
 
     @property

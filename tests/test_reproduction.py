@@ -141,6 +141,29 @@ def test_a_failing_test_lists_the_layouts_it_waived():
     )
 
 
+LONGER = [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0), (0.0, 0.0), (100.0, 0.0), (100.0, 50.0)]
+"""Along the region's edges, once round and more, length 600: a worse budget failure than :data:`LONG`."""
+
+
+def rare_worst_common_milder(scenario):
+    """With (2, 2): the longest paths on 5 % of seeds (rare: waived); without it, :data:`LONG` on
+    every seed with (6, 6) and (6, 7) (it fails the test)."""
+    if scenario.matrix[2, 2]:
+        return LONGER if random.random() < 0.05 else below(scenario)
+    return LONG if scenario.matrix[6, 6] and scenario.matrix[6, 7] else below(scenario)
+
+
+def test_explore_screens_the_next_worst_failure_of_a_kind_when_the_worst_is_waived():
+    result = falsify(rare_worst_common_milder, budget=250, explore=True, min_fail_rate=0.5, seed=1, strategy="random")
+    lengths = [r.length for r in result.history if r.kind == "budget"]
+    assert lengths.count(600) >= 2 and lengths.count(300) >= 2
+    assert not result.passed  # before: the worst of the kind was waived and the test passed
+    assert result.waived and all(r.failure.length == 600 for r in result.waived)
+    assert result.failure.length == 300 and result.reproduction.minimal.cells == ((6, 6), (6, 7))
+    layouts = [r.failure.matrix.tobytes() for r in result.reproductions]
+    assert len(layouts) == len(set(layouts))  # a layout waived once is not screened again
+
+
 def test_confirm_0_turns_confirmation_off():
     calls = []
     result = falsify(lambda s: calls.append(1) or thirty_percent(s), budget=250, confirm=0)
