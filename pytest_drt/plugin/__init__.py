@@ -126,11 +126,13 @@ def pytest_report_header(config: pytest.Config) -> str:
     return header(config.stash[CONFIG_KEY])
 
 
-def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Validate every drt test before anything runs; report all bad ones at once as a usage error."""
-    drt = config.stash[CONFIG_KEY]
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Validate every selected drt test before anything runs (after ``-k``, ``-m`` and ``--lf``
+    chose them: a deselected test's marker does not stop the others); report all bad ones at once
+    as a usage error, a line each."""
+    drt = session.config.stash[CONFIG_KEY]
     problems: list[str] = []
-    for item in items:
+    for item in session.items:
         if item.get_closest_marker(MARKER) is None:
             if FIXTURE in getattr(item, "fixturenames", ()):
                 problems.append(f"{item.nodeid}: the {FIXTURE} fixture needs a @pytest.mark.drt(budget=...) marker")
@@ -146,4 +148,4 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         except pytest.UsageError as error:
             problems.append(str(error))
     if problems:
-        raise pytest.UsageError("\n".join(problems))
+        raise pytest.UsageError(*problems)  # pytest prints each argument as an ERROR: line

@@ -162,8 +162,30 @@ def test_every_bad_test_is_reported_at_once(pytester):
     result = pytester.runpytest()
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     error = result.stderr.str()
-    assert "test_planner.py::test_one: @pytest.mark.drt(budget=-1) is not allowed" in error
-    assert "test_planner.py::test_two: the drt_scenarios fixture needs a @pytest.mark.drt(budget=...) marker" in error
+    assert "ERROR: test_planner.py::test_one: @pytest.mark.drt(budget=-1) is not allowed" in error
+    assert (
+        "ERROR: test_planner.py::test_two: the drt_scenarios fixture needs a @pytest.mark.drt(budget=...) marker"
+        in error
+    )  # each on its own ERROR: line
+
+
+def test_a_deselected_bad_test_does_not_stop_the_selected_ones(pytester):
+    write(
+        pytester,
+        """
+        @pytest.mark.drt(budget=-1)
+        def test_bad(drt_scenarios):
+            pass
+
+        @pytest.mark.drt(budget=250, iterations=3)
+        def test_good(drt_scenarios):
+            drt_scenarios.check(below)
+        """,
+    )
+    pytester.runpytest("-k", "good").assert_outcomes(passed=1)
+    pytester.runpytest("-k", "good", "-n", "2").assert_outcomes(passed=1)
+    result = pytester.runpytest("-n", "2")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR and "test_bad: @pytest.mark.drt(budget=-1)" in str(result.stderr)
 
 
 def test_the_fixture_without_marker_is_a_clear_error_even_when_requested_late(pytester):
@@ -247,9 +269,11 @@ def test_ini_gives_defaults_and_the_marker_wins(pytester):
             assert (len(result.history), result.settings.grid) == (3, (2, 2))
         """,
     )
-    result = pytester.runpytest("-k", "not from_ini")
-    # test_from_ini has no marker: still a usage error, ini defaults do not make a test a drt test
-    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    result = pytester.runpytest()
+    # test_from_ini has no marker: a usage error, ini defaults do not make a test a drt test
+    assert result.ret == pytest.ExitCode.USAGE_ERROR and "test_from_ini: the drt_scenarios fixture needs" in str(
+        result.stderr
+    )
     result = pytester.runpytest("test_planner.py::test_ini", "test_planner.py::test_marker")
     result.assert_outcomes(passed=2)
 
