@@ -222,6 +222,21 @@ def test_with_clearance_the_end_cells_are_free_for_fine_enough_grids(rows, cols,
     assert occupancy.free[occupancy.start] and occupancy.free[occupancy.goal]
 
 
+@pytest.mark.parametrize(
+    ("resolution", "inflate", "clearance", "free"),
+    [(0.45, 0.1, 0.1, True), (0.5, 0.1, 0.1, False), (0.55, 0.0, 0.0, True), (0.57, 0.0, 0.0, False)]
+    + [(0.5, 0.1, 0.6, True)],
+)
+def test_the_end_cells_are_free_below_b_as_planners_md_says(resolution, inflate, clearance, free):
+    """On the defaults (b = 0.556, start and goal on the edges beside their cells' circles): the fine
+    cells holding them are free when resolution + inflate < b, whatever a clearance below b; a
+    clearance above b keeps their cells' obstacles out."""
+    space = workspace(clearance)
+    assert space.margin == pytest.approx(5 / 9)
+    occupancy = full(space).occupancy(resolution, inflate)
+    assert bool(occupancy.free[occupancy.start]) is free and bool(occupancy.free[occupancy.goal]) is free
+
+
 def test_the_grid_layout_row_zero_at_the_lowest_y():
     space = workspace(grid=(2, 2))
     scenario = space.scenario(np.array([[True, False], [False, False]]), 1)  # lower-left cell only
