@@ -155,7 +155,10 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     lines = [f"minimal: {counts} ({how})"]
     if minimal["bound"] == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
-    lines.append(f"minimal verdict: {minimal['kind']}, {length_line(minimal, settings)}" + shrink_trials(minimal))
+    minimal_length = length_line(minimal, settings)
+    lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
+    if minimal["detail"] not in (minimal_length, reproduction["failure"]["detail"]):  # its own collision, say
+        lines.append(f"minimal why: {minimal['detail']}")
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",

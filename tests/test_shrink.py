@@ -132,6 +132,20 @@ def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
     assert f"@pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={result.failure.seed})" in message
 
 
+def test_the_minimal_layout_s_own_collision_is_named():
+    def through_the_middle(scenario):  # across row 4, a little higher the more obstacles
+        return [scenario.start, (50.0, 50.0 + 0.01 * len(scenario.cells)), scenario.goal]
+
+    result = falsify(through_the_middle, budget=1000, seed=0)
+    found, minimal = result.failure.verdict, result.minimal.record.verdict
+    assert found.kind == minimal.kind == "collision" and found.detail != minimal.detail
+    message = failure_message(result)
+    assert f"why: {found.detail}" in message and f"minimal why: {minimal.detail}" in message
+    plain = falsify(lambda scenario: [scenario.start, scenario.goal], budget=1000, seed=0)
+    assert plain.failure.verdict.detail == plain.minimal.record.verdict.detail  # the same words: said once
+    assert "minimal why:" not in failure_message(plain)
+
+
 def test_explore_shrinks_the_worst_failure():
     def planner(scenario):
         if scenario.matrix[4, 4]:

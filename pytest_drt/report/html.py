@@ -382,6 +382,9 @@ def _failure_block(
     minimal = None if reproduction is None else reproduction["minimal"]
     if reproduction is not None:
         facts.append(("shrinking", escape("; ".join(shrinking_brief(reproduction)))))
+        shrunk = reproduction["minimal"]
+        if shrunk is not None and shrunk["detail"] != failure["detail"]:  # the minimal layout's own words
+            facts.append(("minimal why", escape(shrunk["detail"])))
         confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))

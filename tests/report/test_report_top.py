@@ -235,6 +235,19 @@ def test_a_failing_drt_example_is_not_offered_to_paste_again():
     assert labels == [["already above the test: the drt_example that failed"], ["paste above the test"]]
 
 
+def test_the_minimal_layout_s_own_collision_is_on_the_page():
+    def through_the_middle(scenario):  # across row 4, a little higher the more obstacles
+        return [scenario.start, (50.0, 50.0 + 0.01 * len(scenario.cells)), scenario.goal]
+
+    result = falsify(through_the_middle, budget=1000, seed=0, confirm=0)
+    _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
+    found, minimal = result.failure.verdict.detail, result.minimal.record.verdict.detail
+    assert found != minimal and f"<tr><th>why</th><td>{html.escape(found)}</td></tr>" in page
+    assert f"<tr><th>minimal why</th><td>{html.escape(minimal)}</td></tr>" in page
+    plain = campaign_data(falsify(straight, 1000, seed=0, confirm=0))
+    assert "minimal why" not in page_of(("t.py::t", "failed", [plain]))[1]  # the same words: said once
+
+
 @pytest.mark.parametrize(
     "settings, bound",
     [
