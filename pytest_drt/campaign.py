@@ -94,7 +94,30 @@ def vacuous_warnings(settings: Settings) -> list[DrtVacuousWarning]:
     """The :class:`pytest_drt.DrtVacuousWarning` of each reason these settings test nothing useful."""
     return [
         DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}")
-        for reason in vacuous_reasons(settings)
+        for reason in [*vacuous_reasons(settings), *open_line_reasons(settings)]
+    ]
+
+
+def open_line_reasons(settings: Settings) -> list[str]:
+    """Why no layout can block the straight line from start to goal (it runs along cell borders,
+    b from every circle, say), when a path that long meets the budget; empty otherwise."""
+    import math
+
+    import numpy as np
+
+    from .scenario import Workspace
+
+    if settings.start == settings.goal or settings.budget < math.dist(settings.start, settings.goal):
+        return []  # vacuous_reasons says so already
+    workspace = Workspace.from_settings(settings)
+    full = workspace.scenario(np.ones(workspace.grid, dtype=bool), 1)
+    if not full.segment_is_free(*settings.start, *settings.goal, clearance=settings.robot_radius):
+        return []
+    return [
+        f"the straight line from start {settings.start} to goal {settings.goal} stays clear of every circle even "
+        "with every cell occupied (it runs between them, along cell borders for one): every layout leaves it "
+        "open, so a planner that tries it first never fails; move the start or the goal, or change the grid or "
+        "the region"
     ]
 
 

@@ -2,6 +2,7 @@
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 from planners import below, straight
@@ -18,6 +19,11 @@ from pytest_drt.settings import vacuous_reasons
         ({"budget": 80}, "budget=80 is below the straight-line distance 100 from start to goal"),
         ({"delta": 0.0, "delta_prime": 0.0}, "delta = delta_prime = 0: the DRT profile never moves"),
         ({"fail_on": ("crash", "collision")}, "fail_on names crash, which only a planner call in a worker process"),
+        (
+            {"grid": (2, 2)},
+            "the straight line from start (0.0, 50.0) to goal (100.0, 50.0) stays clear of every circle even with "
+            "every cell occupied",
+        ),
     ],
 )
 def test_a_vacuous_campaign_warns_why(settings, reason):
@@ -139,3 +145,22 @@ def test_the_isolation_settings_have_ini_twins(pytester, shared_planners):
     )
     pytester.runpytest().assert_outcomes(passed=1)
     assert math.isinf(falsify(below, budget=250, iterations=1).settings.timeout)
+
+
+def test_the_ini_example_in_settings_md_is_valid_and_not_vacuous(pytester, shared_planners):
+    text = (Path(__file__).resolve().parents[2] / "docs" / "settings.md").read_text()
+    block = text.split("```ini\n", 1)[1].split("```", 1)[0]
+    pytester.makeini(block)
+    pytester.makepyfile(
+        test_ini="""
+        import pytest
+        from planners import straight
+
+        @pytest.mark.drt()
+        def test_straight(drt_scenarios):
+            drt_scenarios.check(straight)
+        """
+    )
+    result = pytester.runpytest_subprocess("--drt-no-db", "--drt-iterations=2", "-p", "no:cacheprovider")
+    result.assert_outcomes(failed=1, warnings=0)  # the straight line collides: the layouts can block it
+    assert "collision" in result.stdout.str() and "DrtVacuousWarning" not in result.stdout.str()
