@@ -321,9 +321,18 @@ class Scenario:
         centres = shapely.points([(c.x, c.y) for c in self.obstacles])
         return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=CIRCLE_QUAD_SEGMENTS))
 
-    def is_free(self, x: float, y: float) -> bool:
-        """True when (x, y) lies in the region and not strictly inside an obstacle. O(1)."""
-        return geometry.point_is_free(x, y, self.layout, self._reach2)
+    def is_free(self, x: float, y: float, clearance: float = 0.0) -> bool:
+        """True when (x, y) lies in the region and not strictly inside an obstacle grown by
+        ``clearance`` (pass ``scenario.robot_radius`` for a disc robot's centre). O(1): a clearance
+        below b keeps each grown circle inside its own cell; a larger one takes
+        :meth:`segment_is_free`'s exact test of the point."""
+        if not clearance:
+            return geometry.point_is_free(x, y, self.layout, self._reach2)
+        if not 0 < clearance < math.inf:
+            raise ValueError(f"clearance={clearance!r} is not allowed: clearance must be a finite number >= 0")
+        if clearance < self.workspace.margin:
+            return geometry.point_is_free(x, y, self.layout, geometry.reach2(self._r, clearance))
+        return geometry.segment_is_free(x, y, x, y, self.layout, geometry.reach2(self._r, clearance))
 
     def segment_is_free(self, x1: float, y1: float, x2: float, y2: float, clearance: float = 0.0) -> bool:
         """True when the segment stays in the region and never comes closer than r + clearance to a centre.
@@ -331,8 +340,11 @@ class Scenario:
         Exact (segment-to-point distance), looking only at the circles whose centres lie within
         r + clearance of the segment's bounding box.
         """
-        reach2 = self._reach2 if not clearance else geometry.reach2(self._r, clearance)
-        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2)
+        if not clearance:
+            return geometry.segment_is_free(x1, y1, x2, y2, self.layout, self._reach2)
+        if not 0 < clearance < math.inf:
+            raise ValueError(f"clearance={clearance!r} is not allowed: clearance must be a finite number >= 0")
+        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, geometry.reach2(self._r, clearance))
 
     def occupancy(self, resolution: float, inflate: float = 0.0) -> Occupancy:
         """A conservative occupancy grid of this scenario for grid planners, at ``resolution``.

@@ -75,15 +75,19 @@ def test_the_matrix_is_a_copy():
     assert not scenario.matrix.any()
 
 
+POINT_CASES = {
+    "rows": st.integers(1, 12),
+    "cols": st.integers(1, 12),
+    "density": st.floats(0, 1),
+    "seed": st.integers(0, 2**32 - 1),
+    "x": st.floats(-5, 105, allow_nan=False),
+    "y": st.floats(-5, 105, allow_nan=False),
+}
+"""A grid, a layout drawn at a density, and a point in and around the region."""
+
+
 @settings(max_examples=300, deadline=None)
-@given(
-    rows=st.integers(1, 12),
-    cols=st.integers(1, 12),
-    density=st.floats(0, 1),
-    seed=st.integers(0, 2**32 - 1),
-    x=st.floats(-5, 105, allow_nan=False),
-    y=st.floats(-5, 105, allow_nan=False),
-)
+@given(**POINT_CASES)
 def test_is_free_agrees_with_brute_force(rows, cols, density, seed, x, y):
     space = workspace(grid=(rows, cols))
     matrix = np.random.default_rng(seed).random((rows, cols)) < density
@@ -93,6 +97,27 @@ def test_is_free_agrees_with_brute_force(rows, cols, density, seed, x, y):
     free = scenario.is_free(x, y)
     assert isinstance(free, bool)
     assert free == (inside and not hit)
+
+
+@settings(max_examples=300, deadline=None)
+@given(**POINT_CASES, clearance=st.one_of(st.floats(0, 8), st.sampled_from([0.1, 0.5, 1.0, 3.0])))
+def test_is_free_with_a_clearance_agrees_with_brute_force(rows, cols, density, seed, x, y, clearance):
+    """Below b the grown circles stay in their cells (the O(1) test); above, neighbours count."""
+    space = workspace(grid=(rows, cols))
+    scenario = space.scenario(np.random.default_rng(seed).random((rows, cols)) < density, 1)
+    inside = 0 <= x <= 100 and 0 <= y <= 100
+    hit = any(math.hypot(x - c.x, y - c.y) < c.r + clearance for c in scenario.obstacles)
+    free = scenario.is_free(x, y, clearance=clearance)
+    assert isinstance(free, bool) and free == (inside and not hit)
+    assert free == scenario.segment_is_free(x, y, x, y, clearance=clearance)
+
+
+@pytest.mark.parametrize("clearance", [-1.0, math.inf, math.nan])
+def test_a_bad_clearance_says_what_is_allowed(clearance):
+    scenario = workspace().scenario(np.ones((9, 9), dtype=bool), 1)
+    for check in (lambda: scenario.is_free(50, 50, clearance), lambda: scenario.segment_is_free(0, 0, 1, 1, clearance)):
+        with pytest.raises(ValueError, match="clearance must be a finite number >= 0"):
+            check()
 
 
 @settings(max_examples=300, deadline=None)
