@@ -12,6 +12,7 @@ from .strategy_registry import strategy_label
 from .wording import (
     BOUNDS,
     FLAKY,
+    FLAKY_HINT,
     LEGEND,
     MACHINE_SPEED,
     deterministic_text,
@@ -208,6 +209,8 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
     confirmation = reproduction["confirmation"]
     if confirmation is not None:
         lines += confirmation_lines(confirmation)
+        if confirmation["flaky"] and not settings["min_fail_rate"]:
+            lines.append(FLAKY_HINT)
     if reproduction["lost_rate"]:
         lines.append(
             f"note: the minimal layout fails less often than {threshold}, so the regression line replays the "

@@ -76,6 +76,8 @@ def test_a_layout_that_fails_for_exactly_one_seed_is_flaky():
         "confirmation: fails in 0 of 20 fresh seeds (0 %, 95 % CI 0-17 %): flaky, it failed with its own seed only"
         in (message)
     )
+    assert "note: the planner failed here by the luck of one seed; to fail the test only on layouts" in message
+    assert "set min_fail_rate (e.g. min_fail_rate=0.2" in message
 
 
 def test_min_fail_rate_waives_the_flaky_layout_and_the_search_goes_on():
