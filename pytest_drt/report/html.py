@@ -23,6 +23,7 @@ from ..wording import (
     confirmation_brief,
     kind_counts,
     percent,
+    plural,
     rate_text,
     regression_label,
     regression_line,
@@ -238,8 +239,11 @@ def _rows(facts: list[tuple[str, str]]) -> str:
     return "<table>" + "".join(f"<tr><th>{name}</th><td>{value}</td></tr>" for name, value in facts) + "</table>"
 
 
-def _length_text(scenario: dict[str, Any]) -> str:
-    return "no path" if scenario["length"] is None else f"length {scenario['length']:.1f}"
+def _kind_and_length(scenario: dict[str, Any]) -> str:
+    """``budget, length 231.2``; a verdict without a path alone (``no_path``, not ``no_path, no path``)."""
+    if scenario["length"] is None:
+        return str(scenario["kind"])
+    return f"{scenario['kind']}, length {scenario['length']:.1f}"
 
 
 def _campaign_facts(campaign: dict[str, Any]) -> str:
@@ -256,9 +260,7 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
     if longest is not None:
         facts.append(("longest path", f"{longest['length']:.1f} at {where_brief(longest)}"))
     if worst is not None:
-        facts.append(
-            ("worst scenario (lowest quality)", f"{where_brief(worst)}: {worst['kind']}, {_length_text(worst)}")
-        )
+        facts.append(("worst scenario (lowest quality)", f"{where_brief(worst)}: {_kind_and_length(worst)}"))
     accepted = campaign["accepted_counts"]
     if accepted:
         facts.append(("accepted (not in fail_on)", kind_counts(accepted, "verdict")))
@@ -271,8 +273,8 @@ def _campaign_facts(campaign: dict[str, Any]) -> str:
 
 
 def _scenario_title(name: str, scenario: dict[str, Any]) -> str:
-    title = f"{name}: {where_brief(scenario)}, {scenario['kind']}, {_length_text(scenario)}, "
-    title += f"{len(scenario['obstacles'])} obstacles"
+    title = f"{name}: {where_brief(scenario)}, {_kind_and_length(scenario)}, "
+    title += plural(len(scenario["obstacles"]), "obstacle")
     points = scenario.get("path_points")
     if scenario["path"] and points is not None and points > len(scenario["path"]):
         title += f"\n(path drawn with {len(scenario['path'])} of its {points} points)"

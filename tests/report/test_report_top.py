@@ -248,6 +248,15 @@ def test_the_minimal_layout_s_own_collision_is_on_the_page():
     assert "minimal why" not in page_of(("t.py::t", "failed", [plain]))[1]  # the same words: said once
 
 
+def test_a_map_s_caption_counts_obstacles_in_words_and_names_a_pathless_verdict_once():
+    result = falsify(lambda s: None if s.matrix[4, 4] else below(s), budget=1000, seed=0, confirm=0)
+    assert result.minimal.cells == ((4, 4),)
+    _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
+    captions = [alt for _, alt in images(page) if "minimal" in alt]
+    assert captions and all("no_path, 1 obstacle (" in alt for alt in captions), captions
+    assert "no_path, no path" not in page
+
+
 @pytest.mark.parametrize(
     "settings, bound",
     [
