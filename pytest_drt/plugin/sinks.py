@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Protocol
 
+from ..report.summary import longest_length
 from ..wording import number
 
 if TYPE_CHECKING:
@@ -56,10 +57,10 @@ class JUnitSink:
     def receive(self, result: Result, data: dict[str, Any], role: str) -> None:
         if role != "main":
             return
-        longest, failure, budget = data["longest"], data["failure"], data["settings"]["budget"]
+        longest, failure, budget = longest_length(data), data["failure"], data["settings"]["budget"]
         self.properties += [
             ("drt_scenarios", data["scenarios"]),
-            ("drt_worst_length", "" if longest is None else f"{longest['length']:.6g}"),
+            ("drt_worst_length", "" if longest is None else f"{longest:.6g}"),  # the summary's "longest"
             ("drt_budget", number(budget)),
             ("drt_verdict", "ok" if failure is None else failure["kind"]),
         ]

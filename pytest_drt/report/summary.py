@@ -49,12 +49,19 @@ def bound_text(settings: dict[str, Any]) -> str:
     return ", ".join(bounds) or "inf"
 
 
+def longest_length(campaign: dict[str, Any]) -> float | None:
+    """The longest path a campaign judged: its search's and the layouts it replayed before it
+    (``drt_example`` markers, saved failures); None when none had a length."""
+    lengths = [length for length in campaign["lengths"] if length is not None]
+    lengths += [replay["length"] for replay in campaign["replays"] if replay["length"] is not None]
+    return max(lengths) if lengths else None
+
+
 def _row(test: dict[str, Any]) -> tuple[str, ...]:
     drt = [c for c in test["campaigns"] if c["role"] == "main"] or test["campaigns"]
     scenarios = sum(c["scenarios"] for c in drt)
     replays = sum(len(c["replays"]) for c in drt)
-    lengths = [length for c in drt for length in c["lengths"] if length is not None]
-    lengths += [replay["length"] for c in drt for replay in c["replays"] if replay["length"] is not None]
+    lengths = [length for c in drt if (length := longest_length(c)) is not None]
     longest = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
     verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]

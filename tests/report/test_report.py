@@ -256,6 +256,27 @@ def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_pla
     assert (replays["drt_replayed"], "drt_ratio" in replays, replays["drt_scenarios"]) == ("1", False, "3")
 
 
+def test_junit_xml_s_worst_length_counts_a_failing_replay_as_the_summary_does(pytester, shared_planners):
+    pytester.makepyfile(
+        test_junit="""
+        import pytest
+        from planners import straight
+
+        @pytest.mark.drt_example(obstacles=[(4, 4)], seed=5)
+        @pytest.mark.drt(budget=1000, iterations=3)
+        def test_replayed_only(drt_scenarios):
+            drt_scenarios.check(straight)
+        """
+    )
+    result = pytester.runpytest("--junitxml=junit.xml", "--drt-no-db")
+    result.assert_outcomes(failed=1)
+    (case,) = ElementTree.parse(pytester.path / "junit.xml").iter("testcase")
+    properties = {p.get("name"): p.get("value") for p in case.iter("property")}
+    assert (properties["drt_scenarios"], properties["drt_replayed"]) == ("0", "1")  # the search did not run
+    assert properties["drt_worst_length"] == "100" and properties["drt_verdict"] == "collision"
+    result.stdout.re_match_lines([r"test_junit.py::test_replayed_only +0 \+ 1 replayed +100\.0 / 1000 +collision"])
+
+
 def test_xdist_gives_one_merged_report_and_one_summary(project):
     pytest.importorskip("xdist")
     result = project.runpytest_subprocess("-n", "2", "--drt-report-json=report.json", "--drt-report", "--drt-no-db")
