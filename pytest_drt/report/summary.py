@@ -120,17 +120,25 @@ def _cut_left(text: str, width: int) -> str:
 
 
 def waived_lines(document: dict[str, Any]) -> list[str]:
-    """One line per layout that ``min_fail_rate`` waived: the test, the kind, the confirmed rate, the replay line."""
+    """The layouts ``min_fail_rate`` waived, per test: the one that failed most often (the test,
+    the kind, the confirmed rate, the replay line), then how many more the report lists."""
     lines = []
     for test in document["tests"]:
+        waived = []
         for campaign in test["campaigns"]:
             threshold = f"min_fail_rate {percent(campaign['settings']['min_fail_rate'])}"
             for reproduction in campaign["reproductions"]:
                 if reproduction["waived"]:
                     decisive = reproduction["screening"] or reproduction["confirmation"]
-                    rate = rate_text(decisive["failures"], decisive["runs"], "fresh seeds")
-                    found = f"{reproduction['kind']} in {rate}"
-                    lines.append(f"waived: {test['nodeid']}: {found} < {threshold}: {reproduction['regression']}")
+                    waived.append((decisive, reproduction, threshold))
+        if not waived:
+            continue
+        decisive, reproduction, threshold = max(waived, key=lambda entry: entry[0]["rate"])  # the first of the most
+        rate = rate_text(decisive["failures"], decisive["runs"], "fresh seeds")
+        found = f"{reproduction['kind']} in {rate}"
+        lines.append(f"waived: {test['nodeid']}: {found} < {threshold}: {reproduction['regression']}")
+        if len(waived) > 1:
+            lines.append(f"waived: {test['nodeid']}: and {plural(len(waived) - 1, 'more layout')} (in the report)")
     if len(lines) > WAIVED_LINES:
         lines[WAIVED_LINES:] = [f"waived: ... and {len(lines) - WAIVED_LINES} more layouts (in the report)"]
     return lines

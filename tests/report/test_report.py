@@ -164,6 +164,25 @@ def test_terminal_summary_has_one_aligned_row_per_drt_test(project, monkeypatch)
     assert len({row.index(row.split()[1]) + len(row.split()[1]) for row in rows}) == 1
 
 
+def test_the_summary_shows_each_test_s_most_frequent_waived_layout_and_counts_the_rest():
+    from test_reproduction import rare_worst_common_milder
+
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.summary import waived_lines
+    from pytest_drt.wording import regression_line
+
+    result = falsify(rare_worst_common_milder, budget=250, explore=True, min_fail_rate=0.5, seed=1, strategy="random")
+    assert len(result.waived) == 3
+    most = max(result.waived, key=lambda reproduction: reproduction.decisive.rate)
+    doc = document([report_entry("t.py::t", "failed", 0.1, [campaign_data(result)])], 0, False)
+    first, rest = waived_lines(doc)
+    assert first.startswith("waived: t.py::t: budget in ")
+    assert first.endswith(regression_line(most.layout.cells, most.layout.seed))
+    assert rest == "waived: t.py::t: and 2 more layouts (in the report)"
+
+
 def test_summary_lines_align_numbers_right():
     document = {
         "tests": [
