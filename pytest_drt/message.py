@@ -235,7 +235,12 @@ def headline(campaign: Data) -> str:
     name = campaign_name(campaign["strategy"])
     if len(failures) == 1 or (not campaign["settings"]["explore"] and len(failures) == len(waived) + 1):
         earlier = f" ({plural(len(waived), 'earlier failure')} waived by min_fail_rate)" if waived else ""
-        return f"{name} falsified the planner after {plural(campaign['scenarios'], 'scenario')}{earlier}."
+        scenarios, iteration = campaign["scenarios"], failure["iteration"]
+        single = campaign["settings"]["chains"] == 1  # chains number their scenarios each from 1
+        within = (
+            f" (the failure is scenario {iteration}; its batch ran whole)" if single and iteration < scenarios else ""
+        )
+        return f"{name} falsified the planner after {plural(scenarios, 'scenario')}{earlier}{within}."
     # worse failures may have been waived before this one was shown (with explore: of its own kind)
     unwaived = " not waived by min_fail_rate" if waived else ""
     if len(reported) == 1:

@@ -315,3 +315,21 @@ def test_a_planner_that_depends_on_its_seed_is_never_restarted():
     rng = np.random.default_rng(0)
     step = steps_until_a_fresh_layout(lambda m: float(rng.uniform(0.005, 0.01)), lambda m: STRAIGHT + rng.random())
     assert step is None
+
+
+def test_a_failure_in_the_first_batch_says_which_scenario_it_was():
+    from pytest_drt import failure_message
+
+    calls = []
+
+    def first_only(scenario):  # the first layout's straight line collides; every later one goes round
+        calls.append(1)
+        return [scenario.start, scenario.goal] if len(calls) == 1 else [(0, 50), (0, 0), (100, 0), (100, 50)]
+
+    result = falsify(first_only, budget=1000, seed=0, strategy="guided", confirm=0, shrink=False)
+    assert result.failure.iteration == 1 and len(result.history) == 2  # guided starts with 2 layouts
+    headline = failure_message(result).splitlines()[0]
+    assert (
+        headline
+        == "Guided campaign falsified the planner after 2 scenarios (the failure is scenario 1; its batch ran whole)."
+    )
