@@ -6,6 +6,7 @@ The loop is :class:`pytest_drt.search.Campaign`, the reproduction pipeline
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import Executor
@@ -101,8 +102,6 @@ def vacuous_warnings(settings: Settings) -> list[DrtVacuousWarning]:
 def open_line_reasons(settings: Settings) -> list[str]:
     """Why no layout can block the straight line from start to goal (it runs along cell borders,
     b from every circle, say), when a path that long meets the budget; empty otherwise."""
-    import math
-
     import numpy as np
 
     from .scenario import Workspace

@@ -328,11 +328,10 @@ class Scenario:
         :meth:`segment_is_free`'s exact test of the point."""
         if not clearance:
             return geometry.point_is_free(x, y, self.layout, self._reach2)
-        if not 0 < clearance < math.inf:
-            raise ValueError(f"clearance={clearance!r} is not allowed: clearance must be a finite number >= 0")
+        reach2 = self._grown_reach2(clearance)
         if clearance < self.workspace.margin:
-            return geometry.point_is_free(x, y, self.layout, geometry.reach2(self._r, clearance))
-        return geometry.segment_is_free(x, y, x, y, self.layout, geometry.reach2(self._r, clearance))
+            return geometry.point_is_free(x, y, self.layout, reach2)
+        return geometry.segment_is_free(x, y, x, y, self.layout, reach2)
 
     def segment_is_free(self, x1: float, y1: float, x2: float, y2: float, clearance: float = 0.0) -> bool:
         """True when the segment stays in the region and never comes closer than r + clearance to a centre.
@@ -340,11 +339,14 @@ class Scenario:
         Exact (segment-to-point distance), looking only at the circles whose centres lie within
         r + clearance of the segment's bounding box.
         """
-        if not clearance:
-            return geometry.segment_is_free(x1, y1, x2, y2, self.layout, self._reach2)
+        reach2 = self._reach2 if not clearance else self._grown_reach2(clearance)
+        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2)
+
+    def _grown_reach2(self, clearance: float) -> float:
+        """The squared reach of a circle grown by ``clearance`` (> 0; else ValueError saying what is allowed)."""
         if not 0 < clearance < math.inf:
             raise ValueError(f"clearance={clearance!r} is not allowed: clearance must be a finite number >= 0")
-        return geometry.segment_is_free(x1, y1, x2, y2, self.layout, geometry.reach2(self._r, clearance))
+        return geometry.reach2(self._r, clearance)
 
     def occupancy(self, resolution: float, inflate: float = 0.0) -> Occupancy:
         """A conservative occupancy grid of this scenario for grid planners, at ``resolution``.

@@ -154,7 +154,7 @@ def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
 FLAKY = "flaky, it failed with its own seed only"
 FLAKY_HINT = (
     "note: the planner failed here by the luck of one seed; to fail the test only on layouts that fail on a "
-    "share of seeds, set min_fail_rate (e.g. min_fail_rate=0.2; the docs' page Sampling planners)"
+    "share of seeds, set min_fail_rate (e.g. min_fail_rate=0.2; see the docs' Sampling planners page)"
 )
 
 
