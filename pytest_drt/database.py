@@ -69,7 +69,7 @@ class SavedFailure:
 
     def example(self) -> Example:
         minimal_for = (self.kind, self.shrink_seeds, self.needed) if self.one_minimal else None
-        return Example(self.obstacles, self.seed, "database", minimal_for)
+        return Example(self.obstacles, self.seed, "database", minimal_for, self.kind)
 
 
 class DatabaseProblem(Exception):

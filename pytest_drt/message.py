@@ -228,7 +228,9 @@ def campaign_name(strategy: str) -> str:
 def headline(campaign: Data) -> str:
     failure = campaign["failure"]
     if failure["origin"] != "search":
-        return f"A {origin_name(failure['origin'])} layout still breaks the planner; the search did not run."
+        saved, kind = failure["saved_kind"], failure["kind"]
+        another = f" (saved as {saved}, it fails now as {kind})" if saved is not None and saved != kind else ""
+        return f"A {origin_name(failure['origin'])} layout still breaks the planner{another}; the search did not run."
     failures = campaign["failures"]
     waived = [reproduction for reproduction in campaign["reproductions"] if reproduction["waived"]]
     reported = [reproduction for reproduction in campaign["reproductions"] if not reproduction["waived"]]

@@ -92,6 +92,7 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
     return {
         "iteration": record.iteration,
         "origin": record.origin,
+        "saved_kind": record.saved_kind,
         "chain": record.chain,
         "seed": record.seed,
         "lead_seed": record.lead_seed,

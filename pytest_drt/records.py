@@ -82,6 +82,8 @@ class ScenarioRecord:
     """With ``chains``: the chain (0-based) whose campaign planned this scenario."""
     by_ratio: bool = False
     """``quality="ratio"``: Q = optimum/length instead of 1/length."""
+    saved_kind: str | None = None
+    """For a saved failure replayed: the verdict kind it was saved with (it may fail another way now)."""
 
     @property
     def kind(self) -> str:

@@ -60,6 +60,8 @@ class Example(NamedTuple):
     minimal_for: tuple[str, int, int] | None = None
     """(kind, shrink_seeds, needed) when the layout was saved 1-minimal for that shrink predicate:
     if it fails with that kind again, it is confirmed without being shrunk again."""
+    saved_kind: str | None = None
+    """The verdict kind a saved failure had when it was saved (None for other origins)."""
 
 
 class Circle(NamedTuple):

@@ -125,6 +125,8 @@ class Campaign:
                 None,
                 settings.shrink_needed,
             )
+            if example.saved_kind is not None:
+                record.saved_kind = example.saved_kind
             self.replays.append(record)
             if record.failed and not self.reproducer.reproduce(record, example).waived:
                 return True

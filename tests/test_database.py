@@ -3,6 +3,7 @@ import json
 import os
 import socket
 import threading
+from dataclasses import replace
 
 import pytest
 from helpers import share_planners
@@ -393,6 +394,22 @@ def test_saved_failures_live_in_an_in_memory_store():
     assert store.load(NODE) == [PAIR]  # the other grid's entry was dropped from the store
     saved.record(falsify(below, budget=1000, iterations=3, examples=saved.examples()))
     assert store.entries == {}
+
+
+def test_a_saved_failure_that_fails_another_way_now_says_so():
+    from pytest_drt import failure_message
+
+    saved = SavedFailure(((4, 4),), 3, "error", (9, 9), one_minimal=True)  # saved when the planner raised
+    result = falsify(lambda s: [s.start, s.goal], budget=1000, examples=[saved.example()], confirm=0)
+    replay = result.replays[0]
+    assert (replay.kind, replay.saved_kind, result.failure is replay) == ("collision", "error", True)
+    message = failure_message(result)
+    assert message.startswith(
+        "A saved failure layout still breaks the planner (saved as error, it fails now as collision); the search"
+    )
+    assert result.to_dict()["failure"]["saved_kind"] == "error"
+    same = falsify(lambda s: [s.start, s.goal], budget=1000, examples=[replace(saved, kind="collision").example()])
+    assert "saved as" not in failure_message(same)  # the same kind: nothing to say
 
 
 def test_the_read_only_wrapper_loads_and_never_writes(tmp_path):
