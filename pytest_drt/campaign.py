@@ -93,10 +93,8 @@ def run_campaign(
 
 def vacuous_warnings(settings: Settings) -> list[DrtVacuousWarning]:
     """The :class:`pytest_drt.DrtVacuousWarning` of each reason these settings test nothing useful."""
-    return [
-        DrtVacuousWarning(f"pytest-drt: this campaign tests nothing useful: {reason}")
-        for reason in [*vacuous_reasons(settings), *open_line_reasons(settings)]
-    ]
+    nothing = [f"this campaign tests nothing useful: {reason}" for reason in vacuous_reasons(settings)]
+    return [DrtVacuousWarning(f"pytest-drt: {text}") for text in [*nothing, *open_line_reasons(settings)]]
 
 
 def open_line_reasons(settings: Settings) -> list[str]:
@@ -113,10 +111,9 @@ def open_line_reasons(settings: Settings) -> list[str]:
     if not full.segment_is_free(*settings.start, *settings.goal, clearance=settings.robot_radius):
         return []
     return [
-        f"the straight line from start {settings.start} to goal {settings.goal} stays clear of every circle even "
-        "with every cell occupied (it runs between them, along cell borders for one): every layout leaves it "
-        "open, so a planner that tries it first never fails; move the start or the goal, or change the grid or "
-        "the region"
+        f"no layout can block the straight line from start {settings.start} to goal {settings.goal}: it stays "
+        "clear of every circle even with every cell occupied (it runs between them, along cell borders for one), "
+        "so a planner that tries it first never fails; move the start or the goal, or change the grid or the region"
     ]
 
 

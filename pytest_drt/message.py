@@ -17,6 +17,7 @@ from .wording import (
     MACHINE_SPEED,
     deterministic_text,
     kind_counts,
+    longest_length,
     not_reproduced,
     number,
     origin_name,
@@ -27,6 +28,7 @@ from .wording import (
     regression_line,
     rerun_fallback,
     rerun_note,
+    says_where_it_failed,
     waived_line,
     where,
 )
@@ -158,7 +160,7 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
         lines.append(f"note: {MACHINE_SPEED}")
     minimal_length = length_line(minimal, settings)
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
-    if minimal["detail"] not in (minimal_length, reproduction["failure"]["detail"]):  # its own collision, say
+    if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
@@ -323,9 +325,8 @@ def summary_text(campaign: Data) -> str:
     settings = campaign["settings"]
     if worst is None:
         return f"{name} ran no scenario."
-    worst_text = (
-        f"worst length {worst['length']:.4f}" if worst["length"] is not None else f"worst verdict {worst['kind']}"
-    )
+    longest = longest_length(campaign)  # the summary table's: replayed layouts count
+    worst_text = f"longest path {longest:.4f}" if longest is not None else f"worst verdict {worst['kind']}"
     waived = sum(reproduction["waived"] for reproduction in campaign["reproductions"])
     outcome = "no failure" if campaign["passed"] else f"{len(campaign['failures'])} failing"
     if waived:
@@ -333,6 +334,8 @@ def summary_text(campaign: Data) -> str:
     stopped = f" (stopped at max_time={number(settings['max_time'])}s)" if campaign["stopped"] else ""
     stopped += " (interrupted: what it had found by then)" if campaign["interrupted"] else ""
     scenarios = plural(campaign["scenarios"], "scenario")
+    if campaign["replays"]:
+        scenarios += f" and {plural(len(campaign['replays']), 'replayed layout')}"
     return f"{name}: {scenarios}{stopped}, {worst_text} (budget {number(settings['budget'])}), {outcome}."
 
 

@@ -328,7 +328,7 @@ class Scenario:
         ``clearance`` (pass ``scenario.robot_radius`` for a disc robot's centre). O(1): a clearance
         below b keeps each grown circle inside its own cell; a larger one takes
         :meth:`segment_is_free`'s exact test of the point."""
-        if not clearance:
+        if clearance == 0:
             return geometry.point_is_free(x, y, self.layout, self._reach2)
         reach2 = self._grown_reach2(clearance)
         if clearance < self.workspace.margin:
@@ -341,12 +341,12 @@ class Scenario:
         Exact (segment-to-point distance), looking only at the circles whose centres lie within
         r + clearance of the segment's bounding box.
         """
-        reach2 = self._reach2 if not clearance else self._grown_reach2(clearance)
+        reach2 = self._reach2 if clearance == 0 else self._grown_reach2(clearance)
         return geometry.segment_is_free(x1, y1, x2, y2, self.layout, reach2)
 
     def _grown_reach2(self, clearance: float) -> float:
         """The squared reach of a circle grown by ``clearance`` (> 0; else ValueError saying what is allowed)."""
-        if not 0 < clearance < math.inf:
+        if isinstance(clearance, bool) or not isinstance(clearance, Real) or not 0 < clearance < math.inf:
             raise ValueError(f"clearance={clearance!r} is not allowed: clearance must be a finite number >= 0")
         return geometry.reach2(self._r, clearance)
 

@@ -648,7 +648,8 @@ def check_clearance(value: Any) -> float:
 
 
 class DrtVacuousWarning(UserWarning):
-    """A campaign that cannot find anything as set up (every map empty, start at the goal, ...)."""
+    """A campaign that cannot find anything as set up (every map empty, start at the goal, ...), or
+    whose layouts can never block the straight line from start to goal."""
 
 
 def vacuous_reasons(settings: Settings) -> list[str]:

@@ -62,6 +62,24 @@ SAVED_RERUN = "it replays this saved failure from the failure database; elsewher
 alone does not find that layout again."""
 
 
+LENGTH_WORDS = frozenset({"budget", "suboptimal", "no_path", "ok", "unsolvable"})
+"""Verdicts whose words only give lengths (the minimal verdict's line says them): nothing of where."""
+
+
+def says_where_it_failed(minimal: Mapping[str, Any], found: Mapping[str, Any]) -> bool:
+    """True when the minimal layout's verdict says where or how it failed in other words than the
+    layout as found's (another cell or segment of a collision, another exception): worth its own line."""
+    return minimal["kind"] not in LENGTH_WORDS and minimal["detail"] != found["detail"]
+
+
+def longest_length(campaign: Mapping[str, Any]) -> float | None:
+    """The longest path a campaign judged: its search's and the layouts it replayed before it
+    (``drt_example`` markers, saved failures); None when none had a length."""
+    lengths = [length for length in campaign["lengths"] if length is not None]
+    lengths += [replay["length"] for replay in campaign["replays"] if replay["length"] is not None]
+    return max(lengths) if lengths else None
+
+
 def rerun_note(scenario: Mapping[str, Any]) -> str:
     """:data:`SAVED_RERUN` for a failure replayed from the failure database, else nothing."""
     return SAVED_RERUN if scenario["origin"] == "database" else ""
@@ -136,7 +154,9 @@ def shrinking_brief(reproduction: Mapping[str, Any]) -> list[str]:
 def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
     """A failure's screened and confirmed rates, flaky and waived labels, in a few words."""
     parts = []
-    for prefix, confirmation in (("as found, ", reproduction["screening"]), ("", reproduction["confirmation"])):
+    screened = reproduction["screening"] is not None
+    confirmed = "minimal, " if screened and reproduction["minimal"] is not None else ""  # two rates: which is which
+    for prefix, confirmation in (("as found, ", reproduction["screening"]), (confirmed, reproduction["confirmation"])):
         if confirmation is None:
             continue
         parts.append(f"{prefix}fails in " + rate_text(confirmation["failures"], confirmation["runs"], "fresh seeds"))

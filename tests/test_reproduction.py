@@ -96,6 +96,11 @@ def test_min_fail_rate_keeps_failures_at_or_above_it():
     reproduction = result.reproduction
     assert reproduction.screening.rate >= 0.25 and reproduction.minimal.cells == ((4, 4),)
     assert "screening: as found, fails in " in failure_message(result)
+    from pytest_drt.outcome import reproduction_data
+    from pytest_drt.wording import confirmation_brief
+
+    screened, confirmed = confirmation_brief(reproduction_data(reproduction))[:2]
+    assert screened.startswith("as found, fails in ") and confirmed.startswith("minimal, fails in ")  # which is which
     waived = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.5, iterations=20)
     assert waived.passed and waived.waived and all(r.screening.rate < 0.5 for r in waived.waived)
     assert len(waived.waived) == len(waived.failures)  # each failure was screened and waived
@@ -164,6 +169,21 @@ def test_explore_screens_the_next_worst_failure_of_a_kind_when_the_worst_is_waiv
     assert result.failure.length == 300 and result.reproduction.minimal.cells == ((6, 6), (6, 7))
     layouts = [r.failure.matrix.tobytes() for r in result.reproductions]
     assert len(layouts) == len(set(layouts))  # a layout waived once is not screened again
+
+
+def test_a_passing_campaign_s_line_counts_its_replayed_layouts_and_their_lengths():
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.wording import longest_length
+
+    def rare_long(scenario):  # LONG on 5 % of seeds with (2, 2): waived
+        return LONG if scenario.matrix[2, 2] and random.random() < 0.05 else below(scenario)
+
+    lucky = next(s for s in range(1, 10_000) if lucky_for_the_rare_cell(s))
+    result = falsify(rare_long, budget=250, min_fail_rate=0.5, examples=[Example(((2, 2),), lucky)], iterations=5)
+    assert result.passed and result.replays[0].length == 300 and max(r.length for r in result.history) == 200
+    assert longest_length(campaign_data(result)) == 300
+    line = failure_message(result)
+    assert "5 scenarios and 1 replayed layout, longest path 300.0000 (budget 250), no failure, 1 waived" in line
 
 
 def test_confirm_0_turns_confirmation_off():

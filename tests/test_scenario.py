@@ -112,7 +112,7 @@ def test_is_free_with_a_clearance_agrees_with_brute_force(rows, cols, density, s
     assert free == scenario.segment_is_free(x, y, x, y, clearance=clearance)
 
 
-@pytest.mark.parametrize("clearance", [-1.0, math.inf, math.nan])
+@pytest.mark.parametrize("clearance", [-1.0, math.inf, math.nan, None, "0.5", True])
 def test_a_bad_clearance_says_what_is_allowed(clearance):
     scenario = workspace().scenario(np.ones((9, 9), dtype=bool), 1)
     for check in (lambda: scenario.is_free(50, 50, clearance), lambda: scenario.segment_is_free(0, 0, 1, 1, clearance)):

@@ -144,6 +144,9 @@ def test_the_minimal_layout_s_own_collision_is_named():
     plain = falsify(lambda scenario: [scenario.start, scenario.goal], budget=1000, seed=0)
     assert plain.failure.verdict.detail == plain.minimal.record.verdict.detail  # the same words: said once
     assert "minimal why:" not in failure_message(plain)
+    lost = falsify(Recording(pair), budget=1000, iterations=500, seed=4)  # no_path: only the optimum differs
+    assert lost.failure.verdict.detail != lost.minimal.record.verdict.detail
+    assert "minimal why:" not in failure_message(lost)
 
 
 def test_explore_shrinks_the_worst_failure():

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Protocol
 
-from ..report.summary import longest_length
-from ..wording import number
+from ..wording import longest_length, number
 
 if TYPE_CHECKING:
     import pytest

@@ -29,6 +29,7 @@ from ..wording import (
     regression_line,
     rerun_fallback,
     rerun_note,
+    says_where_it_failed,
     shrinking_brief,
     where_brief,
 )
@@ -385,7 +386,7 @@ def _failure_block(
     if reproduction is not None:
         facts.append(("shrinking", escape("; ".join(shrinking_brief(reproduction)))))
         shrunk = reproduction["minimal"]
-        if shrunk is not None and shrunk["detail"] != failure["detail"]:  # the minimal layout's own words
+        if shrunk is not None and says_where_it_failed(shrunk, failure):
             facts.append(("minimal why", escape(shrunk["detail"])))
         confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..wording import percent, plural, rate_text
+from ..wording import longest_length, percent, plural, rate_text
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -47,14 +47,6 @@ def bound_text(settings: dict[str, Any]) -> str:
     if ratio is not None:
         bounds.append(f"{ratio:g} x optimum")
     return ", ".join(bounds) or "inf"
-
-
-def longest_length(campaign: dict[str, Any]) -> float | None:
-    """The longest path a campaign judged: its search's and the layouts it replayed before it
-    (``drt_example`` markers, saved failures); None when none had a length."""
-    lengths = [length for length in campaign["lengths"] if length is not None]
-    lengths += [replay["length"] for replay in campaign["replays"] if replay["length"] is not None]
-    return max(lengths) if lengths else None
 
 
 def _row(test: dict[str, Any]) -> tuple[str, ...]:

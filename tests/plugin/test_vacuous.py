@@ -21,15 +21,16 @@ from pytest_drt.settings import vacuous_reasons
         ({"fail_on": ("crash", "collision")}, "fail_on names crash, which only a planner call in a worker process"),
         (
             {"grid": (2, 2)},
-            "the straight line from start (0.0, 50.0) to goal (100.0, 50.0) stays clear of every circle even with "
-            "every cell occupied",
+            "no layout can block the straight line from start (0.0, 50.0) to goal (100.0, 50.0): it stays clear of "
+            "every circle even with every cell occupied",
         ),
     ],
 )
 def test_a_vacuous_campaign_warns_why(settings, reason):
     options = {"budget": 250, "iterations": 3, **settings}
+    prefix = "" if reason.startswith("no layout") else "this campaign tests nothing useful: "  # it may find others
     with pytest.warns(
-        DrtVacuousWarning, match="this campaign tests nothing useful: " + reason.replace("(", r"\(").replace(")", r"\)")
+        DrtVacuousWarning, match="pytest-drt: " + prefix + reason.replace("(", r"\(").replace(")", r"\)")
     ) as caught:
         falsify(below, **options)
     assert {warning.filename for warning in caught} == {__file__}  # the line that called falsify
