@@ -78,7 +78,7 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         minimal = failing["minimal"]
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
     seconds = sum(c["seconds"] for c in test["campaigns"])
-    count = f"{scenarios} + {replays} replayed" if replays and not scenarios else str(scenarios)
+    count = f"{scenarios} + {replays} replayed" if replays else str(scenarios)  # the longest may be a replay's
     judged = f"{longest} / {bound_text(drt[0]['settings'])}"
     return (test["nodeid"], count, judged, verdict, obstacles, f"{seconds:.2f}s")
 

@@ -266,7 +266,9 @@ def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_pla
             drt_scenarios.check(below)
         """
     )
-    pytester.runpytest("--junitxml=junit.xml", "--drt-no-db").assert_outcomes(passed=2)
+    result = pytester.runpytest("--junitxml=junit.xml", "--drt-no-db")
+    result.assert_outcomes(passed=2)
+    result.stdout.re_match_lines([r"test_junit.py::test_replays +3 \+ 1 replayed +200\.0 / 1000 +ok"])  # as JUnit
     cases = {case.get("name"): case for case in ElementTree.parse(pytester.path / "junit.xml").iter("testcase")}
     ratio, replays = (
         {p.get("name"): p.get("value") for p in cases[name].iter("property")} for name in ("test_ratio", "test_replays")
