@@ -291,3 +291,23 @@ def test_register_strategy_refuses_bad_entries(greedy):
         from pytest_drt.strategy_registry import unregister_strategy
 
         unregister_strategy("bare")
+
+
+def test_random_testing_gives_two_planners_the_same_scenarios_for_one_seed():
+    """What reports.md tells a user comparing planners: strategy="random" and one seed."""
+    from planners import below, straight
+
+    from pytest_drt import falsify
+
+    one, two = (
+        falsify(p, budget=1e9, seed=5, iterations=30, strategy="random", explore=True) for p in (below, straight)
+    )
+    assert [r.matrix.tolist() for r in one.history] == [r.matrix.tolist() for r in two.history]
+    assert [r.seed for r in one.history] == [r.seed for r in two.history]
+
+    def by_count(scenario):  # along the lower edge, lower the more obstacles: a length DRT learns from
+        y = max(0.0, 40.0 - len(scenario.cells))
+        return [scenario.start, (0.0, y), (100.0, y), scenario.goal]
+
+    drt = [falsify(p, budget=1e9, seed=5, iterations=30, strategy="drt", explore=True) for p in (below, by_count)]
+    assert [r.matrix.tolist() for r in drt[0].history] != [r.matrix.tolist() for r in drt[1].history]

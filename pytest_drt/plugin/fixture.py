@@ -98,7 +98,7 @@ class DrtScenarios:
         finally:
             self._progress.finish()
         data = self._keep(result)
-        if self._compare == "random" and result.history:
+        if self._compare == "random" and result.history and result.settings.strategy != "random":  # not itself
             self._keep(compare_with_random(runner, result), "comparison")
         if not result.passed:
             pytest.fail(failure_text(data), pytrace=False)

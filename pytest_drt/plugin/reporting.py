@@ -124,8 +124,10 @@ class DrtReporter:
 
     def summary_document(self) -> dict[str, Any]:
         """What the terminal summary reads (``tests``, in node id order): the report's document
-        when one was built, else the tests alone, without the session-wide comparison."""
-        if self._document is not None:
+        when one was built or a test was compared with random testing, else the tests alone,
+        without the session-wide comparison."""
+        compared = any(c["role"] == "comparison" for test in self.tests for c in test["campaigns"])
+        if self._document is not None or compared:
             return self.document()
         from ..report.data import ordered_tests
 
@@ -170,12 +172,13 @@ class DrtReporter:
         if not self.tests and not self.written and not self.unwritten:
             return
         if self.tests:
-            from ..report.summary import replay_lines, summary_lines, waived_lines
+            from ..report.summary import comparison_lines, replay_lines, summary_lines, waived_lines
 
             document = self.summary_document()
             terminalreporter.write_sep("-", "drt summary")
             width = getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
-            for line in summary_lines(document, width) + waived_lines(document) + replay_lines(document):
+            lines = summary_lines(document, width) + waived_lines(document) + replay_lines(document)
+            for line in lines + comparison_lines(document):
                 terminalreporter.write_line(line)
         for path in self.written:
             terminalreporter.write_line(f"drt report: {path}")

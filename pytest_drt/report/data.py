@@ -26,7 +26,9 @@ def lengths_of(campaign: dict[str, Any]) -> list[float]:
     return [length for length in campaign["lengths"] if length is not None]
 
 
-def longest_length(campaign: dict[str, Any]) -> float | None:
+def search_longest(campaign: dict[str, Any]) -> float | None:
+    """The longest path of a campaign's search (its replayed layouts left out: the comparison sets
+    searches against each other; :func:`pytest_drt.wording.longest_length` counts them)."""
     lengths = lengths_of(campaign)
     return max(lengths) if lengths else None
 
@@ -75,8 +77,8 @@ def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     random_lengths = [length for c in random for length in lengths_of(c)]
     if not drt_lengths or not random_lengths:
         return None
-    drt_longest = [w for w in map(longest_length, drt) if w is not None]
-    random_longest = [w for w in map(longest_length, random) if w is not None]
+    drt_longest = [w for w in map(search_longest, drt) if w is not None]
+    random_longest = [w for w in map(search_longest, random) if w is not None]
     several = len(drt_longest) > 1 and len(random_longest) > 1
     longer, ties, pairs = pair_counts(drt_lengths, random_lengths)
     return {

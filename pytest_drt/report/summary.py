@@ -136,6 +136,34 @@ def waived_lines(document: dict[str, Any]) -> list[str]:
     return lines
 
 
+def comparison_lines(document: dict[str, Any]) -> list[str]:
+    """With ``--drt-compare=random``: each test's A12 of its campaign's path lengths over random
+    testing's, then the session's of the campaigns' longest paths (the report says more)."""
+    from ..strategy_registry import strategy_label
+
+    lines = []
+    for test in document["tests"]:
+        found = test["comparison"]
+        if found is None:
+            continue
+        main = next(c for c in test["campaigns"] if c["role"] == "main")
+        low, high = found["a12_lengths_interval"]
+        drt, random = found["samples"]
+        lines.append(
+            f"compared: {test['nodeid']}: A12 {found['a12_lengths']:.2f} ({low:.2f}-{high:.2f}) of "
+            f"{strategy_label(main['strategy'])}'s path lengths over random testing's, {drt} and {random} paths"
+        )
+    session = document.get("comparison")
+    if session is not None and session.get("a12_longest") is not None:
+        low, high = session["a12_longest_interval"]
+        drt, random = session["longest_samples"]
+        lines.append(
+            f"compared: the session: A12 {session['a12_longest']:.2f} ({low:.2f}-{high:.2f}) of the campaigns' "
+            f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled)"
+        )
+    return lines
+
+
 def replay_lines(document: dict[str, Any]) -> list[str]:
     """One line per test whose replayed layouts (``drt_example`` markers, saved failures) all passed:
     a pasted regression line that now passes says so."""

@@ -144,6 +144,10 @@ def test_compare_runs_random_testing_beside_drt(project):
     assert document["comparison"]["a12_longest"] is not None
     page = (project.path / "r.html").read_text()
     assert "Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>0.50</b>" in page
+    session = document["comparison"]
+    low, high = session["a12_longest_interval"]
+    line = f"compared: the session: A12 {session['a12_longest']:.2f} ({low:.2f}-{high:.2f}) of the campaigns' longest"
+    assert line in result.stdout.str()  # the terminal says what the page says
 
 
 def test_terminal_summary_has_one_aligned_row_per_drt_test(project, monkeypatch):
@@ -296,6 +300,39 @@ def test_junit_xml_s_worst_length_counts_a_failing_replay_as_the_summary_does(py
     assert (properties["drt_scenarios"], properties["drt_replayed"]) == ("0", "1")  # the search did not run
     assert properties["drt_worst_length"] == "100" and properties["drt_verdict"] == "collision"
     result.stdout.re_match_lines([r"test_junit.py::test_replayed_only +0 \+ 1 replayed +100\.0 / 1000 +collision"])
+
+
+def test_the_comparison_is_in_the_terminal_without_a_report_and_random_is_not_compared_with_itself(
+    pytester, shared_planners
+):
+    pytester.makepyfile(
+        test_compare="""
+        import pytest
+        from planners import below
+
+        @pytest.mark.drt(budget=1000, iterations=6)
+        def test_drt(drt_scenarios):
+            drt_scenarios.check(below)
+
+        @pytest.mark.drt(budget=1000, iterations=6, strategy="random")
+        def test_random(drt_scenarios):
+            drt_scenarios.check(below)
+        """
+    )
+    result = pytester.runpytest("--drt-no-db", "--drt-compare=random", "--drt-report-json=r.json")
+    result.assert_outcomes(passed=2)
+    result.stdout.re_match_lines(
+        [
+            r"compared: test_compare.py::test_drt: A12 0\.50 \(0\.50-0\.50\) of DRT's path lengths over random "
+            r"testing's, 6 and 6 paths"
+        ]
+    )
+    assert "compared: test_compare.py::test_random" not in result.stdout.str()
+    tests = {t["nodeid"]: t for t in json.loads((pytester.path / "r.json").read_text())["tests"]}
+    roles = {nodeid: [c["role"] for c in test["campaigns"]] for nodeid, test in tests.items()}
+    assert roles == {"test_compare.py::test_drt": ["main", "comparison"], "test_compare.py::test_random": ["main"]}
+    plain = pytester.runpytest("--drt-no-db")
+    assert "compared:" not in plain.stdout.str()
 
 
 def test_xdist_gives_one_merged_report_and_one_summary(project):
