@@ -166,7 +166,10 @@ def add_options(parser: pytest.Parser) -> None:
         OPTION_COMPARE,
         choices=("random",),
         default=None,
-        help="run a pure random-testing campaign of the same size beside each DRT campaign, for the report",
+        help=(
+            "run a pure random-testing campaign of the same size beside each campaign (but random testing's own), "
+            "for the A12 in the summary and the report"
+        ),
     )
     for option, name in TWINS.items():
         entry = SETTINGS[name]
