@@ -336,7 +336,10 @@ def summary_text(campaign: Data) -> str:
     scenarios = plural(campaign["scenarios"], "scenario")
     if campaign["replays"]:
         scenarios += f" and {plural(len(campaign['replays']), 'replayed layout')}"
-    return f"{name}: {scenarios}{stopped}, {worst_text} (budget {number(settings['budget'])}), {outcome}."
+    judged = f"{worst_text} (budget {number(settings['budget'])})"
+    if settings.get("ratio") is not None and campaign["worst_ratio"] is not None:
+        judged += f", worst ratio {campaign['worst_ratio']:.4f} x optimum (ratio {number(settings['ratio'])})"
+    return f"{name}: {scenarios}{stopped}, {judged}, {outcome}."
 
 
 def failure_message(result: Result, rerun: str | None = None) -> str:

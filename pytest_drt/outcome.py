@@ -7,7 +7,7 @@ JSON report writes and the failure message, the summary table and JUnit render (
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -115,6 +115,13 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         ],
         "rate": rate_dict(record.failing_trials, len(record.trials)) if verdict.failed else None,
     }
+
+
+def worst_ratio(records: Sequence[ScenarioRecord]) -> float | None:
+    """The largest length / optimum among ``records`` (each layout's shortest path for the robot,
+    known when ``ratio`` or ``quality="ratio"`` asked for it); None when no record has both."""
+    ratios = [r.length / r.verdict.optimum for r in records if r.length is not None and r.verdict.optimum]
+    return max(ratios) if ratios else None
 
 
 def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
@@ -279,6 +286,7 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "planner_seconds": result.planner_seconds,
         "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),
         "lengths": [record.length for record in result.history],
+        "worst_ratio": worst_ratio(result.replays + result.history),
         "kinds": [record.kind for record in result.history],
         "obstacle_counts": [record.obstacle_count for record in result.history],
         "replays": [scenario(record) for record in result.replays],

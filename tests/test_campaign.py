@@ -201,7 +201,8 @@ def test_keyboard_interrupt_stops_the_campaign_and_keeps_what_it_found():
     assert [record.matrix.tolist() for record in partial.history] == [s.matrix.tolist() for s in calls[:2]]
     from pytest_drt.message import summary
 
-    assert summary(partial).startswith("DRT campaign: 2 scenarios (interrupted: what it had found by then), longest path ")
+    line = summary(partial)
+    assert line.startswith("DRT campaign: 2 scenarios (interrupted: what it had found by then), longest path ")
 
 
 @pytest.mark.parametrize("stop", [pytest.fail.Exception, KeyboardInterrupt], ids=["harness", "ctrl-c"])

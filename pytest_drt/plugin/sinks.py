@@ -65,6 +65,8 @@ class JUnitSink:
         ]
         if data["settings"].get("ratio") is not None:
             self.properties.append(("drt_ratio", number(data["settings"]["ratio"])))
+            if data["worst_ratio"] is not None:
+                self.properties.append(("drt_worst_ratio", f"{data['worst_ratio']:.6g}"))
         if data["replays"]:  # drt_example layouts and saved failures, planned before the search
             self.properties.append(("drt_replayed", len(data["replays"])))
         reported = [reproduction for reproduction in data["reproductions"] if not reproduction["waived"]]

@@ -80,6 +80,9 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     seconds = sum(c["seconds"] for c in test["campaigns"])
     count = f"{scenarios} + {replays} replayed" if replays else str(scenarios)  # the longest may be a replay's
     judged = f"{longest} / {bound_text(drt[0]['settings'])}"
+    ratios = [c["worst_ratio"] for c in drt if c["settings"].get("ratio") is not None and c["worst_ratio"] is not None]
+    if ratios:  # a ratio bound: the worst ratio reached says more than a length
+        judged += f", worst {max(ratios):.3f} x"
     return (test["nodeid"], count, judged, verdict, obstacles, f"{seconds:.2f}s")
 
 

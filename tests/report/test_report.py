@@ -278,6 +278,8 @@ def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_pla
         {p.get("name"): p.get("value") for p in cases[name].iter("property")} for name in ("test_ratio", "test_replays")
     )
     assert (ratio["drt_budget"], ratio["drt_ratio"], "drt_replayed" in ratio) == ("inf", "3", False)
+    assert 1.5 < float(ratio["drt_worst_ratio"]) < 2  # below's 200 over optima of about 100-130
+    assert "drt_worst_ratio" not in replays
     assert (replays["drt_replayed"], "drt_ratio" in replays, replays["drt_scenarios"]) == ("1", False, "3")
 
 
@@ -466,3 +468,23 @@ def test_a_failed_replay_shows_its_verdict_and_length_in_the_summary():
     test = report_entry("t.py::test_replay", "failed", 0.1, [campaign_data(result)])
     (row,) = summary_rows({"tests": [test]})[1:]
     assert row[1:4] == ("0 + 1 replayed", "200.0 / 130", "budget")
+
+
+def test_a_ratio_campaign_reports_the_worst_ratio_it_reached():
+    from pytest_drt import failure_message, falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+
+    result = falsify(below, ratio=3, iterations=8, seed=2)
+    ratios = [r.length / r.verdict.optimum for r in result.history]
+    data = campaign_data(result)
+    assert data["worst_ratio"] == max(ratios) and data["worst_ratio"] != 200 / data["longest"]["optimum"]
+    assert f"worst ratio {max(ratios):.4f} x optimum (ratio 3)" in failure_message(result)
+    doc = document([report_entry("t.py::t", "passed", 0.1, [data])], 0, False)
+    validate(doc)
+    assert f"200.0 / 3 x optimum, worst {max(ratios):.3f} x" in "\n".join(summary_lines(doc))
+    plain = campaign_data(falsify(below, budget=250, iterations=3))
+    assert (
+        plain["worst_ratio"] is None
+        and "worst" not in summary_lines(document([report_entry("t.py::t", "passed", 0.1, [plain])], 0, False))[1]
+    )
