@@ -69,19 +69,23 @@ class ProgressDisplay:
                 self.terminal.rewrite(text, erase=True)
             elif self.interactive:
                 self.terminal.write_line(text)
-            else:  # a log: a line of its own, and pytest's own line goes on below it
-                self.terminal.ensure_newline()
+            else:  # a log: a line each, one under another; finish() gives the letter its "file.py "
+                self.terminal.ensure_newline()  # pytest's "file.py ..." line
+                if self.terminal._tw.width_of_current_line:  # a progress line of ours, still open
+                    self.terminal.write("\n")
                 self.terminal.write(text)
-                if not self.verbose:  # pytest's "file.py " again (ending this line), for the result letter
-                    self.terminal.write_fspath_result(self.nodeid, "")
         self.written = True
 
     def finish(self) -> None:
-        """End the progress line, so that pytest's own output goes on below it (in a log, pytest
-        ends it itself: its next output starts a line)."""
-        if self.written and self.interactive and not self.quiet:
-            with self._uncaptured():
+        """End the progress line, so that pytest's own output goes on below it (in a log, with
+        pytest's "file.py " again, once, for the result letter; with -v pytest starts its line)."""
+        if not self.written or self.quiet:
+            return
+        with self._uncaptured():
+            if self.interactive:
                 self.terminal.write("\n")
+            elif not self.verbose:
+                self.terminal.write_fspath_result(self.nodeid, "")
 
     def _uncaptured(self) -> Any:
         if self.capture is None:

@@ -385,6 +385,46 @@ def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
     assert not any("drt test_long.py::test_long: scenario" in line for line in quiet.stdout.lines)
 
 
+def test_a_log_gets_progress_lines_one_under_another_and_the_file_name_once_more_for_the_letter(pytester):
+    pytester.makeconftest(
+        """
+        from pytest_drt.plugin import progress
+
+        progress.QUIET_SECONDS, progress.LOG_SECONDS = 0.1, 0.3  # a log line every 0.3 s
+        """
+    )
+    pytester.makepyfile(
+        test_long="""
+        import time
+
+        import pytest
+        from planners import below
+
+        def slow(scenario):
+            time.sleep(0.05)
+            return below(scenario)
+
+        @pytest.mark.drt(budget=250, iterations=30)
+        def test_long(drt_scenarios):
+            drt_scenarios.check(slow)
+
+        @pytest.mark.drt(budget=250, iterations=30)
+        def test_again(drt_scenarios):
+            drt_scenarios.check(slow)
+        """
+    )
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+    result.assert_outcomes(passed=2)
+    lines = [line for line in result.stdout.lines if line.strip()]
+    start = next(k for k, line in enumerate(lines) if line.startswith("drt test_long.py::test_long: "))
+    end = next(k for k, line in enumerate(lines) if line.startswith("test_long.py ."))
+    shown = lines[start:end]
+    assert len(shown) >= 3 and all(line.startswith("drt test_long.py::") for line in shown), shown
+    assert lines[end] == "test_long.py ." and lines[end + 1].startswith("drt test_long.py::test_again: ")
+    assert lines[start - 1].strip() == "test_long.py"  # the file's name, then the progress: no name between
+    assert sum(line.split()[0] == "test_long.py" for line in lines) == 3  # once at the start, once per letter
+
+
 def test_under_xdist_an_isolated_crash_is_a_verdict_in_the_report(pytester):
     pytest.importorskip("xdist")
     pytester.makepyfile(test_crash=CRASHING)
