@@ -356,23 +356,16 @@ from planners import below, straight
     assert outcomes == report
 
 
+def slow_tests(iterations, *names):
+    """A test module whose drt tests plan 50 ms a scenario, ``iterations`` scenarios each."""
+    head = "import time\n\nimport pytest\nfrom planners import below\n\n\ndef slow(scenario):\n"
+    head += "    time.sleep(0.05)\n    return below(scenario)\n"
+    marker = f"\n\n@pytest.mark.drt(budget=250, iterations={iterations})\ndef {{}}(drt_scenarios):\n"
+    return head + "".join(marker.format(name) + "    drt_scenarios.check(slow)\n" for name in names)
+
+
 def test_progress_shows_for_a_long_campaign_and_not_under_q(pytester):
-    pytester.makepyfile(
-        test_long="""
-        import time
-
-        import pytest
-        from planners import below
-
-        def slow(scenario):
-            time.sleep(0.05)
-            return below(scenario)
-
-        @pytest.mark.drt(budget=250, iterations=60)
-        def test_long(drt_scenarios):
-            drt_scenarios.check(slow)
-        """
-    )
+    pytester.makepyfile(test_long=slow_tests(60, "test_long"))
     shown = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     shown.assert_outcomes(passed=1)
     lines = [line for line in shown.stdout.lines if line.startswith("drt test_long.py::test_long: scenario ")]
@@ -393,26 +386,7 @@ def test_a_log_gets_progress_lines_one_under_another_and_the_file_name_once_more
         progress.QUIET_SECONDS, progress.LOG_SECONDS = 0.1, 0.3  # a log line every 0.3 s
         """
     )
-    pytester.makepyfile(
-        test_long="""
-        import time
-
-        import pytest
-        from planners import below
-
-        def slow(scenario):
-            time.sleep(0.05)
-            return below(scenario)
-
-        @pytest.mark.drt(budget=250, iterations=30)
-        def test_long(drt_scenarios):
-            drt_scenarios.check(slow)
-
-        @pytest.mark.drt(budget=250, iterations=30)
-        def test_again(drt_scenarios):
-            drt_scenarios.check(slow)
-        """
-    )
+    pytester.makepyfile(test_long=slow_tests(30, "test_long", "test_again"))
     result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
     result.assert_outcomes(passed=2)
     lines = [line for line in result.stdout.lines if line.strip()]
