@@ -254,11 +254,13 @@ def test_junit_xml_carries_drt_properties(project):
     assert not list(cases["test_plain"].iter("property"))
 
 
-def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_planners):
+def test_junit_xml_names_the_ratio_and_the_layouts_replayed_and_counts_them_as_the_summary_does(
+    pytester, shared_planners
+):
     pytester.makepyfile(
         test_junit="""
         import pytest
-        from planners import below
+        from planners import below, straight
 
         @pytest.mark.drt(ratio=3, iterations=3)
         def test_ratio(drt_scenarios):
@@ -268,26 +270,6 @@ def test_junit_xml_names_the_ratio_and_the_layouts_replayed(pytester, shared_pla
         @pytest.mark.drt(budget=1000, iterations=3)
         def test_replays(drt_scenarios):
             drt_scenarios.check(below)
-        """
-    )
-    result = pytester.runpytest("--junitxml=junit.xml", "--drt-no-db")
-    result.assert_outcomes(passed=2)
-    result.stdout.re_match_lines([r"test_junit.py::test_replays +3 \+ 1 replayed +200\.0 / 1000 +ok"])  # as JUnit
-    cases = {case.get("name"): case for case in ElementTree.parse(pytester.path / "junit.xml").iter("testcase")}
-    ratio, replays = (
-        {p.get("name"): p.get("value") for p in cases[name].iter("property")} for name in ("test_ratio", "test_replays")
-    )
-    assert (ratio["drt_budget"], ratio["drt_ratio"], "drt_replayed" in ratio) == ("inf", "3", False)
-    assert 1.5 < float(ratio["drt_worst_ratio"]) < 2  # below's 200 over optima of about 100-130
-    assert "drt_worst_ratio" not in replays
-    assert (replays["drt_replayed"], "drt_ratio" in replays, replays["drt_scenarios"]) == ("1", False, "3")
-
-
-def test_junit_xml_s_worst_length_counts_a_failing_replay_as_the_summary_does(pytester, shared_planners):
-    pytester.makepyfile(
-        test_junit="""
-        import pytest
-        from planners import straight
 
         @pytest.mark.drt_example(obstacles=[(4, 4)], seed=5)
         @pytest.mark.drt(budget=1000, iterations=3)
@@ -296,12 +278,25 @@ def test_junit_xml_s_worst_length_counts_a_failing_replay_as_the_summary_does(py
         """
     )
     result = pytester.runpytest("--junitxml=junit.xml", "--drt-no-db")
-    result.assert_outcomes(failed=1)
-    (case,) = ElementTree.parse(pytester.path / "junit.xml").iter("testcase")
-    properties = {p.get("name"): p.get("value") for p in case.iter("property")}
-    assert (properties["drt_scenarios"], properties["drt_replayed"]) == ("0", "1")  # the search did not run
-    assert properties["drt_worst_length"] == "100" and properties["drt_verdict"] == "collision"
-    result.stdout.re_match_lines([r"test_junit.py::test_replayed_only +0 \+ 1 replayed +100\.0 / 1000 +collision"])
+    result.assert_outcomes(passed=2, failed=1)
+    result.stdout.re_match_lines(
+        [
+            r"test_junit.py::test_replayed_only +0 \+ 1 replayed +100\.0 / 1000 +collision",
+            r"test_junit.py::test_replays +3 \+ 1 replayed +200\.0 / 1000 +ok",  # as JUnit
+        ]
+    )
+    cases = {case.get("name"): case for case in ElementTree.parse(pytester.path / "junit.xml").iter("testcase")}
+    ratio, replays, replayed_only = (
+        {p.get("name"): p.get("value") for p in cases[name].iter("property")}
+        for name in ("test_ratio", "test_replays", "test_replayed_only")
+    )
+    assert (ratio["drt_budget"], ratio["drt_ratio"], "drt_replayed" in ratio) == ("inf", "3", False)
+    assert 1.5 < float(ratio["drt_worst_ratio"]) < 2  # below's 200 over optima of about 100-130
+    assert "drt_worst_ratio" not in replays
+    assert (replays["drt_replayed"], "drt_ratio" in replays, replays["drt_scenarios"]) == ("1", False, "3")
+    # a replayed failure before any search: its length is the summary's longest, and JUnit's
+    assert (replayed_only["drt_scenarios"], replayed_only["drt_replayed"]) == ("0", "1")
+    assert replayed_only["drt_worst_length"] == "100" and replayed_only["drt_verdict"] == "collision"
 
 
 def test_the_comparison_is_in_the_terminal_without_a_report_and_random_is_not_compared_with_itself(
