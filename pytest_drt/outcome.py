@@ -100,7 +100,7 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
         "kind": record.kind,
         "length": record.length,
         "optimum": verdict.optimum,
-        "ratio": None if not (verdict.optimum and record.length) else record.length / verdict.optimum,
+        "ratio": record.ratio,
         "detail": cap_text(detail),
         "traceback": None if not verdict.traceback else cap_text(verdict.traceback),
         "output": cap_text(output) if output else None,
@@ -118,9 +118,9 @@ def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
 
 
 def worst_ratio(records: Sequence[ScenarioRecord]) -> float | None:
-    """The largest length / optimum among ``records`` (each layout's shortest path for the robot,
-    known when ``ratio`` or ``quality="ratio"`` asked for it); None when no record has both."""
-    ratios = [r.length / r.verdict.optimum for r in records if r.length is not None and r.verdict.optimum]
+    """The largest :attr:`~pytest_drt.records.ScenarioRecord.ratio` among ``records``; None when
+    none has one (no ``ratio`` or ``quality="ratio"`` asked for the optimum)."""
+    ratios = [ratio for record in records if (ratio := record.ratio) is not None]
     return max(ratios) if ratios else None
 
 

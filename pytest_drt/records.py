@@ -94,6 +94,13 @@ class ScenarioRecord:
         return self.verdict.length
 
     @property
+    def ratio(self) -> float | None:
+        """The path's length over the layout's shortest path for the robot, when the verdict carries
+        that optimum (``ratio`` or ``quality="ratio"``) and the path has a length; else None."""
+        optimum, length = self.verdict.optimum, self.length
+        return length / optimum if optimum and length else None
+
+    @property
     def quality(self) -> float | None:
         """What the strategy learns from: Q = 1/length for ``ok``, ``budget`` and ``suboptimal``
         (optimum/length with ``quality="ratio"``: the verdict then carries the optimum), 0 for a

@@ -125,8 +125,7 @@ class Campaign:
                 None,
                 settings.shrink_needed,
             )
-            if example.saved_kind is not None:
-                record.saved_kind = example.saved_kind
+            record.saved_kind = example.saved_kind  # a saved failure's kind when saved (None for others)
             self.replays.append(record)
             if record.failed and not self.reproducer.reproduce(record, example).waived:
                 return True
