@@ -28,6 +28,10 @@ class VerdictKind:
     """Only a planner call in a worker process can end this way (``isolate`` or ``workers`` > 1)."""
     failing: bool = True
     """A failure unless ``fail_on`` leaves it out; ``ok`` and ``unsolvable`` never are."""
+    locates: bool = False
+    """Its words say where or how the answer failed (a segment and cell, a point, an exception):
+    a minimal layout that fails in other words gets a line of its own (``minimal why:``). The
+    others' words give lengths, which the minimal verdict's line gives already."""
 
 
 KINDS: tuple[VerdictKind, ...] = (
@@ -37,6 +41,7 @@ KINDS: tuple[VerdictKind, ...] = (
         "`os._exit`, SIGKILL); the signal or exit code and the worker's last output lines are kept",
         has_length=False,
         needs_isolation=True,
+        locates=True,
     ),
     VerdictKind("timeout", "the call ran past `timeout` seconds", has_length=False),
     VerdictKind(
@@ -44,6 +49,7 @@ KINDS: tuple[VerdictKind, ...] = (
         "the planner raised anything but KeyboardInterrupt (`SystemExit`, `MemoryError`, `GeneratorExit` "
         "included; the traceback is kept, cut to 20 kB)",
         has_length=False,
+        locates=True,
     ),
     VerdictKind(
         "unsolvable",
@@ -57,14 +63,17 @@ KINDS: tuple[VerdictKind, ...] = (
         "it returned `None` or an empty path where a path exists (the message gives its length)",
         has_length=False,
     ),
-    VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False),
-    VerdictKind("endpoints", "first or last point further than 1e-6 x max(width, height) from start or goal"),
-    VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,)),
+    VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False, locates=True),
+    VerdictKind(
+        "endpoints", "first or last point further than 1e-6 x max(width, height) from start or goal", locates=True
+    ),
+    VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,), locates=True),
     VerdictKind(
         "collision",
         "a segment passes strictly closer than r + `robot_radius` to a circle's centre (beyond the touching "
         "tolerance): exact segment-to-point distance, not sampled",
         kept_points=(0, 1),
+        locates=True,
     ),
     VerdictKind("budget", "polyline length > budget", scored=True),
     VerdictKind(

@@ -62,14 +62,12 @@ SAVED_RERUN = "it replays this saved failure from the failure database; elsewher
 alone does not find that layout again."""
 
 
-LENGTH_WORDS = frozenset({"budget", "suboptimal", "no_path", "ok", "unsolvable"})
-"""Verdicts whose words only give lengths (the minimal verdict's line says them): nothing of where."""
-
-
 def says_where_it_failed(minimal: Mapping[str, Any], found: Mapping[str, Any]) -> bool:
-    """True when the minimal layout's verdict says where or how it failed in other words than the
-    layout as found's (another cell or segment of a collision, another exception): worth its own line."""
-    return minimal["kind"] not in LENGTH_WORDS and minimal["detail"] != found["detail"]
+    """True when the minimal layout's verdict says where or how it failed (its kind
+    :attr:`~pytest_drt.kinds.VerdictKind.locates`) in other words than the layout as found's
+    (another cell or segment of a collision, another exception): worth its own line."""
+    kind = KIND.get(minimal["kind"])
+    return kind is not None and kind.locates and minimal["detail"] != found["detail"]
 
 
 def longest_length(campaign: Mapping[str, Any]) -> float | None:
