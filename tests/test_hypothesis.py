@@ -26,6 +26,15 @@ from pytest_drt.hypothesis import THREAD_NAME, TargetedSearch, length_score, obs
 B = 100 / 9
 """Cell size of the default 9 x 9 grid on the default 100 x 100 region."""
 
+FIND = settings(phases=[hypothesis.Phase.generate, hypothesis.Phase.shrink], database=None)
+"""What these tests' ``hypothesis.find`` calls run: generation and shrinking, without the explain
+phase, which only words a failing test's report (it doubled the time of a find on 81 cells)."""
+
+
+def find(strategy, condition, **changes):
+    """``hypothesis.find`` under :data:`FIND` (and ``changes`` to it)."""
+    return hypothesis.find(strategy, condition, settings=settings(FIND, **changes))
+
 
 def outcomes(matrices, qualities):
     """What observe() reads of a batch's scenario records: each layout and its quality."""
@@ -107,15 +116,15 @@ def test_start_and_goal_cells_are_the_ones_left_free():
     assert not workspace.can_hold[4, 4] and not workspace.can_hold[0, 0]
     assert workspace.can_hold.sum() == 81 - 2
     assert workspace_of(WORKSPACES[5]).can_hold.sum() == 0
-    assert hypothesis.find(obstacle_matrices(**WORKSPACES[5]), lambda m: True).shape == (1, 2)
+    assert find(obstacle_matrices(**WORKSPACES[5]), lambda m: True).shape == (1, 2)
 
 
 def test_the_minimal_layout_is_empty_and_shrinking_removes_obstacles():
-    empty = hypothesis.find(obstacle_matrices(), lambda m: True)
+    empty = find(obstacle_matrices(), lambda m: True)
     assert empty.shape == (9, 9) and empty.dtype == bool and not empty.any()
-    three = hypothesis.find(obstacle_matrices(), lambda m: m.sum() >= 3)
+    three = find(obstacle_matrices(), lambda m: m.sum() >= 3)
     assert three.sum() == 3
-    on_row = hypothesis.find(obstacle_matrices(grid=(6, 6)), lambda m: m[2].sum() >= 2)
+    on_row = find(obstacle_matrices(grid=(6, 6)), lambda m: m[2].sum() >= 2)
     assert on_row.sum() == 2 and on_row[2].sum() == 2
 
 
@@ -125,7 +134,7 @@ def test_a_workspace_or_settings_can_stand_for_the_keywords():
         obstacle_matrices(workspace=workspace),
         obstacle_matrices(workspace=make_settings(budget=1, grid=(5, 6), region=(60, 50))),
     ):
-        assert hypothesis.find(strategy, lambda m: m.sum() >= 2).shape == (5, 6)
+        assert find(strategy, lambda m: m.sum() >= 2).shape == (5, 6)
     with pytest.raises(InvalidArgument, match="either workspace= or grid=, not both"):
         obstacle_matrices((5, 6), workspace=workspace)
     with pytest.raises(InvalidArgument, match="workspace must be"):
@@ -139,11 +148,11 @@ def test_max_obstacles_caps_the_layout_and_still_shrinks():
         assert matrix.sum() <= 4
 
     check()
-    assert hypothesis.find(obstacle_matrices(max_obstacles=4), lambda m: m.sum() >= 4).sum() == 4
-    assert not hypothesis.find(obstacle_matrices(max_obstacles=4), lambda m: True).any()
+    assert find(obstacle_matrices(max_obstacles=4), lambda m: m.sum() >= 4).sum() == 4
+    assert not find(obstacle_matrices(max_obstacles=4), lambda m: True).any()
     with pytest.raises(NoSuchExample):
-        hypothesis.find(obstacle_matrices(max_obstacles=2), lambda m: m.sum() >= 3, settings=settings(max_examples=100))
-    assert not hypothesis.find(obstacle_matrices(max_obstacles=0), lambda m: True).any()
+        find(obstacle_matrices(max_obstacles=2), lambda m: m.sum() >= 3, max_examples=100)
+    assert not find(obstacle_matrices(max_obstacles=0), lambda m: True).any()
     for bad in (-1, 2.5, True, "3"):
         with pytest.raises(InvalidArgument, match="max_obstacles must be a whole number >= 0"):
             obstacle_matrices(max_obstacles=bad)
@@ -182,12 +191,12 @@ def test_scenarios_are_pytest_drt_scenarios_on_the_campaigns_workspace():
 
 
 def test_scenarios_shrink_to_an_empty_layout_and_seed_one():
-    minimal = hypothesis.find(scenarios(), lambda s: True)
+    minimal = find(scenarios(), lambda s: True)
     assert minimal.cells == () and minimal.seed == 1
-    two = hypothesis.find(scenarios(), lambda s: len(s.cells) >= 2 and s.seed > 1000)
+    two = find(scenarios(), lambda s: len(s.cells) >= 2 and s.seed > 1000)
     assert len(two.cells) == 2 and two.seed == 1001
-    assert hypothesis.find(scenarios(seeds=7), lambda s: True).seed == 7
-    assert hypothesis.find(scenarios(seeds=st.integers(40, 50)), lambda s: True).seed == 40
+    assert find(scenarios(seeds=7), lambda s: True).seed == 7
+    assert find(scenarios(seeds=st.integers(40, 50)), lambda s: True).seed == 40
     with pytest.raises(InvalidArgument, match="seeds must be"):
         scenarios(seeds="1")
 

@@ -267,6 +267,28 @@ def test_iterables_with_an_array_method_are_still_read_point_by_point():
 
 def reference_first_collision(points, scenario):
     """The oracle's collision check before bounded memory: every segment against every obstacle at once."""
+    hits = reference_hits(points, scenario)
+    if hits is None or not hits.any():
+        return None
+    segment, obstacle = np.argwhere(hits)[0]
+    i, j = np.argwhere(scenario.matrix)[obstacle]
+    return int(segment), (int(i), int(j))
+
+
+def reference_collisions(points, scenario):
+    """What :func:`every_collision` gets from the reference, in one pass: every colliding segment
+    with its first obstacle (the reference judges each segment on its own, so asking it again on
+    the rest of the path gives the same segments)."""
+    hits = reference_hits(points, scenario)
+    if hits is None:
+        return []
+    cells = np.argwhere(scenario.matrix)
+    return [(int(s), tuple(map(int, cells[np.argmax(hits[s])]))) for s in np.flatnonzero(hits.any(axis=1))]
+
+
+def reference_hits(points, scenario):
+    """(segments, obstacles) bools: the segment comes strictly closer than the reach to the centre
+    (None without obstacles)."""
     centres = scenario.workspace.centres[scenario.matrix]  # (n, 2), cells in row-major order
     if not len(centres):
         return None
@@ -279,12 +301,7 @@ def reference_first_collision(points, scenario):
     t = np.clip(t, 0.0, 1.0)
     gaps = offsets - t[..., None] * steps
     reach = scenario.radius * (1 - 1e-9) + scenario.robot_radius  # the documented touching tolerance
-    hits = (gaps**2).sum(axis=-1) < reach * reach
-    if not hits.any():
-        return None
-    segment, obstacle = np.argwhere(hits)[0]
-    i, j = np.argwhere(scenario.matrix)[obstacle]
-    return int(segment), (int(i), int(j))
+    return (gaps**2).sum(axis=-1) < reach * reach
 
 
 LAYOUTS = {
@@ -375,7 +392,7 @@ def test_first_collision_matches_the_reference(layout, chunks, monkeypatch):
     for _ in range(4):
         scenario = random_scenario(rng, LAYOUTS[layout])
         for name, points in random_paths(rng, scenario):
-            expected = every_collision(reference_first_collision, points, scenario)
+            expected = reference_collisions(points, scenario)
             assert every_collision(first_collision, points, scenario) == expected, name
             assert first_collision(points, scenario) == reference_first_collision(points, scenario), name
             small = oracle._small_first_collision(points.tolist(), scenario) if scenario.matrix.any() else None
@@ -599,9 +616,9 @@ def test_the_own_cells_check_of_short_segments_matches_the_reference(layout, rob
             assert quick == reference_first_collision(points, scenario), name
             if name == "walk":  # and the first collision of every suffix
                 own = functools.partial(oracle.first_collision, within=True)
-                assert every_collision(own, points[:150], scenario) == every_collision(
-                    reference_first_collision, points[:150], scenario
-                ), name
+                assert every_collision(own, points[:150], scenario) == reference_collisions(points[:150], scenario), (
+                    name
+                )
             seen.add((name, quick is None))
         long = np.array([space.start, space.goal])
         assert oracle._own_cells_first_collision(np.repeat(long, 2, axis=0), scenario) is False
@@ -642,9 +659,7 @@ def test_the_two_by_two_check_of_long_paths_matches_the_reference(layout, robot)
             if quick is not None:
                 edges.add(quick[1][0] == space.grid[0] - 1 or quick[1][1] == space.grid[1] - 1)
             if points is walk or points is repeated:  # the first collision of every suffix (the slow part)
-                assert every_collision(first_collision, points, scenario) == every_collision(
-                    reference_first_collision, points, scenario
-                )
+                assert every_collision(first_collision, points, scenario) == reference_collisions(points, scenario)
             seen.add(quick is None)
         border = np.column_stack([np.linspace(lows[0], highs[0], 300), np.full(300, lows[1] + space.cell_size[1])])
         if len(obstacles) and robot < space.margin:  # a border line is b from every circle
