@@ -212,6 +212,9 @@ def _same_answers(records: Sequence[TrialRecord]) -> bool:
 
 
 def _badness(record: ScenarioRecord) -> tuple[float, int]:
-    """How bad a failing search scenario is, lowest first: its quality (a failing record is never
-    accepted, so its quality is its verdict's, never None), then its iteration."""
-    return record.verdict.quality, record.iteration
+    """How bad a failing search scenario is, lowest first: its quality, what the campaign's worst
+    is ranked by (optimum / length with ``quality="ratio"``; a failing record is never accepted,
+    so it has one), then its iteration."""
+    quality = record.quality
+    assert quality is not None
+    return quality, record.iteration

@@ -148,6 +148,18 @@ def test_quality_ratio_is_optimum_over_length():
         make_settings(budget=1, quality="speed")
 
 
+@pytest.mark.parametrize("search", [{"explore": True}, {"strategy": "random", "batch": 10}])
+def test_with_quality_ratio_the_failure_shown_is_the_worst_ratio_not_the_first(search):
+    # below's length is 200 on every layout: each fails ratio=1.05, the worst where the optimum is shortest
+    result = falsify(
+        below, budget=math.inf, ratio=1.05, quality="ratio", iterations=10, seed=3, shrink=False, confirm=0, **search
+    )
+    ratios = {record.iteration: record.length / record.verdict.optimum for record in result.history}
+    assert len(set(ratios.values())) > 1 and max(ratios, key=ratios.get) != 1  # the earliest is not the worst
+    assert result.failure is result.worst
+    assert result.failure.iteration == max(ratios, key=ratios.get)
+
+
 def test_the_examples_planners_are_never_shorter_than_the_optimum():
     rng = np.random.default_rng(5)
     for _ in range(200):
