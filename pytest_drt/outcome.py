@@ -286,6 +286,7 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "planner_seconds": result.planner_seconds,
         "plugin_seconds": max(result.seconds - result.planner_seconds, 0.0),
         "lengths": [record.length for record in result.history],
+        "ratios": [record.ratio for record in result.history],
         "worst_ratio": worst_ratio(result.replays + result.history),
         "kinds": [record.kind for record in result.history],
         "obstacle_counts": [record.obstacle_count for record in result.history],

@@ -20,6 +20,9 @@ RESAMPLES = 2_000
 """Bootstrap resamples behind the A12's 95 % interval."""
 BOOTSTRAP_SEED = 0
 """The bootstrap's seed: the same lengths give the same interval, so the page is deterministic."""
+INTERVAL_SAMPLES = 5
+"""An A12 gets a bootstrap interval only with at least this many values on each side: resampling
+one or two values gives an interval of a point (1.00-1.00 for one path a side)."""
 
 
 def lengths_of(campaign: dict[str, Any]) -> list[float]:
@@ -31,6 +34,11 @@ def search_longest(campaign: dict[str, Any]) -> float | None:
     searches against each other; :func:`pytest_drt.wording.longest_length` counts them)."""
     lengths = lengths_of(campaign)
     return max(lengths) if lengths else None
+
+
+def interval_if_enough(first: list[float], second: list[float]) -> list[float] | None:
+    """:func:`a12_interval`, or None with fewer than :data:`INTERVAL_SAMPLES` values on a side."""
+    return a12_interval(first, second) if min(len(first), len(second)) >= INTERVAL_SAMPLES else None
 
 
 def a12_interval(first: list[float], second: list[float]) -> list[float]:
@@ -67,10 +75,16 @@ def _counts(draws: np.ndarray, size: int) -> np.ndarray:
     return counts
 
 
+def ratios_of(campaign: dict[str, Any]) -> list[float]:
+    return [ratio for ratio in campaign.get("ratios", ()) if ratio is not None]
+
+
 def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     """A12 of DRT's path lengths over random testing's, when both ran (``--drt-compare=random``),
     with the fractions of pairs where DRT's path was longer and equal, the sample sizes and a
-    bootstrap interval; also of the campaigns' longest lengths when several campaign pairs ran."""
+    bootstrap interval (:func:`interval_if_enough`); also of the campaigns' longest lengths when
+    several campaign pairs ran, and, when the campaigns rank layouts by ``quality="ratio"``, of
+    their ratios (length / optimum), what such a search drives up."""
     drt = [c for c in campaigns if c["role"] == "main"]
     random = [c for c in campaigns if c["role"] == "comparison"]
     drt_lengths = [length for c in drt for length in lengths_of(c)]
@@ -81,17 +95,37 @@ def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     random_longest = [w for w in map(search_longest, random) if w is not None]
     several = len(drt_longest) > 1 and len(random_longest) > 1
     longer, ties, pairs = pair_counts(drt_lengths, random_lengths)
+    by_ratio = all(c["settings"].get("quality") == "ratio" for c in drt + random)
+    drt_ratios = [ratio for c in drt for ratio in ratios_of(c)]
+    random_ratios = [ratio for c in random for ratio in ratios_of(c)]
     return {
         "a12_lengths": a12_of_counts(longer, ties, pairs),
-        "a12_lengths_interval": a12_interval(drt_lengths, random_lengths),
+        "a12_lengths_interval": interval_if_enough(drt_lengths, random_lengths),
         "longer": longer / pairs,
         "ties": ties / pairs,
         "samples": [len(drt_lengths), len(random_lengths)],
         "a12_longest": vargha_delaney_a12(drt_longest, random_longest) if several else None,
-        "a12_longest_interval": a12_interval(drt_longest, random_longest) if several else None,
+        "a12_longest_interval": interval_if_enough(drt_longest, random_longest) if several else None,
         "longest_samples": [len(drt_longest), len(random_longest)],
+        "ratios": ratio_comparison(drt_ratios, random_ratios) if by_ratio else None,
         "resamples": RESAMPLES,
         "campaigns": [len(drt), len(random)],
+    }
+
+
+def ratio_comparison(drt: list[float], random: list[float]) -> dict[str, Any] | None:
+    """A12 of DRT's ratios (length / optimum) over random testing's, with its interval, the
+    fractions of pairs where DRT's was larger and equal, and the sample sizes; None without a
+    ratio on a side."""
+    if not drt or not random:
+        return None
+    larger, ties, pairs = pair_counts(drt, random)
+    return {
+        "a12": a12_of_counts(larger, ties, pairs),
+        "interval": interval_if_enough(drt, random),
+        "larger": larger / pairs,
+        "ties": ties / pairs,
+        "samples": [len(drt), len(random)],
     }
 
 

@@ -34,6 +34,7 @@ from ..wording import (
     where_brief,
 )
 from . import plots
+from .data import INTERVAL_SAMPLES
 from .summary import outcome_counts, page_order, summary_rows
 
 FAILURE_ROWS = 500
@@ -572,26 +573,63 @@ def _campaign_section(campaign: dict[str, Any], drawer: Drawer, failures_above: 
     return f'<div class="comparison">{body}</div>' if comparison else body
 
 
+A12_WORDS = {
+    "lengths": ("path lengths", "path", "paths", "longer", "as long"),
+    "ratios": ("ratios (length / optimum)", "ratio", "ratios", "larger", "as large"),
+}
+"""How an A12 paragraph names what it compares: the measure, one of it, several, more of it, the same."""
+
+
 def _a12_text(comparison: dict[str, Any], who: str = "DRT") -> str:
-    """A12 of the lengths in plain words, with its bootstrap interval and what it rests on; ``who``
-    names the campaign compared with random testing (its strategy's title)."""
-    a12 = comparison["a12_lengths"]
-    low, high = comparison["a12_lengths_interval"]
-    m, n = comparison["samples"]
-    longer, ties = comparison["longer"], comparison["ties"]
+    """A12 of the lengths in plain words, with its bootstrap interval and what it rests on (and,
+    before it, of the ratios for a ``quality="ratio"`` search); ``who`` names the campaign compared
+    with random testing (its strategy's title)."""
     who = escape(who)
+    resamples = comparison["resamples"]
+    lengths = _a12_paragraph(
+        who,
+        "lengths",
+        (comparison["a12_lengths"], comparison["a12_lengths_interval"], comparison["samples"]),
+        (comparison["longer"], comparison["ties"]),
+        resamples,
+    )
+    ratios = comparison.get("ratios")
+    if ratios is None:
+        return lengths
+    found = (ratios["a12"], ratios["interval"], ratios["samples"])
+    lead = "<p>The search ranks layouts by that ratio (quality=&quot;ratio&quot;). Of its path lengths:</p>"
+    return _a12_paragraph(who, "ratios", found, (ratios["larger"], ratios["ties"]), resamples) + lead + lengths
+
+
+def _a12_paragraph(
+    who: str,
+    words: str,
+    found: tuple[float, list[float] | None, list[int]],
+    pairs: tuple[float, float],
+    resamples: int,
+) -> str:
+    """One A12 in plain words (``words``: a key of :data:`A12_WORDS`): ``found`` is the A12, its
+    interval (None: too few values) and the sample sizes; ``pairs`` the fractions of pairs where
+    ``who``'s value was the larger and where both were equal."""
+    measure, one, several, more, same = A12_WORDS[words]
+    a12, interval, (m, n) = found
+    above, ties = pairs
     if ties:
         plain = (
-            f"{who}'s path was longer in {percent(longer)} of the pairs and as long in {percent(ties)}: counting "
-            f"ties as half, {who}'s paths were longer than random testing's in {percent(a12)} of pairs"
+            f"{who}'s {one} was {more} in {percent(above)} of the pairs and {same} in {percent(ties)}: counting "
+            f"ties as half, {who}'s {several} were {more} than random testing's in {percent(a12)} of pairs"
         )
     else:
-        plain = f"{who}'s paths were longer than random testing's in {percent(a12)} of pairs"
+        plain = f"{who}'s {several} were {more} than random testing's in {percent(a12)} of pairs"
+    if interval is None:
+        bounds, resampled = f"no interval: fewer than {INTERVAL_SAMPLES} a side", ""
+    else:
+        bounds = f"95 % bootstrap interval {interval[0]:.2f}-{interval[1]:.2f}"
+        resampled = f" The interval comes from resampling each side's scenarios {resamples} times."
     return (
-        f"<p>Vargha-Delaney A12 of {who}'s path lengths over random testing's: <b>{a12:.2f}</b> "
-        f"(95 % bootstrap interval {low:.2f}-{high:.2f}). {plain} (each of {who}'s {m} path lengths against each "
-        f"of random testing's {n}; 0.5 means no difference, above 0.5 {who}'s paths are longer). The interval "
-        f"comes from resampling each side's scenarios {comparison['resamples']} times.</p>"
+        f"<p>Vargha-Delaney A12 of {who}'s {measure} over random testing's: <b>{a12:.2f}</b> ({bounds}). {plain} "
+        f"(each of {who}'s {m} {measure} against each of random testing's {n}; 0.5 means no difference, above 0.5 "
+        f"{who}'s {several} are {more}).{resampled}</p>"
     )
 
 
@@ -638,11 +676,16 @@ def _session_comparison(document: dict[str, Any]) -> str:
     if not comparison or comparison.get("a12_longest") is None:
         return ""
     pairs = comparison["campaigns"][0]
-    low, high = comparison["a12_longest_interval"]
+    interval = comparison["a12_longest_interval"]
     m, n = comparison["longest_samples"]
+    bounds = (
+        f"no interval: fewer than {INTERVAL_SAMPLES} campaigns a side"
+        if interval is None
+        else f"95 % bootstrap interval {interval[0]:.2f}-{interval[1]:.2f}"
+    )
     return (
         f"<p>Across {pairs} campaign pairs, A12 of the searching campaigns' longest paths over random testing's: "
-        f"<b>{comparison['a12_longest']:.2f}</b> (95 % bootstrap interval {low:.2f}-{high:.2f}, over {m} and {n} "
+        f"<b>{comparison['a12_longest']:.2f}</b> ({bounds}, over {m} and {n} "
         f"campaigns): in {percent(comparison['a12_longest'])} of campaign pairs the searching campaign's longest "
         "path was the longer, ties counting half. It pools every drt test of the session, whatever its planner "
         "or budget.</p>"

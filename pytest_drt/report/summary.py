@@ -77,7 +77,7 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
         found = len(failing["failure"]["obstacles"])
         minimal = failing["minimal"]
         obstacles = f"{found} -> {len(minimal['obstacles'])}" if minimal is not None else str(found)
-    seconds = sum(c["seconds"] for c in test["campaigns"])
+    seconds = sum(c["seconds"] for c in drt)  # the test's own campaigns: a comparison's time is in its section
     count = f"{scenarios} + {replays} replayed" if replays else str(scenarios)  # the longest may be a replay's
     judged = f"{longest} / {bound_text(drt[0]['settings'])}"
     ratios = [c["worst_ratio"] for c in drt if c["settings"].get("ratio") is not None and c["worst_ratio"] is not None]
@@ -141,7 +141,8 @@ def waived_lines(document: dict[str, Any]) -> list[str]:
 
 def comparison_lines(document: dict[str, Any]) -> list[str]:
     """With ``--drt-compare=random``: each test's A12 of its campaign's path lengths over random
-    testing's, then the session's of the campaigns' longest paths (the report says more)."""
+    testing's (of its ratios, length / optimum, for a ``quality="ratio"`` search), then the
+    session's of the campaigns' longest paths (the report says more)."""
     from ..strategy_registry import strategy_label
 
     lines = []
@@ -150,21 +151,39 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
         if found is None:
             continue
         main = next(c for c in test["campaigns"] if c["role"] == "main")
-        low, high = found["a12_lengths_interval"]
-        drt, random = found["samples"]
+        who = strategy_label(main["strategy"])
+        ratios = found.get("ratios")
+        if ratios is not None:
+            a12, interval, (drt, random) = ratios["a12"], ratios["interval"], ratios["samples"]
+            measured = f"{who}'s ratios (length / optimum)"
+        else:
+            a12, interval, (drt, random) = found["a12_lengths"], found["a12_lengths_interval"], found["samples"]
+            measured = f"{who}'s path lengths"
         lines.append(
-            f"compared: {test['nodeid']}: A12 {found['a12_lengths']:.2f} ({low:.2f}-{high:.2f}) of "
-            f"{strategy_label(main['strategy'])}'s path lengths over random testing's, {drt} and {random} paths"
+            f"compared: {test['nodeid']}: {a12_text(a12, interval)} of {measured} over random testing's, "
+            f"{drt} and {random} paths{too_few(interval)}"
         )
     session = document.get("comparison")
     if session is not None and session.get("a12_longest") is not None:
-        low, high = session["a12_longest_interval"]
+        interval = session["a12_longest_interval"]
         drt, random = session["longest_samples"]
         lines.append(
-            f"compared: the session: A12 {session['a12_longest']:.2f} ({low:.2f}-{high:.2f}) of the campaigns' "
-            f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled)"
+            f"compared: the session: {a12_text(session['a12_longest'], interval)} of the campaigns' "
+            f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled){too_few(interval)}"
         )
     return lines
+
+
+def a12_text(a12: float, interval: list[float] | None) -> str:
+    """``A12 0.78 (0.69-0.87)``; without its interval ``A12 0.78``."""
+    return f"A12 {a12:.2f}" + ("" if interval is None else f" ({interval[0]:.2f}-{interval[1]:.2f})")
+
+
+def too_few(interval: list[float] | None) -> str:
+    """What a comparison line says when its A12 has no interval (:data:`INTERVAL_SAMPLES`)."""
+    from .data import INTERVAL_SAMPLES
+
+    return "" if interval is not None else f" (too few for an interval: {INTERVAL_SAMPLES} a side needed)"
 
 
 def replay_lines(document: dict[str, Any]) -> list[str]:

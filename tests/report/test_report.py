@@ -14,6 +14,7 @@ import pytest
 from planners import below
 
 from pytest_drt.outcome import finite
+from pytest_drt.report import html, summary
 from pytest_drt.report.data import SCHEMA_VERSION, comparison
 from pytest_drt.report.summary import summary_lines
 
@@ -145,9 +146,17 @@ def test_compare_runs_random_testing_beside_drt(project):
     page = (project.path / "r.html").read_text()
     assert "Vargha-Delaney A12 of DRT's path lengths over random testing's: <b>0.50</b>" in page
     session = document["comparison"]
-    low, high = session["a12_longest_interval"]
-    line = f"compared: the session: A12 {session['a12_longest']:.2f} ({low:.2f}-{high:.2f}) of the campaigns' longest"
+    assert session["longest_samples"] == [4, 4] and session["a12_longest_interval"] is None  # 4 values: no interval
+    line = f"compared: the session: A12 {session['a12_longest']:.2f} of the campaigns' longest"
     assert line in result.stdout.str()  # the terminal says what the page says
+    assert "4 and 4 campaigns (every test pooled) (too few for an interval: 5 a side needed)" in result.stdout.str()
+    collides = document["tests"][0]["comparison"]  # failed at its first scenario: one path a side
+    assert collides["samples"] == [1, 1] and collides["a12_lengths_interval"] is None
+    assert "1 and 1 paths (too few for an interval: 5 a side needed)" in result.stdout.str()
+    assert "(no interval: fewer than 5 a side)" in page
+    assert passes["comparison"]["a12_lengths_interval"] == [0.5, 0.5]  # 20 a side: an interval
+    row = next(line for line in result.stdout.lines if line.startswith(passes["nodeid"] + " "))
+    assert row.endswith(f" {passes['campaigns'][0]['seconds']:.2f}s")  # the test's own campaign: not random's
 
 
 def test_terminal_summary_has_one_aligned_row_per_drt_test(project, monkeypatch):
@@ -199,7 +208,7 @@ def test_summary_lines_align_numbers_right():
     assert header.startswith("test ")
 
 
-def campaign(lengths, budget, label="drt"):
+def campaign(lengths, budget, label="drt", ratios=None, quality="length"):
     measured = [length for length in lengths if length is not None]
     longest = {"length": max(measured), "origin": "search", "iteration": 1} if measured else None
     return {
@@ -207,8 +216,9 @@ def campaign(lengths, budget, label="drt"):
         "role": "main" if label == "drt" else "comparison",
         "scenarios": len(lengths),
         "lengths": lengths,
+        "ratios": ratios if ratios is not None else [None] * len(lengths),
         "longest": longest,
-        "settings": {"budget": budget},
+        "settings": {"budget": budget, "quality": quality},
         "failure": None,
         "minimal": None,
         "reproductions": [],
@@ -227,14 +237,49 @@ def test_comparison_statistics():
     # lengths 3, 4, 5 against 1, 2, 4 (no length dropped): 2 + 2.5 + 3 of 9 pairs
     assert found["a12_lengths"] == pytest.approx(7.5 / 9)
     assert (found["longer"], found["ties"], found["samples"]) == (pytest.approx(7 / 9), pytest.approx(1 / 9), [3, 3])
-    low, high = found["a12_lengths_interval"]
-    assert 0 <= low <= found["a12_lengths"] <= high <= 1 and found["resamples"] == 2000
-    assert comparison(drt + random) == found  # seeded: the same lengths give the same interval
+    assert found["a12_lengths_interval"] is None and found["resamples"] == 2000  # 3 a side: too few for one
     # longest 4, 5 against 2, 4: 1.5 + 2 of 4 pairs
     assert found["a12_longest"] == pytest.approx(3.5 / 4) and found["campaigns"] == [2, 2]
-    assert found["longest_samples"] == [2, 2] and len(found["a12_longest_interval"]) == 2
+    assert found["longest_samples"] == [2, 2] and found["a12_longest_interval"] is None
+    assert found["ratios"] is None  # the campaigns rank by length
     assert comparison(drt) is None
     assert finite(float("inf")) is None and finite(2.5) == 2.5
+    many = comparison(
+        [campaign([3.0, 4.0, 5.0, 6.0, 2.0, 7.0], 10.0), campaign([1.0, 2.0, 4.0, 3.0, 1.5], 10.0, "random")]
+    )
+    low, high = many["a12_lengths_interval"]  # 6 and 5 a side: an interval
+    assert 0 <= low <= many["a12_lengths"] <= high <= 1 and low < high
+    assert (
+        comparison(
+            [campaign([3.0, 4.0, 5.0, 6.0, 2.0, 7.0], 10.0), campaign([1.0, 2.0, 4.0, 3.0, 1.5], 10.0, "random")]
+        )
+        == many
+    )  # seeded
+
+
+def test_a_ratio_search_is_compared_by_its_ratios():
+    lengths = [110.0, 120.0, 130.0, 140.0, 150.0]
+    drt = campaign(lengths, None, ratios=[1.3, 1.2, 1.25, 1.4, 1.1], quality="ratio")  # shorter paths, worse ratios
+    random = campaign([160.0, 170.0, 180.0, 190.0, None], None, "random", [1.05, 1.1, 1.0, 1.02, None], "ratio")
+    found = comparison([drt, random])
+    assert found["a12_lengths"] == 0.0  # every path shorter than random testing's
+    ratios = found["ratios"]
+    assert ratios["samples"] == [5, 4] and ratios["a12"] == pytest.approx((4 * 4 + 3.5) / 20)  # 1.1 ties 1.1 once
+    assert ratios["larger"] == pytest.approx(19 / 20) and ratios["ties"] == pytest.approx(1 / 20)
+    assert ratios["interval"] is None  # 4 ratios on random's side
+    document = {
+        "tests": [{"nodeid": "t.py::t", "campaigns": [{**drt, "strategy": "guided"}, random], "comparison": found}]
+    }
+    line = summary.comparison_lines(document)[0]
+    assert line.startswith(f"compared: t.py::t: A12 {ratios['a12']:.2f} of Guided's ratios (length / optimum) over")
+    page = html._a12_text(found, "Guided")  # the page: the ratios first, then the lengths
+    assert (
+        "A12 of Guided's ratios (length / optimum) over random testing's: <b>0.97</b> (no interval: fewer than 5"
+        in page
+    )
+    assert page.index("ratios (length / optimum)") < page.index("Guided's path lengths over random testing's: <b>0.00")
+    length_only = campaign(lengths, None, ratios=[1.3, 1.2, 1.25, 1.4, 1.1])  # quality="length": lengths compared
+    assert comparison([length_only, random])["ratios"] is None
 
 
 def test_junit_xml_carries_drt_properties(project):
