@@ -94,31 +94,29 @@ def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
     drt_longest = [w for w in map(search_longest, drt) if w is not None]
     random_longest = [w for w in map(search_longest, random) if w is not None]
     several = len(drt_longest) > 1 and len(random_longest) > 1
-    longer, ties, pairs = pair_counts(drt_lengths, random_lengths)
+    lengths = a12_summary(drt_lengths, random_lengths)
     by_ratio = all(c["settings"].get("quality") == "ratio" for c in drt + random)
     drt_ratios = [ratio for c in drt for ratio in ratios_of(c)]
     random_ratios = [ratio for c in random for ratio in ratios_of(c)]
     return {
-        "a12_lengths": a12_of_counts(longer, ties, pairs),
-        "a12_lengths_interval": interval_if_enough(drt_lengths, random_lengths),
-        "longer": longer / pairs,
-        "ties": ties / pairs,
-        "samples": [len(drt_lengths), len(random_lengths)],
+        "a12_lengths": lengths["a12"],
+        "a12_lengths_interval": lengths["interval"],
+        "longer": lengths["larger"],
+        "ties": lengths["ties"],
+        "samples": lengths["samples"],
         "a12_longest": vargha_delaney_a12(drt_longest, random_longest) if several else None,
         "a12_longest_interval": interval_if_enough(drt_longest, random_longest) if several else None,
         "longest_samples": [len(drt_longest), len(random_longest)],
-        "ratios": ratio_comparison(drt_ratios, random_ratios) if by_ratio else None,
+        "ratios": a12_summary(drt_ratios, random_ratios) if by_ratio and drt_ratios and random_ratios else None,
         "resamples": RESAMPLES,
         "campaigns": [len(drt), len(random)],
     }
 
 
-def ratio_comparison(drt: list[float], random: list[float]) -> dict[str, Any] | None:
-    """A12 of DRT's ratios (length / optimum) over random testing's, with its interval, the
-    fractions of pairs where DRT's was larger and equal, and the sample sizes; None without a
-    ratio on a side."""
-    if not drt or not random:
-        return None
+def a12_summary(drt: list[float], random: list[float]) -> dict[str, Any]:
+    """A12 of DRT's values over random testing's (each side has one at least), with its interval
+    (:func:`interval_if_enough`), the fractions of pairs where DRT's was larger and equal, and
+    the sample sizes."""
     larger, ties, pairs = pair_counts(drt, random)
     return {
         "a12": a12_of_counts(larger, ties, pairs),
