@@ -31,6 +31,7 @@ from .wording import (
     says_where_it_failed,
     waived_line,
     where,
+    where_brief,
 )
 
 if TYPE_CHECKING:
@@ -283,8 +284,9 @@ def failure_text(campaign: Data) -> str:
     failures = campaign["failures"]
     if len(failures) > 1:
         listed = [
-            f"  #{entry['iteration']}: {entry['kind']}, "
+            f"  {where_brief(entry)}: {entry['kind']}, "
             + (f"length {entry['length']:.4f}" if entry["length"] is not None else "no length")
+            + (f" ({entry['ratio']:.3f} x optimum)" if entry.get("ratio") is not None else "")
             + f", {plural(len(entry['obstacles']), 'obstacle')}"
             + (" (waived)" if entry["waived"] else "")
             for entry in failures[:FAILURE_LINES]

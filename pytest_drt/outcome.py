@@ -136,6 +136,7 @@ def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
         "chain": record.chain,
         "kind": record.kind,
         "length": record.length,
+        "ratio": record.ratio,
         "obstacles": [list(cell) for cell in record.cells],
         "seed": record.seed,
         "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),

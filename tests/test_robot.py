@@ -9,6 +9,7 @@ import pytest
 from planners import below, straight
 
 from pytest_drt import SettingsError, Workspace, falsify, make_settings
+from pytest_drt.message import failure_message
 from pytest_drt.oracle import judge
 
 SETTINGS = make_settings(budget=1000)
@@ -158,6 +159,10 @@ def test_with_quality_ratio_the_failure_shown_is_the_worst_ratio_not_the_first(s
     assert len(set(ratios.values())) > 1 and max(ratios, key=ratios.get) != 1  # the earliest is not the worst
     assert result.failure is result.worst
     assert result.failure.iteration == max(ratios, key=ratios.get)
+    if search.get("explore"):  # the message lists every failure with its ratio
+        first = result.history[0]
+        line = f"  iteration 1: suboptimal, length {first.length:.4f} ({ratios[1]:.3f} x optimum), "
+        assert line in failure_message(result)
 
 
 def test_the_examples_planners_are_never_shorter_than_the_optimum():

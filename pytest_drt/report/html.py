@@ -471,6 +471,8 @@ def _failures_table(campaign: dict[str, Any]) -> str:
     rows = []
     for entry in failures[:FAILURE_ROWS]:
         length = "-" if entry["length"] is None else f"{entry['length']:.1f}"
+        if entry.get("ratio") is not None:
+            length += f" ({entry['ratio']:.3f} x)"
         rate = entry["rate"]
         detail = entry["detail"]
         detail = detail if len(detail) <= SHOWN_DETAIL else detail[:SHOWN_DETAIL] + " ..."

@@ -140,6 +140,7 @@ def test_explore_puts_every_failure_in_the_json_and_a_folded_table():
         "chain": 0,
         "kind": first.kind,
         "length": first.length,
+        "ratio": None,  # no optimum: neither ratio= nor quality="ratio"
         "obstacles": [list(cell) for cell in first.cells],
         "seed": first.seed,
         "detail": first.verdict.detail,
