@@ -75,13 +75,16 @@ def length_line(scenario: Data, settings: Data) -> str:
     ``ratio``, ratio x the layout's optimum."""
     budget, ratio, length, optimum = settings["budget"], settings["ratio"], scenario["length"], scenario["optimum"]
     if length is None:
-        return "no path length" + (f" (budget {number(budget)})" if budget is not None else "")
+        return "no path, so no length" + (f" (budget {number(budget)})" if budget is not None else "")
     parts = []
     if budget is not None:
         parts.append(f"{'>' if length > budget else '<='} budget {number(budget)}")
     if ratio is not None and optimum is not None:
         bound = ratio * optimum
-        parts.append(f"{'>' if length > bound else '<='} {ratio:g} x optimum {optimum:.4f} = {bound:.4f}")
+        parts.append(
+            f"{'>' if length > bound else '<='} {ratio:g} x optimum {optimum:.4f} = {bound:.4f}"
+            f" ({length / optimum:.3f} x optimum)"
+        )
     return f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
 
 
@@ -107,7 +110,7 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
     lines = [
         f"verdict: {scenario['kind']} at {where(scenario, settings)}",
         length,
-        *([f"why: {scenario['detail']}"] if scenario["detail"] != length else []),
+        *([f"why: {scenario['detail']}"] if scenario["detail"] not in length else []),  # else it says it again
     ]
     trials = scenario["trials"]
     if len(trials) > 1:

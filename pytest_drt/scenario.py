@@ -307,21 +307,37 @@ class Scenario:
 
     @cached_property
     def geometry(self) -> BaseGeometry:
-        """The obstacles as one shapely MultiPolygon.
+        """The obstacles as one shapely MultiPolygon: :meth:`polygons` with
+        4 x :data:`CIRCLE_QUAD_SEGMENTS` (64) sides a circle.
 
         Each circle becomes a regular polygon drawn *around* it, its edges :data:`GEOMETRY_MARGIN`
         x r outside the circle (far beyond the touching tolerance), so a path that avoids this
         geometry, or runs along its edges, never enters a circle. For a disc robot, buffer it by
-        ``scenario.robot_radius``.
+        ``scenario.robot_radius``, or take ``polygons(clearance=scenario.robot_radius)``.
         """
+        return self.polygons(4 * CIRCLE_QUAD_SEGMENTS)
+
+    def polygons(self, sides: int = 8, clearance: float = 0.0) -> BaseGeometry:
+        """The obstacles as one shapely MultiPolygon of regular ``sides``-gons (a multiple of 4, at
+        least 4; one vertex of each on the circle's right, at angle 0), each drawn *around* its
+        circle grown by ``clearance`` (pass ``scenario.robot_radius`` for a disc robot's centre),
+        its edges :data:`GEOMETRY_MARGIN` x its radius outside: a path that avoids them, or runs
+        along their edges, never enters a circle. Few sides suit a visibility graph (its cost grows
+        with the vertices; :attr:`geometry` has 64 a circle); the polygons' corners stick out
+        further (r / cos(pi / sides): 8 % of r with 8 sides), which closes a corridor between two
+        circles sooner."""
+        if isinstance(sides, bool) or not isinstance(sides, int) or sides < 4 or sides % 4:
+            raise ValueError(f"sides={sides!r} is not allowed: sides must be a whole multiple of 4, at least 4")
+        if clearance != 0:
+            self._grown_reach2(clearance)  # a ValueError for a clearance that is not a finite number >= 0
+        radius = self._r + clearance
         import shapely
 
         if not self.obstacles:
             return shapely.MultiPolygon()
-        sides = 4 * CIRCLE_QUAD_SEGMENTS
-        outer = self._r * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
+        outer = radius * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
         centres = shapely.points([(c.x, c.y) for c in self.obstacles])
-        return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=CIRCLE_QUAD_SEGMENTS))
+        return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=sides // 4))
 
     def is_free(self, x: float, y: float, clearance: float = 0.0) -> bool:
         """True when (x, y) lies in the region and not strictly inside an obstacle grown by

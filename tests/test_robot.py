@@ -258,7 +258,7 @@ def test_the_optimums_own_points_meet_ratio_1_and_a_ratio_message_names_the_boun
     message = failure_message(failed)
     assert "budget inf" not in message
     best = failed.failure.verdict.optimum
-    line = f"path length 200.0000 > 1.2 x optimum {best:.4f} = {1.2 * best:.4f}"
+    line = f"path length 200.0000 > 1.2 x optimum {best:.4f} = {1.2 * best:.4f} ({200 / best:.3f} x optimum)"
     assert f"\n{line}\n" in message  # the length line says it; no second "why" line repeats it
     assert "minimal verdict: suboptimal, path length 200.0000 > 1.2 x optimum" in message
 

@@ -162,6 +162,37 @@ def test_geometry_circumscribes_every_circle():
     assert space.scenario(np.zeros((4, 4), dtype=bool), 1).geometry.is_empty
 
 
+@pytest.mark.parametrize("sides", [4, 8, 12])
+@pytest.mark.parametrize("clearance", [0.0, 0.7])
+def test_polygons_of_few_sides_lie_around_the_grown_circles(sides, clearance):
+    space = workspace(grid=(4, 4))
+    scenario = full_scenario(space)
+    polygons = scenario.polygons(sides, clearance=clearance)
+    assert len(polygons.geoms) == 16
+    reach = space.radius + clearance
+    for circle, polygon in zip(scenario.obstacles, polygons.geoms):
+        assert len(polygon.exterior.coords) == sides + 1  # closed ring: the first vertex again
+        centre = shapely.Point(circle.x, circle.y)
+        assert polygon.exterior.distance(centre) == pytest.approx(reach * (1 + 1e-7), rel=1e-9)  # edges just outside
+        assert polygon.contains(centre.buffer(reach, quad_segs=256))
+    # a path along a polygon's edges never enters its circle, grown by the clearance (alone: a
+    # corner may reach into the next cell's circle)
+    alone = space.scenario(space.matrix([(1, 1)]), 1)
+    ring = list(alone.polygons(sides, clearance=clearance).geoms[0].exterior.coords)
+    assert all(alone.segment_is_free(*a, *b, clearance=clearance) for a, b in zip(ring, ring[1:]))
+    assert scenario.polygons(64).equals(scenario.geometry)
+    assert space.scenario(np.zeros((4, 4), dtype=bool), 1).polygons().is_empty
+
+
+@pytest.mark.parametrize("sides", [0, 6, 10, 8.0, True, "8"])
+def test_polygons_refuse_a_side_count_that_is_not_a_multiple_of_4(sides):
+    scenario = full_scenario(workspace(grid=(4, 4)))
+    with pytest.raises(ValueError, match=r"sides=.* is not allowed: sides must be a whole multiple of 4, at least 4"):
+        scenario.polygons(sides)
+    with pytest.raises(ValueError, match="clearance must be a finite number >= 0"):
+        scenario.polygons(8, clearance=-1.0)
+
+
 def test_cell_of_clamps_edges():
     space = workspace()
     assert space.cell_of(0, 50) == (4, 0)

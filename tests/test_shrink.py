@@ -125,7 +125,7 @@ def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
     minimal = result.minimal
     assert f"minimal: {minimal.original_obstacles} -> 2 obstacles (1-minimal" in message
     assert f"{minimal.calls} planner calls spent shrinking" in message
-    assert "minimal verdict: no_path, no path length (budget 1000)" in message
+    assert "minimal verdict: no_path, no path, so no length (budget 1000)" in message
     assert f"found: 9 x 9 cells, {minimal.original_obstacles} obstacles" in message
     assert "minimal: 9 x 9 cells, 2 obstacles" in message
     assert "S . . . # # . . G" in message  # the minimal map's row 4
