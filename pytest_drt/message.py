@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
+from .oracle import COLLISIONS_COUNTED
 from .runner import cut_line
 from .seeds import chain_seed
 from .strategy_registry import strategy_label
@@ -15,6 +16,7 @@ from .wording import (
     FLAKY_HINT,
     LEGEND,
     MACHINE_SPEED,
+    collisions_text,
     deterministic_text,
     kind_counts,
     longest_length,
@@ -111,6 +113,7 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
         f"verdict: {scenario['kind']} at {where(scenario, settings)}",
         length,
         *([f"why: {scenario['detail']}"] if scenario["detail"] not in length else []),  # else it says it again
+        *collisions_line(scenario),
     ]
     trials = scenario["trials"]
     if len(trials) > 1:
@@ -131,6 +134,12 @@ def describe(scenario: Data, campaign: Data, rerun: str) -> str:
         lines += [f"planner output (the last lines of trial seed {scenario['lead_seed']}):"]
         lines += ["  " + line for line in scenario["output"].splitlines()]
     return "\n".join(cut(line) for line in lines)
+
+
+def collisions_line(scenario: Data, prefix: str = "") -> list[str]:
+    """For a collision with more than one colliding segment: how many, and the deepest."""
+    text = collisions_text(scenario, COLLISIONS_COUNTED)
+    return [] if text is None else [f"{prefix}collisions: {text}"]
 
 
 def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
@@ -166,6 +175,7 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
+        lines += collisions_line(minimal, "minimal ")
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",

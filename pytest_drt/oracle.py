@@ -22,7 +22,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .geometry import cell_indices, depth, first_entered, segment_gap2, segments_enter
+from .geometry import cell_indices, depth, first_entered, segment_gap2, segment_gaps2, segments_enter
 from .kinds import KIND, SCORED_KINDS, VERDICT_KINDS
 from .scenario import Scenario, Workspace
 
@@ -338,6 +338,39 @@ def first_collision(
         if hit is not None:
             return first + hit, _first_obstacle(points, scenario, first + hit)
     return None
+
+
+COLLISIONS_COUNTED = 50
+""":func:`collisions` counts at most this many colliding segments (the first, in path order)."""
+
+
+def collisions(
+    points: np.ndarray, scenario: Scenario, limit: int = COLLISIONS_COUNTED
+) -> tuple[int, tuple[int, tuple[int, int], float] | None]:
+    """How many segments of ``points`` (k, 2) enter a circle (grown by the robot's radius), the
+    first ``limit`` counted, and the deepest of those: (segment, cell, depth), None without one. The
+    verdict names the first colliding segment, which may only graze its circle while a later one
+    crosses another: a report for the failure says both. Each colliding segment is found by
+    :func:`first_collision` on the rest of the path, its depth against every obstacle."""
+    points = np.asarray(points, dtype=float)
+    obstacles = scenario.workspace.centres[scenario.matrix]
+    cells = np.argwhere(scenario.matrix)
+    reach = scenario.radius + scenario.robot_radius
+    count, deepest, first = 0, None, 0
+    while count < limit and len(points) - first >= 2:
+        found = first_collision(points[first:], scenario)
+        if found is None:
+            break
+        segment = first + found[0]
+        (x1, y1), (x2, y2) = points[segment : segment + 2].tolist()
+        gaps = segment_gaps2(x1, y1, x2 - x1, y2 - y1, obstacles[:, 0], obstacles[:, 1])
+        nearest = int(np.argmin(gaps))
+        entered = depth(reach, float(gaps[nearest]))
+        if deepest is None or entered > deepest[2]:
+            deepest = segment, (int(cells[nearest][0]), int(cells[nearest][1])), entered
+        count += 1
+        first = segment + 1
+    return count, deepest
 
 
 def _quad_first_collision(

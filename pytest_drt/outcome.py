@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .kinds import KIND
-from .oracle import Verdict
+from .oracle import Verdict, collisions
 from .records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from .runner import TEXT_CHARACTERS, cap_text
 from .scenario import Workspace
@@ -77,7 +77,22 @@ def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
         return None
     if not 0 <= segment < len(path) - 1:
         return None
-    return {"segment": segment, "cell": list(cell), "points": path[segment : segment + 2].tolist()}
+    data = {"segment": segment, "cell": list(cell), "points": path[segment : segment + 2].tolist()}
+    return {**data, "colliding": None, "deepest": None}
+
+
+def with_collisions(data: dict[str, Any], record: ScenarioRecord, workspace: Workspace) -> None:
+    """Give a shown collision how many of its path's segments collide (the first
+    :data:`~pytest_drt.oracle.COLLISIONS_COUNTED`) and the deepest of them (``colliding``,
+    ``deepest``): the verdict's segment is the first, which may only graze its circle."""
+    collision = data["collision"]
+    if collision is None or collision["colliding"] is not None or record.path is None:
+        return
+    count, deepest = collisions(record.path, workspace.scenario(record.matrix, record.seed))
+    collision["colliding"] = count
+    if deepest is not None:
+        segment, cell, entered = deepest
+        collision["deepest"] = {"segment": segment, "cell": list(cell), "depth": entered}
 
 
 def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
@@ -254,13 +269,13 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     worst = result.worst
     first_failure = result.first_failure
     waived = result.waived_ids
-    for shown in (failure, minimal.record if minimal is not None else None):
-        if shown is not None:
-            with_optimum(scenario(shown), shown, workspace)
+    shown = [failure, minimal.record if minimal is not None else None]
     for reproduction in result.reproductions:
-        with_optimum(scenario(reproduction.failure), reproduction.failure, workspace)
-        if reproduction.minimal is not None:
-            with_optimum(scenario(reproduction.minimal.record), reproduction.minimal.record, workspace)
+        shown += [reproduction.failure, reproduction.minimal.record if reproduction.minimal is not None else None]
+    for record in shown:
+        if record is not None:
+            with_optimum(scenario(record), record, workspace)
+            with_collisions(scenario(record), record, workspace)
     return {
         "label": settings.strategy,
         "role": role,

@@ -108,6 +108,22 @@ def origin_name(origin: str) -> str:
     return ORIGINS.get(origin, origin)
 
 
+def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
+    """How many of a collision's segments collide (``counted``: the most that were counted) and the
+    deepest; None unless more than one did (the verdict's words name the first)."""
+    collision = scenario.get("collision")
+    if collision is None or (collision["colliding"] or 0) < 2 or collision["deepest"] is None:
+        return None
+    count = collision["colliding"]
+    deepest = collision["deepest"]
+    i, j = deepest["cell"]
+    return (
+        f"{f'{count} or more' if count >= counted else count} of the path's {scenario['path_points'] - 1} segments"
+        f" enter a circle; the deepest, segment {deepest['segment']}, enters the obstacle of cell ({i}, {j}) by"
+        f" {deepest['depth']:.3g}"
+    )
+
+
 def where(scenario: Mapping[str, Any], settings: Mapping[str, Any]) -> str:
     """Where a scenario came from, in full: ``iteration 3 of 200 (strategy drt)``, ``drt_example #1
     (replayed before the search)``."""

@@ -11,7 +11,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pytest_drt import Verdict, Workspace, judge, make_settings, oracle
+from pytest_drt import Verdict, Workspace, geometry, judge, make_settings, oracle
 from pytest_drt.oracle import VERDICT_KINDS, as_points, examine, first_collision, path_length
 
 Point = namedtuple("Point", "x y")
@@ -377,6 +377,47 @@ def every_collision(check, points, scenario):
         found.append((first + hit[0], hit[1]))
         first += hit[0] + 1
     return found
+
+
+def reference_collisions_summary(points, scenario, limit):
+    """:func:`oracle.collisions` from the reference's every pair: the first ``limit`` colliding
+    segments and the deepest of them, its deepest circle."""
+    hits = reference_hits(points, scenario)
+    if hits is None:
+        return 0, None
+    colliding = np.flatnonzero(hits.any(axis=1))[:limit]
+    if not len(colliding):
+        return 0, None
+    centres = scenario.workspace.centres[scenario.matrix]
+    reach = scenario.radius + scenario.robot_radius
+    best = None
+    for segment in colliding:
+        (x1, y1), (x2, y2) = points[segment], points[segment + 1]
+        gaps = [geometry.segment_gap2(x1, y1, x2, y2, cx, cy) for cx, cy in centres]
+        nearest = int(np.argmin(gaps))
+        entered = reach - math.sqrt(gaps[nearest])
+        if best is None or entered > best[2]:
+            best = int(segment), tuple(int(v) for v in np.argwhere(scenario.matrix)[nearest]), entered
+    return len(colliding), best
+
+
+@pytest.mark.parametrize("layout", ["9x9", "20x20", "non-square grid"])
+def test_collisions_counts_the_colliding_segments_and_finds_the_deepest(layout):
+    rng = np.random.default_rng(11)
+    found = set()
+    for _ in range(4):
+        scenario = random_scenario(rng, LAYOUTS[layout])
+        for name, points in random_paths(rng, scenario):
+            for limit in (3, oracle.COLLISIONS_COUNTED):
+                count, deepest = oracle.collisions(points, scenario, limit)
+                expected_count, expected = reference_collisions_summary(points, scenario, limit)
+                assert count == expected_count, name
+                if expected is None:
+                    assert deepest is None, name
+                else:
+                    assert deepest[:2] == expected[:2] and deepest[2] == pytest.approx(expected[2], abs=1e-9), name
+                found.add(count > 1 and deepest[0] != oracle.first_collision(points, scenario)[0])
+    assert True in found  # paths where the deepest segment is not the first colliding one
 
 
 @pytest.mark.parametrize("chunks", ["default", "blocks", "tiny"])

@@ -17,9 +17,11 @@ import re
 from html import escape
 from typing import Any
 
+from ..oracle import COLLISIONS_COUNTED
 from ..settings import SETTINGS, STRATEGY_SETTINGS, Number, Whole
 from ..strategy_registry import strategies, strategy_label
 from ..wording import (
+    collisions_text,
     confirmation_brief,
     kind_counts,
     percent,
@@ -365,6 +367,8 @@ def _failure_block(
     minimal layout is the layout as found)."""
     budget = campaign["settings"]["budget"]
     facts = [("why", escape(failure["detail"]) or "-")]
+    if (collided := collisions_text(failure, COLLISIONS_COUNTED)) is not None:
+        facts.append(("collisions", escape(collided)))
     facts.append(
         ("where", escape(where_brief(failure)) + f", planner seed {failure['seed']}, campaign seed {campaign['seed']}")
     )

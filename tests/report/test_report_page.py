@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 from planners import below, straight
 
-from pytest_drt import falsify
+from pytest_drt import falsify, oracle
 from pytest_drt.campaign import compare_with_random, make_runner
+from pytest_drt.message import failure_message
 from pytest_drt.oracle import judge
 from pytest_drt.outcome import TEXT_CAP, campaign_data, longest, scenario_data
 from pytest_drt.records import ScenarioRecord, TrialRecord
@@ -194,7 +195,13 @@ def test_a_map_labels_rows_and_columns_as_the_regression_line_does():
 def test_a_collision_names_its_segment_and_cell_and_the_map_draws_them():
     result = falsify(straight, 130, iterations=1, confirm=0, shrink=False)
     failure = campaign_data(result)["failure"]
-    assert failure["collision"] == {"segment": 0, "cell": [4, 0], "points": [[0.0, 50.0], [100.0, 50.0]]}
+    assert failure["collision"] == {
+        "segment": 0,
+        "cell": [4, 0],
+        "points": [[0.0, 50.0], [100.0, 50.0]],
+        "colliding": 1,  # the one segment, through the centre of (4, 0) and of every obstacle of row 4
+        "deepest": {"segment": 0, "cell": [4, 0], "depth": pytest.approx(result.settings.region[2] / 9 / 2 * 0.9)},
+    }
     assert campaign_data(falsify(below, 250, iterations=1))["longest"]["collision"] is None
     axes = plots.scenario_figure(failure, geometry_of(result), 130.0).axes[0]
     hit = [line for line in axes.lines if line.get_color() == plots.OFFENDING_COLOUR]
@@ -202,6 +209,21 @@ def test_a_collision_names_its_segment_and_cell_and_the_map_draws_them():
     (ring,) = [patch for patch in axes.patches if patch.get_edgecolor()[:3] == (216 / 255, 27 / 255, 96 / 255)]
     assert ring.center == pytest.approx(Workspace.from_settings(result.settings).centre(4, 0))
     assert "segment 0: enters cell (4, 0)" in [text.get_text() for text in axes.get_legend().get_texts()]
+
+
+def test_a_collision_message_counts_the_colliding_segments_and_names_the_deepest():
+    def split_straight(scenario):  # the straight line in 9 segments, through the centres of row 4
+        return [(float(x), 50.0) for x in np.linspace(0.0, 100.0, 10)]
+
+    result = falsify(split_straight, 130, iterations=1, confirm=0, shrink=False, seed=2)
+    collision = campaign_data(result)["failure"]["collision"]
+    scenario = Workspace.from_settings(result.settings).scenario(result.failure.matrix, 1)
+    count, deepest = oracle.collisions(np.array(split_straight(scenario)), scenario)
+    assert collision["colliding"] == count > 1 and collision["deepest"]["segment"] == deepest[0]
+    line = f"collisions: {count} of the path's 9 segments enter a circle; the deepest, segment {deepest[0]}"
+    assert line in failure_message(result)
+    _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
+    assert f"{count} of the path&#x27;s 9 segments enter a circle; the deepest, segment {deepest[0]}" in page
 
 
 def test_a_map_shows_the_region_whatever_the_path():
