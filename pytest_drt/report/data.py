@@ -108,6 +108,7 @@ def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:
         "a12_longest_interval": interval_if_enough(drt_longest, random_longest) if several else None,
         "longest_samples": [len(drt_longest), len(random_longest)],
         "ratios": a12_summary(drt_ratios, random_ratios) if by_ratio and drt_ratios and random_ratios else None,
+        "paired": None,
         "resamples": RESAMPLES,
         "campaigns": [len(drt), len(random)],
     }
@@ -154,5 +155,22 @@ def document(tests: list[dict[str, Any]], base_seed: int, interrupted: bool) -> 
         "base_seed": base_seed,
         "interrupted": interrupted,
         "tests": ordered,
-        "comparison": comparison([campaign for test in ordered for campaign in test["campaigns"]]),
+        "comparison": session_comparison(ordered),
     }
+
+
+def session_comparison(tests: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """:func:`comparison` of every test's campaigns pooled, with ``paired``: in how many tests the
+    search's longest path was longer than random testing's, shorter, or as long (each test against
+    its own comparison, whatever the planners and budgets of the others)."""
+    pooled = comparison([campaign for test in tests for campaign in test["campaigns"]])
+    if pooled is None:
+        return None
+    counts = {"longer": 0, "shorter": 0, "same": 0}
+    for test in tests:
+        drt = [w for c in test["campaigns"] if c["role"] == "main" and (w := search_longest(c)) is not None]
+        random = [w for c in test["campaigns"] if c["role"] == "comparison" and (w := search_longest(c)) is not None]
+        if drt and random:
+            searched, drawn = max(drt), max(random)
+            counts["longer" if searched > drawn else "shorter" if searched < drawn else "same"] += 1
+    return {**pooled, "paired": counts}

@@ -689,7 +689,15 @@ def _session_comparison(document: dict[str, Any]) -> str:
         if interval is None
         else f"95 % bootstrap interval {interval[0]:.2f}-{interval[1]:.2f}"
     )
-    return (
+    paired = comparison.get("paired")
+    tested = (
+        f"<p>Test by test, the searching campaign's longest path was longer than random testing's in "
+        f"<b>{paired['longer']} of {sum(paired.values())}</b> tests ({paired['shorter']} shorter, "
+        f"{paired['same']} as long).</p>"
+        if paired and sum(paired.values()) > 1
+        else ""
+    )
+    return tested + (
         f"<p>Across {pairs} campaign pairs, A12 of the searching campaigns' longest paths over random testing's: "
         f"<b>{comparison['a12_longest']:.2f}</b> ({bounds}, over {m} and {n} "
         f"campaigns): in {percent(comparison['a12_longest'])} of campaign pairs the searching campaign's longest "

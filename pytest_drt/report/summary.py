@@ -164,6 +164,13 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"{drt} and {random} paths{too_few(interval)}"
         )
     session = document.get("comparison")
+    if session is not None and session.get("paired") and sum(session["paired"].values()) > 1:
+        paired = session["paired"]
+        lines.append(
+            f"compared: the session: the search's longest path was longer than random testing's in "
+            f"{paired['longer']} of {sum(paired.values())} tests"
+            f" ({paired['shorter']} shorter, {paired['same']} as long)"
+        )
     if session is not None and session.get("a12_longest") is not None:
         interval = session["a12_longest_interval"]
         drt, random = session["longest_samples"]

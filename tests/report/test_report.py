@@ -15,7 +15,7 @@ from planners import below
 
 from pytest_drt.outcome import finite
 from pytest_drt.report import html, summary
-from pytest_drt.report.data import SCHEMA_VERSION, comparison
+from pytest_drt.report.data import SCHEMA_VERSION, comparison, document, report_entry
 from pytest_drt.report.summary import summary_lines
 
 SCHEMA = json.loads((Path(__file__).resolve().parents[2] / "pytest_drt" / "report" / "schema.json").read_text())
@@ -213,6 +213,7 @@ def campaign(lengths, budget, label="drt", ratios=None, quality="length"):
     longest = {"length": max(measured), "origin": "search", "iteration": 1} if measured else None
     return {
         "label": label,
+        "strategy": label,
         "role": "main" if label == "drt" else "comparison",
         "scenarios": len(lengths),
         "lengths": lengths,
@@ -255,6 +256,19 @@ def test_comparison_statistics():
         )
         == many
     )  # seeded
+
+
+def test_the_session_counts_the_tests_whose_search_went_longer_than_random_testing():
+    def test(nodeid, searched, drawn):
+        return report_entry(nodeid, "passed", 1.0, [campaign(searched, 10.0), campaign(drawn, 10.0, "random")])
+
+    tests = [test("a.py::t", [5.0, 1.0], [4.0]), test("b.py::t", [3.0], [3.0, 2.0]), test("c.py::t", [2.0], [6.0])]
+    tests.append(test("d.py::t", [900.0], [100.0]))  # a longer budget: it alone moves the pooled A12
+    doc = document(tests, 0, False)
+    assert doc["comparison"]["paired"] == {"longer": 2, "shorter": 1, "same": 1}
+    assert all(t["comparison"]["paired"] is None for t in doc["tests"])  # per test: nothing to pair
+    line = "compared: the session: the search's longest path was longer than random testing's in 2 of 4 tests"
+    assert summary.comparison_lines(doc)[-2] == line + " (1 shorter, 1 as long)"
 
 
 def test_a_ratio_search_is_compared_by_its_ratios():
