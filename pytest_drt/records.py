@@ -9,6 +9,7 @@ and its confirmation, and says whether ``min_fail_rate`` waives it.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -112,6 +113,15 @@ class ScenarioRecord:
         if self.by_ratio and verdict.optimum is not None and verdict.kind in SCORED_KINDS and verdict.length:
             return verdict.optimum / verdict.length
         return verdict.quality
+
+    @property
+    def badness(self) -> tuple[float, float, int]:
+        """How bad the scenario is, lowest first, for "worst" everywhere: its quality (none counts
+        last), then a collision's depth (the deeper first: of failures that score alike, the one
+        that goes furthest into its circle), then its iteration (the earlier first)."""
+        quality = self.quality
+        deep = self.verdict.depth if self.kind == "collision" and self.verdict.depth is not None else 0.0
+        return (math.inf if quality is None else quality, -deep, self.iteration)
 
     @property
     def seed(self) -> int:

@@ -211,10 +211,8 @@ def _same_answers(records: Sequence[TrialRecord]) -> bool:
     )
 
 
-def _badness(record: ScenarioRecord) -> tuple[float, int]:
-    """How bad a failing search scenario is, lowest first: its quality, what the campaign's worst
-    is ranked by (optimum / length with ``quality="ratio"``; a failing record is never accepted,
-    so it has one), then its iteration."""
-    quality = record.quality
-    assert quality is not None
-    return quality, record.iteration
+def _badness(record: ScenarioRecord) -> tuple[float, float, int]:
+    """How bad a failing search scenario is, lowest first: :attr:`ScenarioRecord.badness`, what
+    the campaign's worst is ranked by (a failing record is never accepted, so it has a quality)."""
+    assert record.quality is not None
+    return record.badness

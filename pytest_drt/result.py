@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections import Counter
 from dataclasses import dataclass, field
 from typing import Any
@@ -104,15 +103,11 @@ class Result:
     @property
     def worst(self) -> ScenarioRecord | None:
         """The scenario of lowest quality (longest path; a failure other than ``budget`` counts as
-        quality 0, an accepted one without a length as no quality); the earliest among equals."""
+        quality 0, an accepted one without a length as no quality); among equals the deepest
+        collision, then the earliest (:attr:`~pytest_drt.records.ScenarioRecord.badness`)."""
         if not self.history:
             return None
-
-        def key(record: ScenarioRecord) -> tuple[float, int]:
-            quality = record.quality
-            return (math.inf if quality is None else quality, record.iteration)
-
-        return min(self.history, key=key)
+        return min(self.history, key=lambda record: record.badness)
 
     @property
     def failure_counts(self) -> dict[str, int]:

@@ -165,6 +165,19 @@ def test_with_quality_ratio_the_failure_shown_is_the_worst_ratio_not_the_first(s
         assert line in failure_message(result)
 
 
+def test_of_collisions_alike_the_deepest_is_the_worst_and_is_shown():
+    def grazing(scenario):  # along y = 50: through the centres of row 4, or grazing circles set lower
+        (x0, y0), (x1, y1) = scenario.start, scenario.goal
+        low = y0 - 4.0 * (1 - scenario.seed % 2)
+        return [(x0, y0), (x0, low), (x1, low), (x1, y1)]
+
+    result = falsify(grazing, budget=1000, iterations=12, explore=True, shrink=False, confirm=0, seed=5)
+    collisions = [record for record in result.history if record.kind == "collision"]
+    depths = {record.iteration: record.verdict.depth for record in collisions}
+    assert len(set(depths.values())) > 1 and max(depths, key=depths.get) != min(depths)  # the earliest is not it
+    assert result.worst is result.failure and result.failure.iteration == max(depths, key=depths.get)
+
+
 def test_the_examples_planners_are_never_shorter_than_the_optimum():
     rng = np.random.default_rng(5)
     for _ in range(200):
