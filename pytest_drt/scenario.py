@@ -319,25 +319,28 @@ class Scenario:
 
     def polygons(self, sides: int = 8, clearance: float = 0.0) -> BaseGeometry:
         """The obstacles as one shapely MultiPolygon of regular ``sides``-gons (a multiple of 4, at
-        least 4; one vertex of each on the circle's right, at angle 0), each drawn *around* its
-        circle grown by ``clearance`` (pass ``scenario.robot_radius`` for a disc robot's centre),
-        its edges :data:`GEOMETRY_MARGIN` x its radius outside: a path that avoids them, or runs
-        along their edges, never enters a circle. Few sides suit a visibility graph (its cost grows
-        with the vertices; :attr:`geometry` has 64 a circle); the polygons' corners stick out
-        further (r / cos(pi / sides): 8 % of r with 8 sides), which closes a corridor between two
-        circles sooner."""
+        least 4), each drawn *around* its circle grown by ``clearance`` (pass
+        ``scenario.robot_radius`` for a disc robot's centre), its edges :data:`GEOMETRY_MARGIN` x
+        its radius outside: a path that avoids them, or runs along their edges, never enters a
+        circle. Few sides suit a visibility graph (its cost grows with the vertices;
+        :attr:`geometry` has 64 a circle). An edge faces each of the four neighbouring cells, so the
+        corridors between neighbours and the room around the start and the goal stay as wide as the
+        circles leave them; the corners, r / cos(pi / sides) out (8 % beyond r with 8 sides), point
+        between them. With a clearance above b, neighbouring polygons overlap, which shapely calls
+        an invalid MultiPolygon (``shapely.union_all`` merges them)."""
         if isinstance(sides, bool) or not isinstance(sides, int) or sides < 4 or sides % 4:
             raise ValueError(f"sides={sides!r} is not allowed: sides must be a whole multiple of 4, at least 4")
         if clearance != 0:
             self._grown_reach2(clearance)  # a ValueError for a clearance that is not a finite number >= 0
-        radius = self._r + clearance
         import shapely
 
         if not self.obstacles:
             return shapely.MultiPolygon()
-        outer = radius * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
-        centres = shapely.points([(c.x, c.y) for c in self.obstacles])
-        return shapely.multipolygons(shapely.buffer(centres, outer, quad_segs=sides // 4))
+        outer = (self._r + clearance) * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
+        angles = np.pi * (2 * np.arange(sides) + 1) / sides  # between the axes (shapely closes the ring)
+        ring = outer * np.column_stack([np.cos(angles), np.sin(angles)])
+        centres = np.array([(c.x, c.y) for c in self.obstacles])
+        return shapely.multipolygons(shapely.polygons(centres[:, None, :] + ring[None, :, :]))
 
     def is_free(self, x: float, y: float, clearance: float = 0.0) -> bool:
         """True when (x, y) lies in the region and not strictly inside an obstacle grown by

@@ -175,6 +175,9 @@ def test_polygons_of_few_sides_lie_around_the_grown_circles(sides, clearance):
         centre = shapely.Point(circle.x, circle.y)
         assert polygon.exterior.distance(centre) == pytest.approx(reach * (1 + 1e-7), rel=1e-9)  # edges just outside
         assert polygon.contains(centre.buffer(reach, quad_segs=256))
+        xmin, ymin, xmax, ymax = polygon.bounds  # an edge faces each neighbour: no corner sticks out at them
+        extents = (circle.x - xmin, circle.y - ymin, xmax - circle.x, ymax - circle.y)
+        assert extents == pytest.approx([reach * (1 + 1e-7)] * 4, rel=1e-9)
     # a path along a polygon's edges never enters its circle, grown by the clearance (alone: a
     # corner may reach into the next cell's circle)
     alone = space.scenario(space.matrix([(1, 1)]), 1)
@@ -182,6 +185,13 @@ def test_polygons_of_few_sides_lie_around_the_grown_circles(sides, clearance):
     assert all(alone.segment_is_free(*a, *b, clearance=clearance) for a, b in zip(ring, ring[1:]))
     assert scenario.polygons(64).equals(scenario.geometry)
     assert space.scenario(np.zeros((4, 4), dtype=bool), 1).polygons().is_empty
+
+
+def test_a_disc_robots_polygons_leave_its_start_outside():
+    space = workspace(robot_radius=0.2)  # the start lies b = 0.556 from the circle of cell (4, 0)
+    scenario = space.scenario(space.matrix([(4, 0), (4, 1)]), 1)
+    polygons = scenario.polygons(8, clearance=scenario.robot_radius)
+    assert not polygons.contains(shapely.Point(scenario.start)) and polygons.is_valid  # corners point between cells
 
 
 @pytest.mark.parametrize("sides", [0, 6, 10, 8.0, True, "8"])
