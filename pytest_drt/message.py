@@ -175,7 +175,7 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
-        lines += collisions_line(minimal, "minimal ")
+    lines += collisions_line(minimal, "minimal ")
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",

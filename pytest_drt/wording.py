@@ -117,10 +117,11 @@ def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
     count = collision["colliding"]
     deepest = collision["deepest"]
     i, j = deepest["cell"]
+    many = count >= counted
     return (
-        f"{f'{count} or more' if count >= counted else count} of the path's {scenario['path_points'] - 1} segments"
-        f" enter a circle; the deepest, segment {deepest['segment']}, enters the obstacle of cell ({i}, {j}) by"
-        f" {deepest['depth']:.3g}"
+        f"{f'{count} or more' if many else count} of the path's {scenario['path_points'] - 1} segments"
+        f" enter a circle; the deepest{f' of the first {counted}' if many else ''}, segment {deepest['segment']},"
+        f" enters the obstacle of cell ({i}, {j}) by {deepest['depth']:.3g}"
     )
 
 

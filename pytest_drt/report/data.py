@@ -161,16 +161,25 @@ def document(tests: list[dict[str, Any]], base_seed: int, interrupted: bool) -> 
 
 def session_comparison(tests: list[dict[str, Any]]) -> dict[str, Any] | None:
     """:func:`comparison` of every test's campaigns pooled, with ``paired``: in how many tests the
-    search's longest path was longer than random testing's, shorter, or as long (each test against
-    its own comparison, whatever the planners and budgets of the others)."""
+    search went further than random testing (each test against its own comparison, whatever the
+    planners and budgets of the others), by its longest path, or by its largest ratio for a
+    ``quality="ratio"`` search; a test with fewer than :data:`INTERVAL_SAMPLES` values a side (a
+    campaign that stopped at its first failures) is counted as too few."""
     pooled = comparison([campaign for test in tests for campaign in test["campaigns"]])
     if pooled is None:
         return None
-    counts = {"longer": 0, "shorter": 0, "same": 0}
+    counts = {"longer": 0, "shorter": 0, "same": 0, "too_few": 0}
     for test in tests:
-        drt = [w for c in test["campaigns"] if c["role"] == "main" and (w := search_longest(c)) is not None]
-        random = [w for c in test["campaigns"] if c["role"] == "comparison" and (w := search_longest(c)) is not None]
-        if drt and random:
-            searched, drawn = max(drt), max(random)
-            counts["longer" if searched > drawn else "shorter" if searched < drawn else "same"] += 1
+        found = test["comparison"]
+        if found is None:
+            continue
+        by_ratio = found["ratios"] is not None
+        values = ratios_of if by_ratio else lengths_of
+        samples = found["ratios"]["samples"] if by_ratio else found["samples"]
+        if min(samples) < INTERVAL_SAMPLES:
+            counts["too_few"] += 1
+            continue
+        searched = max(v for c in test["campaigns"] if c["role"] == "main" for v in values(c))
+        drawn = max(v for c in test["campaigns"] if c["role"] == "comparison" for v in values(c))
+        counts["longer" if searched > drawn else "shorter" if searched < drawn else "same"] += 1
     return {**pooled, "paired": counts}

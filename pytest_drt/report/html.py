@@ -37,7 +37,7 @@ from ..wording import (
 )
 from . import plots
 from .data import INTERVAL_SAMPLES
-from .summary import outcome_counts, page_order, summary_rows
+from .summary import outcome_counts, page_order, paired_text, summary_rows
 
 FAILURE_ROWS = 500
 """At most this many rows in a campaign's table of every failure (the JSON has them all)."""
@@ -689,14 +689,8 @@ def _session_comparison(document: dict[str, Any]) -> str:
         if interval is None
         else f"95 % bootstrap interval {interval[0]:.2f}-{interval[1]:.2f}"
     )
-    paired = comparison.get("paired")
-    tested = (
-        f"<p>Test by test, the searching campaign's longest path was longer than random testing's in "
-        f"<b>{paired['longer']} of {sum(paired.values())}</b> tests ({paired['shorter']} shorter, "
-        f"{paired['same']} as long).</p>"
-        if paired and sum(paired.values()) > 1
-        else ""
-    )
+    paired = paired_text(comparison.get("paired"))
+    tested = "" if paired is None else f"<p>Test by test, {escape(paired)}.</p>"
     return tested + (
         f"<p>Across {pairs} campaign pairs, A12 of the searching campaigns' longest paths over random testing's: "
         f"<b>{comparison['a12_longest']:.2f}</b> ({bounds}, over {m} and {n} "

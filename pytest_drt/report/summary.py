@@ -164,13 +164,8 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"{drt} and {random} paths{too_few(interval)}"
         )
     session = document.get("comparison")
-    if session is not None and session.get("paired") and sum(session["paired"].values()) > 1:
-        paired = session["paired"]
-        lines.append(
-            f"compared: the session: the search's longest path was longer than random testing's in "
-            f"{paired['longer']} of {sum(paired.values())} tests"
-            f" ({paired['shorter']} shorter, {paired['same']} as long)"
-        )
+    if session is not None and (text := paired_text(session.get("paired"))) is not None:
+        lines.append(f"compared: the session: {text}")
     if session is not None and session.get("a12_longest") is not None:
         interval = session["a12_longest_interval"]
         drt, random = session["longest_samples"]
@@ -179,6 +174,21 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled){too_few(interval)}"
         )
     return lines
+
+
+def paired_text(paired: dict[str, int] | None) -> str | None:
+    """The session's test-by-test count (:func:`~pytest_drt.report.data.session_comparison`), when
+    more than one test was compared."""
+    if not paired or sum(paired.values()) < 2:
+        return None
+    compared = paired["longer"] + paired["shorter"] + paired["same"]
+    text = (
+        f"the search went further than random testing (longest path, or largest ratio) in {paired['longer']} of"
+        f" {compared} tests ({paired['shorter']} less far, {paired['same']} as far)"
+    )
+    if paired["too_few"]:
+        text += f"; {plural(paired['too_few'], 'test')} with too few paths to compare"
+    return text
 
 
 def a12_text(a12: float, interval: list[float] | None) -> str:

@@ -258,17 +258,23 @@ def test_comparison_statistics():
     )  # seeded
 
 
-def test_the_session_counts_the_tests_whose_search_went_longer_than_random_testing():
-    def test(nodeid, searched, drawn):
-        return report_entry(nodeid, "passed", 1.0, [campaign(searched, 10.0), campaign(drawn, 10.0, "random")])
+def test_the_session_counts_the_tests_whose_search_went_further_than_random_testing():
+    def test(nodeid, searched, drawn, quality="length"):
+        main = campaign(searched, 10.0, quality=quality, ratios=[v / 100 for v in searched])
+        random = campaign(drawn, 10.0, "random", quality=quality, ratios=[v / 100 for v in drawn])
+        return report_entry(nodeid, "passed", 1.0, [main, random])
 
-    tests = [test("a.py::t", [5.0, 1.0], [4.0]), test("b.py::t", [3.0], [3.0, 2.0]), test("c.py::t", [2.0], [6.0])]
-    tests.append(test("d.py::t", [900.0], [100.0]))  # a longer budget: it alone moves the pooled A12
+    five = [1.0, 1.0, 1.0, 1.0]
+    tests = [test("a.py::t", [5.0, *five], [4.0, *five]), test("b.py::t", [3.0, *five], [3.0, 2.0, *five])]
+    tests += [test("c.py::t", [2.0, *five], [6.0, *five]), test("d.py::t", [900.0, *five], [100.0, *five])]
+    tests.append(test("e.py::t", [50.0], [10.0]))  # stopped at its first failure: one path a side
+    tests.append(test("f.py::t", [7.0, *five], [8.0, *five], "ratio"))  # by its ratios: 0.07 < 0.08
     doc = document(tests, 0, False)
-    assert doc["comparison"]["paired"] == {"longer": 2, "shorter": 1, "same": 1}
+    assert doc["comparison"]["paired"] == {"longer": 2, "shorter": 2, "same": 1, "too_few": 1}
     assert all(t["comparison"]["paired"] is None for t in doc["tests"])  # per test: nothing to pair
-    line = "compared: the session: the search's longest path was longer than random testing's in 2 of 4 tests"
-    assert summary.comparison_lines(doc)[-2] == line + " (1 shorter, 1 as long)"
+    line = "compared: the session: the search went further than random testing (longest path, or largest ratio)"
+    tail = " in 2 of 5 tests (2 less far, 1 as far); 1 test with too few paths to compare"
+    assert summary.comparison_lines(doc)[-2] == line + tail
 
 
 def test_a_ratio_search_is_compared_by_its_ratios():

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from planners import below, straight
 
-from pytest_drt import falsify, oracle
+from pytest_drt import falsify, oracle, wording
 from pytest_drt.campaign import compare_with_random, make_runner
 from pytest_drt.message import failure_message
 from pytest_drt.oracle import judge
@@ -222,6 +222,10 @@ def test_a_collision_message_counts_the_colliding_segments_and_names_the_deepest
     assert collision["colliding"] == count > 1 and collision["deepest"]["segment"] == deepest[0]
     line = f"collisions: {count} of the path's 9 segments enter a circle; the deepest, segment {deepest[0]}"
     assert line in failure_message(result)
+    many = {"collision": {**collision, "colliding": oracle.COLLISIONS_COUNTED}, "path_points": 80}
+    assert wording.collisions_text(many, oracle.COLLISIONS_COUNTED).startswith(
+        f"{oracle.COLLISIONS_COUNTED} or more of the path's 79 segments enter a circle; the deepest of the first"
+    )
     _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
     assert f"{count} of the path&#x27;s 9 segments enter a circle; the deepest, segment {deepest[0]}" in page
 
