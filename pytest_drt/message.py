@@ -3,6 +3,7 @@ data (:mod:`pytest_drt.outcome`) through :mod:`pytest_drt.wording`. Deterministi
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -172,10 +173,14 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     if minimal["bound"] == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
     minimal_length = length_line(minimal, settings)
+    if minimal["kind"] == "no_path" and minimal["optimum"] is not None:  # the layout as found's is in its why
+        minimal_length += f"; one of length {minimal['optimum']:.4f} exists"
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
     lines += collisions_line(minimal, "minimal ")
+    if minimal["kind"] == "no_path":
+        lines += end_cell_note(minimal["obstacles"], settings)
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",
@@ -184,6 +189,25 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     else:
         lines.append("minimal: the layout as found (its map is above)")
     return lines
+
+
+def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Data) -> list[str]:
+    """For a no_path layout with an obstacle in the start's or the goal's own cell: the grid
+    planner's trap that leaves (planners.md, "A grid planner")."""
+    from .scenario import Workspace
+
+    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+    held = {tuple(cell) for cell in obstacles}
+    for name, point in (("start", workspace.start), ("goal", workspace.goal)):
+        cell = workspace.cell_of(*point)
+        if cell in held:
+            room = math.dist(point, workspace.centre(*cell)) - workspace.radius
+            return [
+                f"note: an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}: a grid planner"
+                f" finds no path when the fine cell holding the {name} is blocked (keep resolution + inflate below"
+                f" b = {workspace.margin:.3g}; docs: planners.md, A grid planner)"
+            ]
+    return []
 
 
 def _infinite(value: float | None) -> float:

@@ -125,11 +125,24 @@ def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
     minimal = result.minimal
     assert f"minimal: {minimal.original_obstacles} -> 2 obstacles (1-minimal" in message
     assert f"{minimal.calls} planner calls spent shrinking" in message
-    assert "minimal verdict: no_path, no path, so no length (budget 1000)" in message
+    best = minimal.record.verdict.optimum
+    assert f"minimal verdict: no_path, no path, so no length (budget 1000); one of length {best:.4f} exists" in message
+    assert "note: an obstacle lies in the" not in message  # (4, 4) and (4, 5): neither end's cell
     assert f"found: 9 x 9 cells, {minimal.original_obstacles} obstacles" in message
     assert "minimal: 9 x 9 cells, 2 obstacles" in message
     assert "S . . . # # . . G" in message  # the minimal map's row 4
     assert f"@pytest.mark.drt_example(obstacles=[(4, 4), (4, 5)], seed={result.failure.seed})" in message
+
+
+def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_rule():
+    def coarse(scenario):  # gives up whenever the goal's cell holds an obstacle, as a too coarse grid does
+        return None if scenario.matrix[4, 8] else below(scenario)
+
+    result = falsify(coarse, budget=1000, iterations=50, seed=1, confirm=0)
+    assert result.failure.kind == "no_path" and result.minimal.record.cells == ((4, 8),)
+    room = 100 / 9 / 2 - (100 / 9 / 2 - 100 / 9 / 20)  # the goal on the cell's border: b from the circle
+    note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: a grid planner finds"
+    assert note + " no path when the fine cell holding the goal is blocked" in failure_message(result)
 
 
 def test_the_minimal_layout_s_own_collision_is_named():
