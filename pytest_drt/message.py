@@ -321,7 +321,9 @@ def failure_text(campaign: Data) -> str:
     failures = campaign["failures"]
     if len(failures) > 1:
         listed = [
-            f"  {where_brief(entry)}: {entry['kind']}, "
+            f"  {where_brief(entry)}: {entry['kind']}"
+            + (f" by {entry['depth']:.3g}" if entry.get("depth") is not None else "")
+            + ", "
             + (f"length {entry['length']:.4f}" if entry["length"] is not None else "no length")
             + (f" ({entry['ratio']:.3f} x optimum)" if entry.get("ratio") is not None else "")
             + f", {plural(len(entry['obstacles']), 'obstacle')}"

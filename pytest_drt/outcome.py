@@ -152,6 +152,7 @@ def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
         "kind": record.kind,
         "length": record.length,
         "ratio": record.ratio,
+        "depth": record.verdict.depth if record.kind == "collision" else None,
         "obstacles": [list(cell) for cell in record.cells],
         "seed": record.seed,
         "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),

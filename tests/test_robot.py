@@ -176,6 +176,7 @@ def test_of_collisions_alike_the_deepest_is_the_worst_and_is_shown():
     depths = {record.iteration: record.verdict.depth for record in collisions}
     assert len(set(depths.values())) > 1 and max(depths, key=depths.get) != min(depths)  # the earliest is not it
     assert result.worst is result.failure and result.failure.iteration == max(depths, key=depths.get)
+    assert f"  iteration 1: collision by {depths[1]:.3g}, length " in failure_message(result)  # the list says how deep
 
 
 def test_the_examples_planners_are_never_shorter_than_the_optimum():

@@ -142,6 +142,7 @@ def test_explore_puts_every_failure_in_the_json_and_a_folded_table():
         "kind": first.kind,
         "length": first.length,
         "ratio": None,  # no optimum: neither ratio= nor quality="ratio"
+        "depth": None,  # an error, not a collision
         "obstacles": [list(cell) for cell in first.cells],
         "seed": first.seed,
         "detail": first.verdict.detail,
