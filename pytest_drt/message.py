@@ -3,7 +3,6 @@ data (:mod:`pytest_drt.outcome`) through :mod:`pytest_drt.wording`. Deterministi
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +18,7 @@ from .wording import (
     MACHINE_SPEED,
     collisions_text,
     deterministic_text,
+    end_cell_note,
     kind_counts,
     longest_length,
     not_reproduced,
@@ -189,25 +189,6 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     else:
         lines.append("minimal: the layout as found (its map is above)")
     return lines
-
-
-def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Data) -> list[str]:
-    """For a no_path layout with an obstacle in the start's or the goal's own cell: the grid
-    planner's trap that leaves (planners.md, "A grid planner")."""
-    from .scenario import Workspace
-
-    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
-    held = {tuple(cell) for cell in obstacles}
-    for name, point in (("start", workspace.start), ("goal", workspace.goal)):
-        cell = workspace.cell_of(*point)
-        if cell in held:
-            room = math.dist(point, workspace.centre(*cell)) - workspace.radius
-            return [
-                f"note: an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}: a grid planner"
-                f" finds no path when the fine cell holding the {name} is blocked (keep resolution + inflate below"
-                f" b = {workspace.margin:.3g}; docs: planners.md, A grid planner)"
-            ]
-    return []
 
 
 def _infinite(value: float | None) -> float:

@@ -55,6 +55,12 @@ class Verdict:
     optimum: float | None = None
     """The length of the layout's shortest path for the robot, when the verdict needed it
     (``ratio``, ``quality="ratio"``, a planner that found no path); None otherwise."""
+    colliding: int | None = None
+    """For ``collision``: how many of the path's segments enter a circle (the first
+    :data:`COLLISIONS_COUNTED` counted)."""
+    deepest: tuple[int, tuple[int, int], float] | None = None
+    """For ``collision``: (segment, cell, depth) of the counted segment that goes deepest (the
+    first colliding segment, which the detail names, may only graze its circle)."""
 
     @property
     def failed(self) -> bool:
@@ -831,6 +837,7 @@ def _judge_points(
         robot = scenario.robot_radius
         radius = f"radius {scenario.radius:.4g}" + (f" + robot radius {robot:g}" if robot else "")
         deep = depth(scenario.radius + robot, gap2)
+        count, deepest = collisions(points, scenario)
         return Verdict(
             "collision",
             length,
@@ -839,6 +846,8 @@ def _judge_points(
             segment=segment,
             cell=cell,
             depth=deep,
+            colliding=count,
+            deepest=deepest,
         )
     return length_verdict(length, budget, None, None)
 

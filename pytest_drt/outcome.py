@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .kinds import KIND
-from .oracle import Verdict, collisions
+from .oracle import Verdict
 from .records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from .runner import TEXT_CHARACTERS, cap_text
 from .scenario import Workspace
@@ -77,22 +77,14 @@ def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
         return None
     if not 0 <= segment < len(path) - 1:
         return None
-    data = {"segment": segment, "cell": list(cell), "points": path[segment : segment + 2].tolist()}
-    return {**data, "colliding": None, "deepest": None}
-
-
-def with_collisions(data: dict[str, Any], record: ScenarioRecord, workspace: Workspace) -> None:
-    """Give a shown collision how many of its path's segments collide (the first
-    :data:`~pytest_drt.oracle.COLLISIONS_COUNTED`) and the deepest of them (``colliding``,
-    ``deepest``): the verdict's segment is the first, which may only graze its circle."""
-    collision = data["collision"]
-    if collision is None or collision["colliding"] is not None or record.path is None:
-        return
-    count, deepest = collisions(record.path, workspace.scenario(record.matrix, record.seed))
-    collision["colliding"] = count
-    if deepest is not None:
-        segment, cell, entered = deepest
-        collision["deepest"] = {"segment": segment, "cell": list(cell), "depth": entered}
+    deepest = verdict.deepest
+    return {
+        "segment": segment,
+        "cell": list(cell),
+        "points": path[segment : segment + 2].tolist(),
+        "colliding": verdict.colliding,
+        "deepest": None if deepest is None else {"segment": deepest[0], "cell": list(deepest[1]), "depth": deepest[2]},
+    }
 
 
 def scenario_data(record: ScenarioRecord) -> dict[str, Any]:
@@ -152,7 +144,7 @@ def failure_entry(record: ScenarioRecord, waived: bool) -> dict[str, Any]:
         "kind": record.kind,
         "length": record.length,
         "ratio": record.ratio,
-        "depth": record.verdict.depth if record.kind == "collision" else None,
+        "depth": record.deepest_depth,
         "obstacles": [list(cell) for cell in record.cells],
         "seed": record.seed,
         "detail": cap_text(record.verdict.detail, FAILURE_DETAIL),
@@ -276,7 +268,6 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     for record in shown:
         if record is not None:
             with_optimum(scenario(record), record, workspace)
-            with_collisions(scenario(record), record, workspace)
     return {
         "label": settings.strategy,
         "role": role,

@@ -115,12 +115,21 @@ class ScenarioRecord:
         return verdict.quality
 
     @property
+    def deepest_depth(self) -> float | None:
+        """For a collision, how far its deepest segment goes into a circle (grown by the robot's
+        radius: :attr:`~pytest_drt.oracle.Verdict.deepest`); None for any other verdict."""
+        verdict = self.verdict
+        if self.kind != "collision":
+            return None
+        return verdict.deepest[2] if verdict.deepest is not None else verdict.depth
+
+    @property
     def badness(self) -> tuple[float, float, int]:
         """How bad the scenario is, lowest first, for "worst" everywhere: its quality (none counts
-        last), then a collision's depth (the deeper first: of failures that score alike, the one
-        that goes furthest into its circle), then its iteration (the earlier first)."""
+        last), then a collision's deepest depth (the deeper first: of failures that score alike, the
+        one whose path goes furthest into a circle), then its iteration (the earlier first)."""
         quality = self.quality
-        deep = self.verdict.depth if self.kind == "collision" and self.verdict.depth is not None else 0.0
+        deep = self.deepest_depth or 0.0
         return (math.inf if quality is None else quality, -deep, self.iteration)
 
     @property

@@ -5,7 +5,8 @@ summary, the HTML report. Each phrase takes plain values or the plain data of
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import math
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 from .kinds import KIND
@@ -123,6 +124,27 @@ def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
         f" enter a circle; the deepest{f' of the first {counted}' if many else ''}, segment {deepest['segment']},"
         f" enters the obstacle of cell ({i}, {j}) by {deepest['depth']:.3g}"
     )
+
+
+def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> list[str]:
+    """For a no_path layout with an obstacle in the start's or the goal's own cell: the grid
+    planner's trap that leaves (planners.md, "A grid planner")."""
+    from .scenario import Workspace
+
+    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+    held = {tuple(cell) for cell in obstacles}
+    for name, point in (("start", workspace.start), ("goal", workspace.goal)):
+        cell = workspace.cell_of(*point)
+        if cell in held:
+            robot = settings.get("robot_radius") or 0.0
+            room = math.dist(point, workspace.centre(*cell)) - workspace.radius - robot
+            reach = f" (its circle grown by the robot's radius {robot:g})" if robot else ""
+            return [
+                f"note: an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"
+                f" planner plans on a grid, the fine cell holding the {name} is blocked unless resolution + inflate"
+                f" < b = {workspace.margin:.3g} (docs: planners.md, A grid planner)"
+            ]
+    return []
 
 
 def where(scenario: Mapping[str, Any], settings: Mapping[str, Any]) -> str:

@@ -173,7 +173,7 @@ def test_of_collisions_alike_the_deepest_is_the_worst_and_is_shown():
 
     result = falsify(grazing, budget=1000, iterations=12, explore=True, shrink=False, confirm=0, seed=5)
     collisions = [record for record in result.history if record.kind == "collision"]
-    depths = {record.iteration: record.verdict.depth for record in collisions}
+    depths = {record.iteration: record.deepest_depth for record in collisions}
     assert len(set(depths.values())) > 1 and max(depths, key=depths.get) != min(depths)  # the earliest is not it
     assert result.worst is result.failure and result.failure.iteration == max(depths, key=depths.get)
     assert f"  iteration 1: collision by {depths[1]:.3g}, length " in failure_message(result)  # the list says how deep

@@ -141,8 +141,14 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     result = falsify(coarse, budget=1000, iterations=50, seed=1, confirm=0)
     assert result.failure.kind == "no_path" and result.minimal.record.cells == ((4, 8),)
     room = 100 / 9 / 2 - (100 / 9 / 2 - 100 / 9 / 20)  # the goal on the cell's border: b from the circle
-    note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: a grid planner finds"
-    assert note + " no path when the fine cell holding the goal is blocked" in failure_message(result)
+    note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: if the planner plans"
+    assert note + " on a grid, the fine cell holding the goal is blocked unless" in failure_message(result)
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.html import render
+
+    page = render(document([report_entry("t.py::t", "failed", 1.0, [campaign_data(result)])], 0, False))
+    assert "an obstacle lies in the goal&#x27;s own cell (4, 8)" in page  # the report says it too
 
 
 def test_the_minimal_layout_s_own_collision_is_named():

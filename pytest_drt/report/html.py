@@ -23,6 +23,7 @@ from ..strategy_registry import strategies, strategy_label
 from ..wording import (
     collisions_text,
     confirmation_brief,
+    end_cell_note,
     kind_counts,
     percent,
     plural,
@@ -393,6 +394,13 @@ def _failure_block(
         shrunk = reproduction["minimal"]
         if shrunk is not None and says_where_it_failed(shrunk, failure):
             facts.append(("minimal why", escape(shrunk["detail"])))
+        if shrunk is not None and (collided := collisions_text(shrunk, COLLISIONS_COUNTED)) is not None:
+            facts.append(("minimal collisions", escape(collided)))
+        if shrunk is not None and shrunk["kind"] == "no_path":
+            facts += [
+                ("note", escape(note.removeprefix("note: ")))
+                for note in end_cell_note(shrunk["obstacles"], campaign["settings"])
+            ]
         confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
