@@ -359,9 +359,11 @@ def collisions(
     crosses another: a report for the failure says both. Each colliding segment is found by
     :func:`first_collision` on the rest of the path, its depth against every obstacle."""
     points = np.asarray(points, dtype=float)
+    reach = scenario.radius + scenario.robot_radius
+    if len(points) > SMALL_PATH and (at_once := _own_cells_collisions(points, scenario, limit, reach)) is not None:
+        return at_once
     obstacles = scenario.workspace.centres[scenario.matrix]
     cells = np.argwhere(scenario.matrix)
-    reach = scenario.radius + scenario.robot_radius
     count, deepest, first = 0, None, 0
     while count < limit and len(points) - first >= 2:
         found = first_collision(points[first:], scenario)
@@ -377,6 +379,44 @@ def collisions(
         count += 1
         first = segment + 1
     return count, deepest
+
+
+def _own_cells_collisions(
+    points: np.ndarray, scenario: Scenario, limit: int, reach: float
+) -> tuple[int, tuple[int, tuple[int, int], float] | None] | None:
+    """:func:`collisions` in one pass for a path in the region whose segments are all shorter than
+    :func:`_own_cells_reach`'s bound (a grid planner's long path): each segment can only enter
+    the circles of its two ends' cells, so every (segment, end cell) pair is measured at once. None
+    when the path does not qualify."""
+    workspace = scenario.workspace
+    limit2 = _own_cells_reach(workspace)
+    steps = points[1:] - points[:-1]
+    if not limit2 or not _in_region(points, workspace):
+        return None
+    if np.maximum.reduce(steps[:, 0] * steps[:, 0] + steps[:, 1] * steps[:, 1]) >= limit2:
+        return None
+    rows, cols = scenario.grid
+    xmin, ymin = workspace.bounds[:2]
+    bx, by = workspace.cell_size
+    col = cell_indices(points[:, 0], xmin, bx, cols)
+    row = cell_indices(points[:, 1], ymin, by, rows)
+    held = scenario.matrix[row, col]
+    segments = np.concatenate((np.flatnonzero(held[:-1]), np.flatnonzero(held[1:])))  # from a cell, into one
+    ends = np.concatenate((np.flatnonzero(held[:-1]), np.flatnonzero(held[1:]) + 1))
+    if not len(segments):
+        return 0, None
+    centres = workspace.centres[row[ends], col[ends]]
+    x, y = points[segments, 0], points[segments, 1]
+    gaps = segment_gaps2(x, y, steps[segments, 0], steps[segments, 1], centres[:, 0], centres[:, 1])
+    entered = gaps < workspace.oracle_reach2
+    if not entered.any():
+        return 0, None
+    colliding = np.unique(segments[entered])[:limit]
+    counted = np.flatnonzero(entered & (segments <= colliding[-1]))
+    flat = row[ends[counted]] * cols + col[ends[counted]]
+    best = int(counted[np.lexsort((flat, segments[counted], gaps[counted]))[0]])  # as the loop: earliest, row-major
+    cell = (int(row[ends[best]]), int(col[ends[best]]))
+    return len(colliding), (int(segments[best]), cell, depth(reach, float(gaps[best])))
 
 
 def _quad_first_collision(

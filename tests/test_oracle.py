@@ -404,10 +404,16 @@ def reference_collisions_summary(points, scenario, limit):
 @pytest.mark.parametrize("layout", ["9x9", "20x20", "non-square grid"])
 def test_collisions_counts_the_colliding_segments_and_finds_the_deepest(layout):
     rng = np.random.default_rng(11)
-    found = set()
+    found, at_once = set(), 0
     for _ in range(4):
         scenario = random_scenario(rng, LAYOUTS[layout])
-        for name, points in random_paths(rng, scenario):
+        space = scenario.workspace
+        lows, highs = np.array(space.bounds[:2]), np.array(space.bounds[2:])
+        steps = rng.normal(size=(300, 2)) * 0.1 * np.array(space.cell_size)
+        walk = np.clip(space.start + np.cumsum(steps, axis=0), lows, highs)  # a grid planner's: one pass
+        reach = scenario.radius + scenario.robot_radius
+        at_once += oracle._own_cells_collisions(walk, scenario, oracle.COLLISIONS_COUNTED, reach) is not None
+        for name, points in [*random_paths(rng, scenario), ("fine walk", walk)]:
             for limit in (3, oracle.COLLISIONS_COUNTED):
                 count, deepest = oracle.collisions(points, scenario, limit)
                 expected_count, expected = reference_collisions_summary(points, scenario, limit)
@@ -418,6 +424,7 @@ def test_collisions_counts_the_colliding_segments_and_finds_the_deepest(layout):
                     assert deepest[:2] == expected[:2] and deepest[2] == pytest.approx(expected[2], abs=1e-9), name
                 found.add(count > 1 and deepest[0] != oracle.first_collision(points, scenario)[0])
     assert True in found  # paths where the deepest segment is not the first colliding one
+    assert at_once == 4  # the fine walks took the one-pass count
 
 
 @pytest.mark.parametrize("chunks", ["default", "blocks", "tiny"])
