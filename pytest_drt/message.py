@@ -173,8 +173,8 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     if minimal["bound"] == "shrink_time":
         lines.append(f"note: {MACHINE_SPEED}")
     minimal_length = length_line(minimal, settings)
-    if minimal["kind"] == "no_path" and minimal["optimum"] is not None:  # the layout as found's is in its why
-        minimal_length += f"; one of length {minimal['optimum']:.4f} exists"
+    if minimal["kind"] == "no_path" and minimal["optimum"] is not None:  # its own why: the path that exists
+        minimal_length = minimal["detail"]
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")

@@ -126,7 +126,7 @@ def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
     assert f"minimal: {minimal.original_obstacles} -> 2 obstacles (1-minimal" in message
     assert f"{minimal.calls} planner calls spent shrinking" in message
     best = minimal.record.verdict.optimum
-    assert f"minimal verdict: no_path, no path, so no length (budget 1000); one of length {best:.4f} exists" in message
+    assert f"minimal verdict: no_path, the planner found no path, but one of length {best:.4f} exists" in message
     assert "note: an obstacle lies in the" not in message  # (4, 4) and (4, 5): neither end's cell
     assert f"found: 9 x 9 cells, {minimal.original_obstacles} obstacles" in message
     assert "minimal: 9 x 9 cells, 2 obstacles" in message
