@@ -11,6 +11,9 @@ from planners import below, straight
 from pytest_drt import SettingsError, Workspace, falsify, make_settings
 from pytest_drt.message import failure_message
 from pytest_drt.oracle import judge
+from pytest_drt.outcome import campaign_data
+from pytest_drt.report.data import document, report_entry
+from pytest_drt.report.html import render
 
 SETTINGS = make_settings(budget=1000)
 SPACE = Workspace.from_settings(SETTINGS)
@@ -177,6 +180,8 @@ def test_of_collisions_alike_the_deepest_is_the_worst_and_is_shown():
     assert len(set(depths.values())) > 1 and max(depths, key=depths.get) != min(depths)  # the earliest is not it
     assert result.worst is result.failure and result.failure.iteration == max(depths, key=depths.get)
     assert f"  iteration 1: collision by {depths[1]:.3g}, length " in failure_message(result)  # the list says how deep
+    page = render(document([report_entry("t.py::t", "failed", 1.0, [campaign_data(result)])], 0, False))
+    assert f"<td>collision by {depths[1]:.3g}</td>" in page  # and the report's table of every failure
 
 
 def test_the_examples_planners_are_never_shorter_than_the_optimum():
@@ -278,10 +283,6 @@ def test_the_optimums_own_points_meet_ratio_1_and_a_ratio_message_names_the_boun
 
 
 def test_the_report_shows_a_failures_optimum_and_ratio():
-    from pytest_drt.outcome import campaign_data
-    from pytest_drt.report.data import document, report_entry
-    from pytest_drt.report.html import render
-
     result = falsify(below, ratio=1.2, iterations=2, confirm=0, shrink=False)
     data = campaign_data(result)
     failure = data["failure"]

@@ -8,6 +8,9 @@ from planners import below
 
 from pytest_drt import failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
+from pytest_drt.outcome import campaign_data
+from pytest_drt.report.data import document, report_entry
+from pytest_drt.report.html import render
 from pytest_drt.shrink import ddmin, one_by_one, predicate_of
 
 
@@ -143,12 +146,10 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     room = 100 / 9 / 2 - (100 / 9 / 2 - 100 / 9 / 20)  # the goal on the cell's border: b from the circle
     note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: if the planner plans"
     assert note + " on a grid, the fine cell holding the goal is blocked unless" in failure_message(result)
-    from pytest_drt.outcome import campaign_data
-    from pytest_drt.report.data import document, report_entry
-    from pytest_drt.report.html import render
-
     page = render(document([report_entry("t.py::t", "failed", 1.0, [campaign_data(result)])], 0, False))
     assert "an obstacle lies in the goal&#x27;s own cell (4, 8)" in page  # the report says it too
+    best = result.minimal.record.verdict.optimum
+    assert f"the planner found no path, but one of length {best:.4f} exists" in page
 
 
 def test_the_minimal_layout_s_own_collision_is_named():

@@ -397,6 +397,7 @@ def _failure_block(
         if shrunk is not None and (collided := collisions_text(shrunk, COLLISIONS_COUNTED)) is not None:
             facts.append(("minimal collisions", escape(collided)))
         if shrunk is not None and shrunk["kind"] == "no_path":
+            facts.append(("minimal verdict", escape(shrunk["detail"])))  # the length of the path that exists
             facts += [
                 ("note", escape(note.removeprefix("note: ")))
                 for note in end_cell_note(shrunk["obstacles"], campaign["settings"])
@@ -496,9 +497,10 @@ def _failures_table(campaign: dict[str, Any]) -> str:
         else:
             replay = "in the JSON report"
         where = where_brief(entry) + (" (waived)" if entry["waived"] else "")
+        deep = "" if entry.get("depth") is None else f" by {entry['depth']:.3g}"  # its deepest segment's
         cells = [
             f"<td>{escape(where)}</td>",
-            f"<td>{escape(entry['kind'])}</td>",
+            f"<td>{escape(entry['kind'] + deep)}</td>",
             f"<td class=num>{length}</td>",
             f"<td class=num>{len(obstacles)}</td>",
             f"<td class=num>{entry['seed']}</td>",
