@@ -127,8 +127,8 @@ def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
 
 
 def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> list[str]:
-    """For a no_path layout with an obstacle in the start's or the goal's own cell: the grid
-    planner's trap that leaves (planners.md, "A grid planner")."""
+    """For a no_path layout with an obstacle in the start's or the goal's own cell: a note on the
+    trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner")."""
     from .scenario import Workspace
 
     workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
