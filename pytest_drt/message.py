@@ -35,6 +35,7 @@ from .wording import (
     waived_line,
     where,
     where_brief,
+    workspace_of,
 )
 
 if TYPE_CHECKING:
@@ -59,9 +60,7 @@ def ascii_map(obstacles: Sequence[Sequence[int]], settings: Data) -> str:
 
     S and G mark the cells holding the start and the goal where those cells are free; an obstacle
     always shows as ``#``."""
-    from .scenario import Workspace
-
-    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+    workspace = workspace_of(settings)
     rows, cols = workspace.grid
     marks = [["."] * cols for _ in range(rows)]
     for i, j in obstacles:

@@ -7,9 +7,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .kinds import KIND
+
+if TYPE_CHECKING:
+    from .scenario import Workspace
 
 ORIGINS = {"drt_example": "drt_example", "database": "saved failure"}
 """How a replayed layout's origin is named."""
@@ -126,12 +129,17 @@ def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
     )
 
 
+def workspace_of(settings: Mapping[str, Any]) -> Workspace:
+    """The workspace of a campaign's settings as plain data (its region, grid, start and goal)."""
+    from .scenario import Workspace
+
+    return Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+
+
 def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> list[str]:
     """For a no_path layout with an obstacle in the start's or the goal's own cell: a note on the
     trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner")."""
-    from .scenario import Workspace
-
-    workspace = Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
+    workspace = workspace_of(settings)
     held = {tuple(cell) for cell in obstacles}
     for name, point in (("start", workspace.start), ("goal", workspace.goal)):
         cell = workspace.cell_of(*point)

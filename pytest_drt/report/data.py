@@ -76,7 +76,7 @@ def _counts(draws: np.ndarray, size: int) -> np.ndarray:
 
 
 def ratios_of(campaign: dict[str, Any]) -> list[float]:
-    return [ratio for ratio in campaign.get("ratios", ()) if ratio is not None]
+    return [ratio for ratio in campaign["ratios"] if ratio is not None]
 
 
 def comparison(campaigns: list[dict[str, Any]]) -> dict[str, Any] | None:

@@ -391,17 +391,8 @@ def _failure_block(
     minimal = None if reproduction is None else reproduction["minimal"]
     if reproduction is not None:
         facts.append(("shrinking", escape("; ".join(shrinking_brief(reproduction)))))
-        shrunk = reproduction["minimal"]
-        if shrunk is not None and says_where_it_failed(shrunk, failure):
-            facts.append(("minimal why", escape(shrunk["detail"])))
-        if shrunk is not None and (collided := collisions_text(shrunk, COLLISIONS_COUNTED)) is not None:
-            facts.append(("minimal collisions", escape(collided)))
-        if shrunk is not None and shrunk["kind"] == "no_path":
-            facts.append(("minimal verdict", escape(shrunk["detail"])))  # the length of the path that exists
-            facts += [
-                ("note", escape(note.removeprefix("note: ")))
-                for note in end_cell_note(shrunk["obstacles"], campaign["settings"])
-            ]
+        if minimal is not None:
+            facts += _minimal_facts(minimal, failure, campaign["settings"])
         confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
@@ -462,6 +453,22 @@ def _failure_block(
             figures.append(drawer.draw("minimal reproduction", minimal, note))
     parts.append('<div class="plots">' + "".join(figures) + "</div></div>")
     return "\n".join(parts)
+
+
+def _minimal_facts(minimal: dict[str, Any], failure: dict[str, Any], settings: dict[str, Any]) -> list[tuple[str, str]]:
+    """What a failure block adds of its minimal layout: why, when it says where and differs from the
+    layout as found's; how many segments collide; for no_path, the path that exists and the note on
+    a blocked end cell."""
+    facts = []
+    if says_where_it_failed(minimal, failure):
+        facts.append(("minimal why", escape(minimal["detail"])))
+    if (collided := collisions_text(minimal, COLLISIONS_COUNTED)) is not None:
+        facts.append(("minimal collisions", escape(collided)))
+    if minimal["kind"] == "no_path":
+        facts.append(("minimal verdict", escape(minimal["detail"])))  # the length of the path that exists
+        notes = end_cell_note(minimal["obstacles"], settings)
+        facts += [("note", escape(note.removeprefix("note: "))) for note in notes]
+    return facts
 
 
 def _failures_table(campaign: dict[str, Any]) -> str:
