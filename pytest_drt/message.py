@@ -18,7 +18,6 @@ from .wording import (
     MACHINE_SPEED,
     collisions_text,
     deterministic_text,
-    end_cell_note,
     kind_counts,
     longest_length,
     not_reproduced,
@@ -178,8 +177,8 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
     lines += collisions_line(minimal, "minimal ")
-    if minimal["kind"] == "no_path":
-        lines += end_cell_note(minimal["obstacles"], settings)
+    if minimal["end_cell_note"]:
+        lines.append(f"note: {minimal['end_cell_note']}")
     if minimal["obstacles"] != reproduction["failure"]["obstacles"]:  # the map as found is printed above already
         lines += [
             f"minimal: {rows} x {cols} cells, {plural(obstacles, 'obstacle')} {LEGEND}:",

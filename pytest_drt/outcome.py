@@ -7,7 +7,7 @@ JSON report writes and the failure message, the summary table and JUnit render (
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -17,7 +17,7 @@ from .oracle import Verdict
 from .records import Minimal, Reproduction, ScenarioRecord, rate_dict
 from .runner import TEXT_CHARACTERS, cap_text
 from .scenario import Workspace
-from .wording import MACHINE_SPEED, regression_line
+from .wording import MACHINE_SPEED, end_cell_note, regression_line
 
 if TYPE_CHECKING:
     from .result import Result
@@ -159,26 +159,33 @@ ScenarioData = Callable[[ScenarioRecord], dict[str, Any]]
 """How a record becomes its :func:`scenario_data` (within :func:`campaign_data`: once per record)."""
 
 
-def minimal_data(minimal: Minimal, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
+def minimal_data(
+    minimal: Minimal, settings: Mapping[str, Any], scenario: ScenarioData = scenario_data
+) -> dict[str, Any]:
+    """A minimal layout as plain data; ``settings``: the campaign's, as plain data."""
+    data = scenario(minimal.record)
     return {
-        **scenario(minimal.record),
+        **data,
         "original_obstacles": minimal.original_obstacles,
         "calls": minimal.calls,
         "bound": minimal.bound,
         "one_minimal": minimal.one_minimal,
         "inherited": minimal.inherited,
         "note": MACHINE_SPEED if minimal.bound == "shrink_time" else None,
+        "end_cell_note": end_cell_note(data["obstacles"], settings) if data["kind"] == "no_path" else None,
     }
 
 
-def reproduction_data(reproduction: Reproduction, scenario: ScenarioData = scenario_data) -> dict[str, Any]:
+def reproduction_data(
+    reproduction: Reproduction, settings: Mapping[str, Any], scenario: ScenarioData = scenario_data
+) -> dict[str, Any]:
     """A failure, its minimal layout, its confirmation and the line that replays it."""
     layout = reproduction.layout
     confirmation = reproduction.confirmation
     return {
         "kind": reproduction.kind,
         "failure": scenario(reproduction.failure),
-        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal, scenario),
+        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal, settings, scenario),
         "screening": None if reproduction.screening is None else reproduction.screening.to_dict(),
         "confirmation": None if confirmation is None else confirmation.to_dict(),
         "obstacles": [list(cell) for cell in layout.cells],
@@ -268,13 +275,14 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     for record in shown:
         if record is not None:
             with_optimum(scenario(record), record, workspace)
+    plain = {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()}
     return {
         "label": settings.strategy,
         "role": role,
         "strategy": settings.strategy,
         "seed": result.seed,
         "rerun": rerun,
-        "settings": {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()},
+        "settings": plain,
         "geometry": {
             "region": list(settings.region),
             "grid": list(settings.grid),
@@ -303,8 +311,8 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "worst": None if worst is None else scenario(worst),
         "failure": None if failure is None else scenario(failure),
         "first_failure": None if first_failure is None else scenario(first_failure),
-        "minimal": None if minimal is None else minimal_data(minimal, scenario),
+        "minimal": None if minimal is None else minimal_data(minimal, plain, scenario),
         "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
-        "reproductions": [reproduction_data(reproduction, scenario) for reproduction in result.reproductions],
+        "reproductions": [reproduction_data(reproduction, plain, scenario) for reproduction in result.reproductions],
         "profiles": profile_snapshots(result),
     }

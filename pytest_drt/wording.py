@@ -136,9 +136,9 @@ def workspace_of(settings: Mapping[str, Any]) -> Workspace:
     return Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
 
 
-def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> list[str]:
+def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> str | None:
     """For a no_path layout with an obstacle in the start's or the goal's own cell: a note on the
-    trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner")."""
+    trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner"); else None."""
     workspace = workspace_of(settings)
     held = {tuple(cell) for cell in obstacles}
     for name, point in (("start", workspace.start), ("goal", workspace.goal)):
@@ -147,12 +147,12 @@ def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any
             robot = settings.get("robot_radius") or 0.0
             room = math.dist(point, workspace.centre(*cell)) - workspace.radius - robot
             reach = f" (its circle grown by the robot's radius {robot:g})" if robot else ""
-            return [
-                f"note: an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"
+            return (
+                f"an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"
                 f" planner plans on a grid, the fine cell holding the {name} is blocked unless resolution + inflate"
                 f" < b = {workspace.margin:.3g} (docs: planners.md, A grid planner)"
-            ]
-    return []
+            )
+    return None
 
 
 def where(scenario: Mapping[str, Any], settings: Mapping[str, Any]) -> str:

@@ -96,10 +96,10 @@ def test_min_fail_rate_keeps_failures_at_or_above_it():
     reproduction = result.reproduction
     assert reproduction.screening.rate >= 0.25 and reproduction.minimal.cells == ((4, 4),)
     assert "screening: as found, fails in " in failure_message(result)
-    from pytest_drt.outcome import reproduction_data
+    from pytest_drt.outcome import campaign_data
     from pytest_drt.wording import confirmation_brief
 
-    screened, confirmed = confirmation_brief(reproduction_data(reproduction))[:2]
+    screened, confirmed = confirmation_brief(campaign_data(result, "drt")["reproductions"][0])[:2]
     assert screened.startswith("as found, fails in ") and confirmed.startswith("minimal, fails in ")  # which is which
     waived = falsify(thirty_percent, budget=250, confirm=200, min_fail_rate=0.5, iterations=20)
     assert waived.passed and waived.waived and all(r.screening.rate < 0.5 for r in waived.waived)

@@ -106,12 +106,12 @@ def test_shrink_time_bounds_shrinking():
     assert "shrinking stopped at shrink_time=1e-09s after 0 planner calls" in message
     assert "note: this layout depends on the machine's speed (shrink_time is a safety stop): to make it" in message
     assert "raise shrink_time (math.inf for no limit) and bound shrinking by shrink_calls" in message
-    from pytest_drt.outcome import campaign_data, reproduction_data
+    from pytest_drt.outcome import campaign_data
     from pytest_drt.wording import shrinking_brief
 
     data = campaign_data(result, "drt")
     assert data["minimal"]["bound"] == "shrink_time" and "depends on the machine's speed" in data["minimal"]["note"]
-    assert "depends on the machine's speed" in "; ".join(shrinking_brief(reproduction_data(result.reproduction)))
+    assert "depends on the machine's speed" in "; ".join(shrinking_brief(data["reproductions"][0]))
 
 
 def test_shrink_off():
@@ -131,6 +131,7 @@ def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
     best = minimal.record.verdict.optimum
     assert f"minimal verdict: no_path, the planner found no path, but one of length {best:.4f} exists" in message
     assert "note: an obstacle lies in the" not in message  # (4, 4) and (4, 5): neither end's cell
+    assert campaign_data(result)["minimal"]["end_cell_note"] is None
     assert f"found: 9 x 9 cells, {minimal.original_obstacles} obstacles" in message
     assert "minimal: 9 x 9 cells, 2 obstacles" in message
     assert "S . . . # # . . G" in message  # the minimal map's row 4
@@ -146,7 +147,10 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     room = 100 / 9 / 2 - (100 / 9 / 2 - 100 / 9 / 20)  # the goal on the cell's border: b from the circle
     note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: if the planner plans"
     assert note + " on a grid, the fine cell holding the goal is blocked unless" in failure_message(result)
-    page = render(document([report_entry("t.py::t", "failed", 1.0, [campaign_data(result)])], 0, False))
+    data = campaign_data(result)
+    assert data["minimal"]["end_cell_note"].startswith(note.removeprefix("note: "))  # the JSON, without the label
+    assert data["reproductions"][0]["minimal"]["end_cell_note"] == data["minimal"]["end_cell_note"]
+    page = render(document([report_entry("t.py::t", "failed", 1.0, [data])], 0, False))
     assert "an obstacle lies in the goal&#x27;s own cell (4, 8)" in page  # the report says it too
     best = result.minimal.record.verdict.optimum
     assert f"the planner found no path, but one of length {best:.4f} exists" in page

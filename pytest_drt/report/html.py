@@ -23,7 +23,6 @@ from ..strategy_registry import strategies, strategy_label
 from ..wording import (
     collisions_text,
     confirmation_brief,
-    end_cell_note,
     kind_counts,
     percent,
     plural,
@@ -392,7 +391,7 @@ def _failure_block(
     if reproduction is not None:
         facts.append(("shrinking", escape("; ".join(shrinking_brief(reproduction)))))
         if minimal is not None:
-            facts += _minimal_facts(minimal, failure, campaign["settings"])
+            facts += _minimal_facts(minimal, failure)
         confirmed = confirmation_brief(reproduction)
         unconfirmed = "not confirmed" + (" (confirm=0)" if campaign["settings"].get("confirm") == 0 else "")
         facts.append(("failure rate", escape("; ".join(confirmed)) if confirmed else unconfirmed))
@@ -455,7 +454,7 @@ def _failure_block(
     return "\n".join(parts)
 
 
-def _minimal_facts(minimal: dict[str, Any], failure: dict[str, Any], settings: dict[str, Any]) -> list[tuple[str, str]]:
+def _minimal_facts(minimal: dict[str, Any], failure: dict[str, Any]) -> list[tuple[str, str]]:
     """What a failure block adds of its minimal layout: why, when it says where and differs from the
     layout as found's; how many segments collide; for no_path, the path that exists and the note on
     a blocked end cell."""
@@ -466,8 +465,8 @@ def _minimal_facts(minimal: dict[str, Any], failure: dict[str, Any], settings: d
         facts.append(("minimal collisions", escape(collided)))
     if minimal["kind"] == "no_path":
         facts.append(("minimal verdict", escape(minimal["detail"])))  # the length of the path that exists
-        notes = end_cell_note(minimal["obstacles"], settings)
-        facts += [("note", escape(note.removeprefix("note: "))) for note in notes]
+    if minimal["end_cell_note"]:
+        facts.append(("note", escape(minimal["end_cell_note"])))
     return facts
 
 
