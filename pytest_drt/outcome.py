@@ -14,7 +14,7 @@ import numpy as np
 
 from .kinds import KIND
 from .oracle import Verdict
-from .records import Minimal, Reproduction, ScenarioRecord, rate_dict
+from .records import Confirmation, Reproduction, ScenarioRecord, rate_dict
 from .runner import TEXT_CHARACTERS, cap_text
 from .scenario import Workspace
 from .wording import MACHINE_SPEED, end_cell_note, regression_line
@@ -160,9 +160,12 @@ ScenarioData = Callable[[ScenarioRecord], dict[str, Any]]
 
 
 def minimal_data(
-    minimal: Minimal, settings: Mapping[str, Any], scenario: ScenarioData = scenario_data
+    reproduction: Reproduction, settings: Mapping[str, Any], scenario: ScenarioData = scenario_data
 ) -> dict[str, Any]:
-    """A minimal layout as plain data; ``settings``: the campaign's, as plain data."""
+    """A reproduction's minimal layout (it has one) as plain data; ``settings``: the campaign's,
+    as plain data."""
+    minimal = reproduction.minimal
+    assert minimal is not None
     data = scenario(minimal.record)
     return {
         **data,
@@ -172,8 +175,23 @@ def minimal_data(
         "one_minimal": minimal.one_minimal,
         "inherited": minimal.inherited,
         "note": MACHINE_SPEED if minimal.bound == "shrink_time" else None,
-        "end_cell_note": end_cell_note(data["obstacles"], settings) if data["kind"] == "no_path" else None,
+        "end_cell_note": _end_cell_note(data, settings, reproduction.confirmation),
     }
+
+
+def _end_cell_note(
+    minimal: Mapping[str, Any], settings: Mapping[str, Any], confirmation: Confirmation | None
+) -> str | None:
+    """:func:`~pytest_drt.wording.end_cell_note` for a no_path minimal layout that failed on every
+    seed it was confirmed with: a blocked end cell fails every time, so a layout that passed on
+    some seed did not fail for it."""
+    if minimal["kind"] != "no_path":
+        return None
+    if confirmation is not None and (
+        confirmation.failures < confirmation.runs or confirmation.own not in (None, confirmation.kind)
+    ):
+        return None
+    return end_cell_note(minimal["obstacles"], settings)
 
 
 def reproduction_data(
@@ -185,7 +203,7 @@ def reproduction_data(
     return {
         "kind": reproduction.kind,
         "failure": scenario(reproduction.failure),
-        "minimal": None if reproduction.minimal is None else minimal_data(reproduction.minimal, settings, scenario),
+        "minimal": None if reproduction.minimal is None else minimal_data(reproduction, settings, scenario),
         "screening": None if reproduction.screening is None else reproduction.screening.to_dict(),
         "confirmation": None if confirmation is None else confirmation.to_dict(),
         "obstacles": [list(cell) for cell in layout.cells],
@@ -264,12 +282,12 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     settings = result.settings
     workspace = Workspace.from_settings(settings)
     failure = result.failure
-    minimal = result.minimal
+    reported = result.reproduction  # the failure's: its minimal is the result's
     long = longest(result.history)
     worst = result.worst
     first_failure = result.first_failure
     waived = result.waived_ids
-    shown = [failure, minimal.record if minimal is not None else None]
+    shown = [failure, reported.minimal.record if reported is not None and reported.minimal is not None else None]
     for reproduction in result.reproductions:
         shown += [reproduction.failure, reproduction.minimal.record if reproduction.minimal is not None else None]
     for record in shown:
@@ -311,7 +329,7 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "worst": None if worst is None else scenario(worst),
         "failure": None if failure is None else scenario(failure),
         "first_failure": None if first_failure is None else scenario(first_failure),
-        "minimal": None if minimal is None else minimal_data(minimal, plain, scenario),
+        "minimal": None if reported is None or reported.minimal is None else minimal_data(reported, plain, scenario),
         "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
         "reproductions": [reproduction_data(reproduction, plain, scenario) for reproduction in result.reproductions],
         "profiles": profile_snapshots(result),

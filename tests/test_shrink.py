@@ -156,6 +156,20 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     assert f"the planner found no path, but one of length {best:.4f} exists" in page
 
 
+def test_no_end_cell_note_when_the_layout_passed_on_some_seed():
+    def unlucky(scenario):  # gives up in the goal's cell on some seeds only: not a blocked grid cell
+        return None if scenario.matrix[4, 8] and scenario.seed % 3 else below(scenario)
+
+    result = falsify(unlucky, budget=1000, iterations=50, seed=1)
+    confirmation = result.reproduction.confirmation
+    assert result.minimal.record.cells == ((4, 8),) and 0 < confirmation.failures < confirmation.runs
+    assert "note: an obstacle lies in the goal's own cell" not in failure_message(result)
+    assert campaign_data(result)["minimal"]["end_cell_note"] is None
+    every = falsify(lambda s: None if s.matrix[4, 8] else below(s), budget=1000, iterations=50, seed=1)
+    assert every.reproduction.confirmation.failures == every.reproduction.confirmation.runs
+    assert "note: an obstacle lies in the goal's own cell" in failure_message(every)  # on every seed: the note
+
+
 def test_the_minimal_layout_s_own_collision_is_named():
     def through_the_middle(scenario):  # across row 4, a little higher the more obstacles
         return [scenario.start, (50.0, 50.0 + 0.01 * len(scenario.cells)), scenario.goal]
