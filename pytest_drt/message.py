@@ -3,6 +3,7 @@ data (:mod:`pytest_drt.outcome`) through :mod:`pytest_drt.wording`. Deterministi
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -249,7 +250,10 @@ def headline(campaign: Data) -> str:
     if failure["origin"] != "search":
         saved, kind = failure["saved_kind"], failure["kind"]
         another = f" (saved as {saved}, it fails now as {kind})" if saved is not None and saved != kind else ""
-        return f"A {origin_name(failure['origin'])} layout still breaks the planner{another}; the search did not run."
+        replayed = f"A {origin_name(failure['origin'])} layout still breaks the planner{another}"
+        if not campaign["scenarios"]:
+            return f"{replayed}; the search did not run."
+        return f"{replayed}; with explore the search ran as well: {searched(campaign)}"
     failures = campaign["failures"]
     waived = [reproduction for reproduction in campaign["reproductions"] if reproduction["waived"]]
     reported = [reproduction for reproduction in campaign["reproductions"] if not reproduction["waived"]]
@@ -275,6 +279,19 @@ def headline(campaign: Data) -> str:
     counts = kind_counts(campaign["failure_counts"])
     found = f"found {len(failures)} failing scenarios in {campaign['scenarios']} ({counts})"
     return f"{name} {found}; {shown}."
+
+
+def searched(campaign: Data) -> str:
+    """What an ``explore`` search found beside a failing replayed layout."""
+    found = [entry for entry in campaign["failures"] if entry["origin"] == "search"]
+    scenarios = plural(campaign["scenarios"], "scenario")
+    if not found:
+        return f"it found no failure in {scenarios}."
+    counts = kind_counts(dict(Counter(entry["kind"] for entry in found)))
+    return (
+        f"{len(found)} of its {scenarios} failed ({counts}); each failing replayed layout and the search's"
+        " worst of each kind are shown."
+    )
 
 
 def failure_text(campaign: Data) -> str:

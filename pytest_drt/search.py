@@ -107,8 +107,9 @@ class Campaign:
 
     def replay(self) -> bool:
         """Run the examples in order, planned the way shrinking plans a layout (its seed, and with
-        ``shrink_seeds`` > 1 the seeds derived from it); True (and stop) at the first that fails and
-        is not waived."""
+        ``shrink_seeds`` > 1 the seeds derived from it), each failing one reproduced; True (and stop)
+        at the first that fails and is not waived. With ``explore`` every example runs and the
+        search follows (False), unless time runs out."""
         settings = self.settings
         for index, (example, matrix) in enumerate(zip(self.examples, self.matrices), start=1):
             if self.control.out_of_time():
@@ -127,7 +128,7 @@ class Campaign:
             )
             record.saved_kind = example.saved_kind  # a saved failure's kind when saved (None for others)
             self.replays.append(record)
-            if record.failed and not self.reproducer.reproduce(record, example).waived:
+            if record.failed and not self.reproducer.reproduce(record, example).waived and not settings.explore:
                 return True
         return False
 

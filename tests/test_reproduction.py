@@ -1,6 +1,7 @@
 """Confirmation with fresh seeds: failure rates, flaky layouts, min_fail_rate waivers, shrink_seeds."""
 
 import random
+from collections import Counter
 
 import pytest
 from planners import below
@@ -338,3 +339,35 @@ def test_screening_runs_every_fresh_seed_even_for_a_planner_that_ignores_its_see
     reproduction = result.reproduction
     assert reproduction.screening.runs == 20 and not reproduction.screening.deterministic
     assert reproduction.confirmation.runs == 3 and reproduction.confirmation.deterministic
+
+
+def test_explore_replays_every_example_and_searches_too():
+    def planner(scenario):  # no path past (4, 4) or (4, 5); a long detour past (2, 2)
+        if scenario.matrix[4, 4] or scenario.matrix[4, 5]:
+            return None
+        return below(scenario) if scenario.matrix[2, 2] else [scenario.start, scenario.goal]
+
+    examples = [Example(((4, 4),), 5, "drt_example"), Example(((4, 5),), 6, "drt_example")]
+    stopped = falsify(planner, budget=150, iterations=30, seed=2, confirm=3, examples=examples)
+    assert len(stopped.replays) == 1 and not stopped.history  # without explore: the first failing replay stops it
+    assert "the search did not run." in failure_message(stopped)
+    result = falsify(planner, budget=150, iterations=30, seed=2, confirm=3, examples=examples, explore=True)
+    assert [record.cells for record in result.replays] == [((4, 4),), ((4, 5),)] and len(result.history) == 30
+    assert [r.failure.origin for r in result.reproductions][:2] == ["drt_example", "drt_example"]
+    searched = [record for record in result.history if record.failed]
+    kinds = {r.kind for r in result.reproductions if r.failure.origin == "search"}
+    assert searched and kinds == {record.kind for record in searched}  # the search's worst of each kind too
+    by_kind = Counter(record.kind for record in searched)  # the search's own, the replays counted apart
+    counts = ", ".join(f"{n} {kind} failure" + "s" * (n > 1) for kind, n in sorted(by_kind.items()))
+    headline = failure_message(result).splitlines()[0]
+    assert headline.startswith("A drt_example layout still breaks the planner; with explore the search ran as well: ")
+    assert f"ran as well: {len(searched)} of its 30 scenarios failed ({counts}); each failing replayed" in headline
+    lone = falsify(
+        lambda s: None if s.cells == ((4, 4),) else below(s), budget=300, iterations=10, examples=examples, explore=True
+    )
+    assert len(lone.history) == 10 and [r.failure.origin for r in lone.reproductions] == ["drt_example"]
+    assert (
+        failure_message(lone)
+        .splitlines()[0]
+        .endswith("with explore the search ran as well: it found no failure in 10 scenarios.")
+    )
