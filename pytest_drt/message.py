@@ -268,14 +268,15 @@ def headline(campaign: Data) -> str:
         return f"{name} falsified the planner after {plural(scenarios, 'scenario')}{earlier}{within}."
     # worse failures may have been waived before this one was shown (with explore: of its own kind)
     unwaived = " not waived by min_fail_rate" if waived else ""
+    explore, single = campaign["settings"]["explore"], campaign["settings"]["chains"] == 1
     if len(reported) == 1:
         shown = f"the worst {failure['kind']} failure{unwaived} (iteration {failure['iteration']}) is shown"
-    elif campaign["settings"]["chains"] == 1:
-        shown = f"the worst of each kind{unwaived} is shown"
-    elif campaign["settings"]["explore"]:
+    elif single:
+        shown = f"the worst of each kind{unwaived}{'' if explore else ' in the batch that stopped it'} is shown"
+    elif explore:
         shown = "the worst of each kind in each chain is shown"
     else:
-        shown = "the worst failure of each chain that failed is shown"
+        shown = "the worst of each kind in the batch that stopped each chain is shown"
     counts = kind_counts(campaign["failure_counts"])
     found = f"found {len(failures)} failing scenarios in {campaign['scenarios']} ({counts})"
     return f"{name} {found}; {shown}."

@@ -61,13 +61,14 @@ class Reproducer:
         shrinker = self._pending[1] if self._pending is not None else None
         return self.shrink_spent + (shrinker.calls if shrinker is not None else 0)
 
-    def reproduce_worst_first(self, records: Sequence[ScenarioRecord]) -> bool:
-        """Reproduce the failures of one batch, the worst first, until one is not waived (the
-        campaign stops there, without ``explore``): True when one was not."""
-        for record in sorted((record for record in records if record.failed), key=_badness):
-            if not self.reproduce(record).waived:
-                return True
-        return False
+    def reproduce_batch(self, records: Sequence[ScenarioRecord]) -> bool:
+        """Reproduce the worst failure of each failing kind of one batch, as :meth:`reproduce_each_kind`
+        does a whole campaign's (a batch that holds a 1.8 x suboptimal path and a rare no_path
+        reproduces both, as Hypothesis reports each distinct failure): True when one was not waived
+        (the campaign stops there, without ``explore``)."""
+        before = len(self.reproductions)
+        self.reproduce_each_kind(records)
+        return any(not reproduction.waived for reproduction in self.reproductions[before:])
 
     def reproduce_each_kind(self, history: Sequence[ScenarioRecord]) -> None:
         """Reproduce the worst failure of each failing kind, in the oracle's order; when

@@ -135,7 +135,8 @@ class Campaign:
     def search(self) -> None:
         """The search: the strategy proposes a batch of layouts (DRT: one, the paper's loop), each is
         planned and judged, the strategy learns from their outcomes. Without ``explore`` it stops at
-        the first batch with a failure that is not waived (the worst of the batch's is reproduced);
+        the first batch with a failure that is not waived (the worst of each failing kind in the
+        batch is reproduced);
         with it, the worst failure of each kind is reproduced."""
         settings = self.settings
         iteration = 0
@@ -159,7 +160,7 @@ class Campaign:
                 self.search_failures += record.failed
             self.report("search")
             self.strategy.observe(records)
-            if not settings.explore and self.reproducer.reproduce_worst_first(records):
+            if not settings.explore and self.reproducer.reproduce_batch(records):
                 return
         if settings.explore:
             self.reproducer.reproduce_each_kind(self.history)

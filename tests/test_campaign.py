@@ -54,6 +54,22 @@ def test_a_batch_whose_worst_failure_is_waived_reproduces_the_next_worst():
     assert f"the worst budget failure not waived by min_fail_rate (iteration {longest.iteration}) is shown" in message
 
 
+def test_a_batch_with_failures_of_two_kinds_reproduces_the_worst_of_each():
+    first_seed = []
+
+    def lost_once(scenario):  # no path for the first seed it sees, else a detour over budget
+        first_seed.append(first_seed[0] if first_seed else scenario.seed)
+        return None if scenario.seed == first_seed[0] else counted_detour(scenario)
+
+    result = falsify(lost_once, budget=1, iterations=40, strategy="random", batch=4, seed=5, confirm=2)
+    assert len(result.history) == 4  # the campaign still stops at the batch
+    longest = max((record for record in result.history if record.length is not None), key=lambda r: r.length)
+    assert [(r.kind, r.failure) for r in result.reproductions] == [("no_path", result.history[0]), ("budget", longest)]
+    message = failure_message(result)
+    assert "the worst of each kind in the batch that stopped it is shown." in message
+    assert "--- 1 of 2: no_path ---" in message and "--- 2 of 2: budget ---" in message
+
+
 def test_explore_runs_every_iteration_and_keeps_every_failure():
     result = falsify(straight, budget=130, iterations=30, explore=True)
     assert len(result.history) == 30

@@ -137,7 +137,7 @@ def test_chains_run_independent_campaigns_from_derived_seeds_and_merge_them():
     assert signature(pooled)[:2] == signature(merged)[:2]
     stopping = falsify(pair, chains=3, **{**options, "explore": False})  # each chain stops at its failure
     assert [r.failure.chain for r in stopping.reproductions] == [0, 1, 2]
-    assert "the worst failure of each chain that failed is shown." in failure_message(stopping)
+    assert "the worst of each kind in the batch that stopped each chain is shown." in failure_message(stopping)
 
 
 def test_a_call_lost_with_a_dask_worker_is_retried_once_then_a_crash(tmp_path, monkeypatch):
