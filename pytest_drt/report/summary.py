@@ -11,7 +11,7 @@ WAIVED_LINES = 10
 
 HEADER = ("test", "scenarios", "longest / budget", "verdict", "obstacles", "time")
 """``longest`` is the longest path, ``budget`` the bound it was judged by (:func:`bound_text`);
-``verdict`` is the failure reported (a failure counts worst)."""
+``verdict`` is the failure reported (a failure counts worst), then the other kinds reproduced."""
 OUTCOMES = ("failed", "interrupted", "passed", "skipped")
 """The tests' outcomes in the order the page lists them: what failed first."""
 COUNTED = ("failed", "passed", "interrupted")
@@ -56,7 +56,10 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     lengths = [length for c in drt if (length := longest_length(c)) is not None]
     longest = f"{max(lengths):.1f}" if lengths else "-"
     failing = next((c for c in drt if c["failure"] is not None), None)
-    verdict = ("ok" if scenarios + replays else "-") if failing is None else failing["failure"]["kind"]
+    verdict = "ok" if scenarios + replays else "-"
+    if failing is not None:  # the failure reported first, then any other kind reproduced (explore, a batch)
+        shown = [r["kind"] for c in drt for r in c["reproductions"] if not r["waived"]]
+        verdict = ", ".join(dict.fromkeys([failing["failure"]["kind"], *shown]))
     waived = sum(r["waived"] for c in drt for r in c["reproductions"])
     counts: dict[str, int] = {}
     for c in drt:

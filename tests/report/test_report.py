@@ -208,6 +208,22 @@ def test_summary_lines_align_numbers_right():
     assert header.startswith("test ")
 
 
+def test_the_summary_verdict_names_every_kind_reproduced():
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+
+    seen = []
+
+    def lost_once(scenario):  # no path for the first seed it sees, else a detour over budget
+        seen.append(seen[0] if seen else scenario.seed)
+        return None if scenario.seed == seen[0] else [scenario.start, (0, 0), (100, 0), scenario.goal]
+
+    result = falsify(lost_once, budget=1, iterations=8, strategy="random", batch=4, seed=5, confirm=0)
+    doc = document([report_entry("t.py::t", "failed", 0.1, [campaign_data(result)])], 0, False)
+    (_, row) = summary_lines(doc)[:2]
+    assert "  no_path, budget  " in row and [r.kind for r in result.reproductions] == ["no_path", "budget"]
+
+
 def campaign(lengths, budget, label="drt", ratios=None, quality="length"):
     measured = [length for length in lengths if length is not None]
     longest = {"length": max(measured), "origin": "search", "iteration": 1} if measured else None
