@@ -11,7 +11,7 @@ import pytest
 from ..settings import Settings
 from .keys import CAMPAIGNS_KEY, CONFIG_KEY, DASK_KEY, EXAMPLES_KEY, SETTINGS_KEY
 from .markers import marker_options
-from .options import OPTION_DASK, rerun_hint
+from .options import OPTION_DASK, cwd_relative, rerun_hint
 from .progress import ProgressDisplay
 from .saved import SavedFailures, failure_store
 from .sinks import DatabaseSink, HookSink, JUnitSink, ReportSink, Sink
@@ -135,7 +135,7 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
     saved = None if store is None else SavedFailures(store, item.nodeid, settings)
     campaigns: list[dict[str, Any]] = []
     item.stash[CAMPAIGNS_KEY] = campaigns
-    rerun = rerun_hint(item.nodeid, "seed" in marker_options(item), drt)
+    rerun = rerun_hint(cwd_relative(request.config, item.nodeid), "seed" in marker_options(item), drt)
     sinks: list[Sink] = [ReportSink(campaigns), JUnitSink(item.user_properties)]
     if saved is not None:
         sinks.append(DatabaseSink(saved))

@@ -338,6 +338,16 @@ def header(drt: DrtConfig) -> str:
     return text
 
 
+def cwd_relative(config: pytest.Config, nodeid: str) -> str:
+    """``nodeid`` (relative to the rootdir) as pytest's own summary lines print it, relative to the
+    directory pytest was run from, so that the command runs from there."""
+    here = config.invocation_params.dir
+    path, colons, rest = nodeid.partition("::")
+    if Path(here) == config.rootpath or not path:
+        return nodeid
+    return Path(os.path.relpath(config.rootpath / path, here)).as_posix() + colons + rest
+
+
 def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
     """The command that repeats a test's campaign: its node id, the base seed (unless its marker
     fixes the campaign seed), the iterations override, the settings' command-line twins given and

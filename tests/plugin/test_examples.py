@@ -1,5 +1,6 @@
 """The examples are what the README's first command runs: they must do what the README and the docs say."""
 
+import os
 import shlex
 from pathlib import Path
 
@@ -35,7 +36,8 @@ def test_the_main_job_falsifies_rrt_passes_the_rest_and_writes_the_report(pytest
         ]
     )
     text = result.stdout.str()
-    assert "rerun: pytest 'examples/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0" in text
+    here = os.path.relpath(EXAMPLES, pytester.path)  # from where pytest ran, as its FAILED line says
+    assert f"rerun: pytest '{here}/test_ompl_rrt.py::test_rrt_meets_the_voyage_budget' --drt-seed=0" in text
     assert "verdict: budget at iteration" in text and "> budget 200" in text
     assert "nanobind" not in text + result.stderr.str()
     page = (pytester.path / "drt-report.html").read_text()
@@ -57,7 +59,8 @@ def shown_pieces(page):
     return [piece for piece in pieces if piece]
 
 
-def test_the_readme_and_the_docs_show_the_real_failure_message(pytester):
+def test_the_readme_and_the_docs_show_the_real_failure_message(pytester, monkeypatch):
+    monkeypatch.chdir(ROOT)  # run from the repository's top, as the docs' command is
     result = pytester.runpytest_subprocess(str(EXAMPLES / "test_ompl_rrt.py"), "-p", "no:cacheprovider")
     result.assert_outcomes(failed=1)
     lines = result.stdout.lines

@@ -29,6 +29,27 @@ def test_a_passing_planner_passes(pytester):
     pytester.runpytest().assert_outcomes(passed=1)
 
 
+def test_the_rerun_line_runs_from_where_pytest_was_run(pytester, monkeypatch):
+    share_planners(pytester)
+    pytester.makeini("[pytest]\n")  # the rootdir, above the tests' folder
+    sub = pytester.mkpydir("sub")
+    (sub / "test_voyage.py").write_text(
+        PLANNERS
+        + textwrap.dedent(
+            """
+        @pytest.mark.drt(budget=130)
+        def test_straight(drt_scenarios):
+            drt_scenarios.check(straight)
+        """
+        )
+    )
+    monkeypatch.chdir(sub)
+    monkeypatch.syspath_prepend(pytester.path)  # planners.py, beside the ini
+    text = pytester.runpytest("test_voyage.py").stdout.str()
+    assert "rerun: pytest 'test_voyage.py::test_straight' --drt-seed=0" in text  # as pytest's FAILED line says it
+    assert "FAILED test_voyage.py::test_straight" in text
+
+
 def test_a_falsified_planner_fails_with_a_readable_message(pytester):
     write(
         pytester,
