@@ -15,6 +15,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from numbers import Real
@@ -61,6 +62,10 @@ class Verdict:
     deepest: tuple[int, tuple[int, int], float] | None = None
     """For ``collision``: (segment, cell, depth) of the counted segment that goes deepest (the
     first colliding segment, which the detail names, may only graze its circle)."""
+    origin: str | None = None
+    """For ``error``: where the planner raised, ``ValueError at /src/planner.py:120`` (the
+    exception's type, the innermost frame's file and line: :func:`error_origin`). Shrinking keeps
+    it, as Hypothesis tells failures apart, so a minimal layout raises the error that was found."""
 
     @property
     def failed(self) -> bool:
@@ -662,7 +667,8 @@ def examine(
     """Like :func:`judge`, also returning the path as a float array (k, 2) when it is well formed."""
     if traceback is not None:
         last = traceback.strip().splitlines()[-1] if traceback.strip() else "exception"
-        return Verdict("error", detail=f"the planner raised {last}", traceback=traceback), None
+        origin = error_origin(traceback)
+        return Verdict("error", detail=f"the planner raised {last}", traceback=traceback, origin=origin), None
     if type(path) not in (list, tuple) and not isinstance(path, np.ndarray) and _array_only(path):
         try:
             path = np.asarray(path)  # once: is_empty and as_points read the array
@@ -687,6 +693,24 @@ def examine(
     if verdict.kind in SCORED_KINDS and (ratio is not None or optimum):
         verdict = against_optimum(verdict, scenario, budget, ratio)
     return verdict, points
+
+
+_FRAME = re.compile(r'^  File "(.*)", line (\d+)')
+
+
+def error_origin(traceback: str) -> str | None:
+    """``Type at file:line`` of a formatted traceback: the last exception's type (its first line
+    that is not indented, after the innermost frame) and that frame's file and line; None when the
+    text names no frame."""
+    lines = traceback.splitlines()
+    frames = [index for index, line in enumerate(lines) if _FRAME.match(line)]
+    if not frames:
+        return None
+    found = _FRAME.match(lines[frames[-1]])
+    assert found is not None
+    raised = next((line for line in lines[frames[-1] + 1 :] if line and not line[0].isspace()), "")
+    name = raised.split(":", 1)[0].strip() or "an exception"
+    return f"{name} at {found.group(1)}:{found.group(2)}"
 
 
 def _quick_points(path: Any) -> np.ndarray | None:

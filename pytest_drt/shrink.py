@@ -3,7 +3,8 @@
 Delta debugging (Zeller's ddmin) over the obstacle cells, then one-by-one passes until removing
 any single remaining obstacle makes the layout stop failing. A candidate layout "still fails"
 when, planned with each of the ``shrink_seeds`` seeds (the first is the failing trial's own seed),
-it gives the original verdict kind on at least ``needed`` of them. Each seed is one planner call;
+it gives the original verdict kind on at least ``needed`` of them (for ``error``, raised from the
+same place: :attr:`~pytest_drt.oracle.Verdict.origin`). Each seed is one planner call;
 verdicts are cached by layout, and ``max_calls`` / ``max_seconds`` bound the work.
 
 ddmin asks one question, "which of these candidates, first in their order, still fails?"
@@ -54,8 +55,10 @@ def plan_layouts(
     seeds: int,
     kind: str | None,
     needed: int,
+    raised: str | None = None,
 ) -> list[ScenarioRecord]:
-    """:func:`plan_layout` for several layouts, as one batch of runner calls."""
+    """:func:`plan_layout` for several layouts, as one batch of runner calls (``raised``: for an
+    ``error``, the :attr:`~pytest_drt.oracle.Verdict.origin` a trial must raise from to count)."""
     calls = [Call(scenario, shrink_seed(scenario.seed, index)) for scenario in scenarios for index in range(seeds)]
     trials = runner.run(calls)
     return [
@@ -67,6 +70,7 @@ def plan_layouts(
             base_seed=scenario.seed,
             kind=kind,
             needed=needed,
+            raised=raised,
         )
         for k, scenario in enumerate(scenarios)
     ]
@@ -158,6 +162,7 @@ class Shrinker:
             self.seed_count,
             self.failure.kind,
             self.needed,
+            self.failure.verdict.origin,  # an error from elsewhere is another failure (Hypothesis's rule)
         )
         for layout, record in zip(layouts, planned):
             self._records[frozenset(layout)] = record

@@ -131,15 +131,18 @@ class Judge:
         base_seed: int,
         kind: str | None,
         needed: int,
+        raised: str | None = None,
     ) -> ScenarioRecord:
         """A layout planned the way shrinking plans it (with the shrink seeds derived from
         ``base_seed``): it fails when at least ``needed`` trials give ``kind`` (with None: any kind in
-        ``fail_on``); its verdict is then the first such trial's."""
+        ``fail_on``; with ``raised``, an error must come from there, its verdict's ``origin``); its
+        verdict is then the first such trial's."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
         wanted = [
             index
             for index, trial in enumerate(judged)
             if (trial.kind == kind if kind is not None else trial.kind in self.fail_on)
+            and (raised is None or trial.kind != "error" or trial.verdict.origin == raised)
         ]
         if len(wanted) >= needed:
             lead = wanted[0]

@@ -1,4 +1,5 @@
 import json
+import traceback
 
 import numpy as np
 import pytest
@@ -6,7 +7,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from planners import below
 
-from pytest_drt import failure_message, falsify
+from pytest_drt import Example, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted
 from pytest_drt.outcome import campaign_data
 from pytest_drt.report.data import document, report_entry
@@ -304,3 +305,44 @@ def test_worst_means_lowest_quality_in_the_result_the_message_and_the_report():
     assert data["longest"]["length"] == max(r.length for r in result.history if r.length is not None)
     assert f"the worst no_path failure (iteration {result.failure.iteration}) is shown" in failure_message(result)
     assert result.failure is result.worst  # the earliest of the lowest quality
+
+
+def test_an_error_shrinks_to_a_layout_that_raises_it_from_the_same_place():
+    def planner(scenario):
+        if scenario.matrix[4, 8]:
+            raise ValueError("goal location inside obstacle")
+        if scenario.matrix[4, 0]:
+            raise ValueError("point is inside obstacle")  # another line: another failure
+        return below(scenario)
+
+    found = Example(((4, 0), (4, 8), (0, 0), (8, 8)), 7, "drt_example")
+    result = falsify(planner, budget=1000, iterations=5, confirm=0, examples=[found])
+    failure, minimal = result.failure.verdict, result.minimal.record.verdict
+    assert failure.kind == minimal.kind == "error" and "goal location" in failure.detail
+    assert result.minimal.record.cells == ((4, 8),) and minimal.origin == failure.origin
+    assert minimal.origin.startswith("ValueError at ") and minimal.origin.endswith(f":{LINE_OF_GOAL_ERROR}")
+    other = falsify(
+        planner, budget=1000, iterations=5, confirm=0, examples=[Example(((4, 0), (0, 0)), 7, "drt_example")]
+    )
+    assert other.minimal.record.cells == ((4, 0),) and other.minimal.record.verdict.origin != failure.origin
+
+
+LINE_OF_GOAL_ERROR = test_an_error_shrinks_to_a_layout_that_raises_it_from_the_same_place.__code__.co_firstlineno + 3
+
+
+def test_error_origin_reads_the_innermost_frame_and_the_last_exception():
+    from pytest_drt.oracle import error_origin
+
+    def inner():
+        raise KeyError("goal")
+
+    try:
+        try:
+            inner()
+        except KeyError as error:
+            raise RuntimeError("planning failed\nover two lines") from error
+    except RuntimeError as error:
+        text = "".join(traceback.format_exception(type(error), error, error.__traceback__))
+        line = error.__traceback__.tb_lineno  # the raise of RuntimeError, not inner()'s KeyError
+    assert error_origin(text) == f"RuntimeError at {__file__}:{line}"
+    assert error_origin("the planner printed this") is None
