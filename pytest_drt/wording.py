@@ -224,15 +224,19 @@ FLAKY_HINT = (
 
 
 def deterministic_text(confirmation: Mapping[str, Any]) -> str:
-    """Why a confirmation stopped after its first batch: every seed gave the same path (or, for a
-    verdict without one, the same verdict)."""
+    """Why a confirmation stopped after its first batch: every seed gave the same path, so the
+    planner does not depend on its seed; or, for a verdict without a path, the same verdict, which
+    does not show that much (a sampling planner may fail a layout on every seed)."""
     fresh = confirmation["runs"]
     own = confirmation["own"] is not None
     kind = confirmation["kind"]
-    pathless = kind in KIND and not KIND[kind].has_length
-    same = f"the same verdict, {kind}," if pathless else "the same path"
     which = f" ({'its own and ' if own else ''}{fresh} fresh)"
-    return f"{same} on {fresh + own} seeds: the planner does not depend on its seed{which}"
+    if kind in KIND and not KIND[kind].has_length:
+        return (
+            f"the same verdict, {kind}, on {fresh + own} seeds{which}: confirmation stops there (with no path"
+            " to compare, the planner may still depend on its seed)"
+        )
+    return f"the same path on {fresh + own} seeds: the planner does not depend on its seed{which}"
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:

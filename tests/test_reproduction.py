@@ -287,9 +287,14 @@ def wobbling(scenario):
 
 
 def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
+    pathless = (
+        "the same verdict, no_path, on 4 seeds (its own and 3 fresh): confirmation stops there (with no path to"
+        " compare, the planner may still depend on its seed)"
+    )
+    same_path = "the same path on 4 seeds: the planner does not depend on its seed (its own and 3 fresh)"
     for planner, same in (
-        (no_path_through_the_middle, "the same verdict, no_path,"),  # no path to compare: the verdict
-        (lambda s: LONG if s.matrix[4, 4] else below(s), "the same path"),
+        (no_path_through_the_middle, pathless),  # no path to compare: the verdict, and no claim on the seed
+        (lambda s: LONG if s.matrix[4, 4] else below(s), same_path),
     ):
         result = falsify(planner, budget=250)
         confirmation = result.reproduction.confirmation
@@ -298,10 +303,7 @@ def test_a_planner_that_ignores_its_seed_is_confirmed_with_3_fresh_seeds():
         assert confirmation.seeds == tuple(confirmation_seed(layout.seed, index) for index in (1, 2, 3))
         assert confirmation.failures == confirmation.runs == 3 and confirmation.deterministic
         assert confirmation.to_dict()["deterministic"] and not confirmation.flaky
-        assert (
-            f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same} on 4 seeds: the planner "
-            "does not depend on its seed (its own and 3 fresh)" in failure_message(result)
-        )
+        assert f"confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); {same}" in failure_message(result)
 
 
 def test_a_long_confirmation_reports_progress_between_its_batches():

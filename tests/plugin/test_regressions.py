@@ -156,8 +156,9 @@ def test_a_replayed_saved_failure_of_a_seed_blind_planner_is_confirmed_with_3_fr
     write(pytester, body=counted_source("pair_planner") + TEST.replace("check(pair_planner)", "check(counted)"))
 
     confirmed = (
-        "confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same verdict, no_path, on 4 seeds: "
-        "the planner does not depend on its seed (its own and 3 fresh)"
+        "confirmation: fails in 3 of 3 fresh seeds (100 %, 95 % CI 29-100 %); the same verdict, no_path, on 4 seeds"
+        " (its own and 3 fresh): confirmation stops there (with no path to compare, the planner may still depend on"
+        " its seed)"
     )
     found = pytester.runpytest("-s")
     found.assert_outcomes(failed=1)
