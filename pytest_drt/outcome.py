@@ -182,10 +182,10 @@ def minimal_data(
 def _end_cell_note(
     minimal: Mapping[str, Any], settings: Mapping[str, Any], confirmation: Confirmation | None
 ) -> str | None:
-    """:func:`~pytest_drt.wording.end_cell_note` for a no_path minimal layout that failed on every
-    seed it was confirmed with: a blocked end cell fails every time, so a layout that passed on
-    some seed did not fail for it."""
-    if minimal["kind"] != "no_path":
+    """:func:`~pytest_drt.wording.end_cell_note` for a ``no_path`` or ``error`` minimal layout (a grid
+    library may raise for a blocked start) that failed on every seed it was confirmed with: a
+    blocked end cell fails every time, so a layout that passed on some seed did not fail for it."""
+    if minimal["kind"] not in ("no_path", "error"):
         return None
     if confirmation is not None and (
         confirmation.failures < confirmation.runs or confirmation.own not in (None, confirmation.kind)

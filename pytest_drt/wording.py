@@ -137,8 +137,8 @@ def workspace_of(settings: Mapping[str, Any]) -> Workspace:
 
 
 def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> str | None:
-    """For a no_path layout with an obstacle in the start's or the goal's own cell: a note on the
-    trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner"); else None."""
+    """For a no_path or error layout with an obstacle in the start's or the goal's own cell: a note
+    on the trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner"); else None."""
     workspace = workspace_of(settings)
     held = {tuple(cell) for cell in obstacles}
     for name, point in (("start", workspace.start), ("goal", workspace.goal)):

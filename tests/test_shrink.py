@@ -157,6 +157,18 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     assert f"the planner found no path, but one of length {best:.4f} exists" in page
 
 
+def test_an_error_shrunk_to_an_obstacle_in_the_starts_cell_gets_the_note_too():
+    def strict(scenario):  # a grid library that raises for a blocked start cell, as RTB's planners do
+        if scenario.matrix[4, 0]:
+            raise ValueError("Point is inside obstacle")
+        return below(scenario)
+
+    result = falsify(strict, budget=1000, iterations=50, seed=1)
+    assert result.failure.kind == "error" and result.minimal.record.cells == ((4, 0),)
+    assert "note: an obstacle lies in the start's own cell (4, 0)" in failure_message(result)
+    assert campaign_data(result)["minimal"]["end_cell_note"].startswith("an obstacle lies in the start's own cell")
+
+
 def test_no_end_cell_note_when_the_layout_passed_on_some_seed():
     def unlucky(scenario):  # gives up in the goal's cell on some seeds only: not a blocked grid cell
         return None if scenario.matrix[4, 8] and scenario.seed % 3 else below(scenario)

@@ -456,8 +456,8 @@ def _failure_block(
 
 def _minimal_facts(minimal: dict[str, Any], failure: dict[str, Any]) -> list[tuple[str, str]]:
     """What a failure block adds of its minimal layout: why, when it says where and differs from the
-    layout as found's; how many segments collide; for no_path, the path that exists and the note on
-    a blocked end cell."""
+    layout as found's; how many segments collide; for no_path, the path that exists; the note on a
+    blocked end cell."""
     facts = []
     if says_where_it_failed(minimal, failure):
         facts.append(("minimal why", escape(minimal["detail"])))
