@@ -164,14 +164,17 @@ def session_comparison(tests: list[dict[str, Any]]) -> dict[str, Any] | None:
     search went further than random testing (each test against its own comparison, whatever the
     planners and budgets of the others), by its longest path, or by its largest ratio for a
     ``quality="ratio"`` search; a test with fewer than :data:`INTERVAL_SAMPLES` values a side (a
-    campaign that stopped at its first failures) is counted as too few."""
+    campaign that stopped at its first failures) is counted as too few, and one whose search did
+    not run (a replayed layout failed first: nothing to compare) as not searched."""
     pooled = comparison([campaign for test in tests for campaign in test["campaigns"]])
     if pooled is None:
         return None
-    counts = {"longer": 0, "shorter": 0, "same": 0, "too_few": 0}
+    counts = {"longer": 0, "shorter": 0, "same": 0, "too_few": 0, "not_searched": 0}
     for test in tests:
         found = test["comparison"]
         if found is None:
+            main = [c for c in test["campaigns"] if c["role"] == "main"]
+            counts["not_searched"] += bool(main) and not any(c["scenarios"] for c in main)
             continue
         by_ratio = found["ratios"] is not None
         values = ratios_of if by_ratio else lengths_of

@@ -191,6 +191,9 @@ def paired_text(paired: dict[str, int] | None) -> str | None:
     )
     if paired["too_few"]:
         text += f"; {plural(paired['too_few'], 'test')} with too few paths to compare"
+    if paired["not_searched"]:
+        not_run = "not compared (a replayed layout failed, so the search did not run)"
+        text += f"; {plural(paired['not_searched'], 'test')} {not_run}"
     return text
 
 

@@ -285,11 +285,17 @@ def test_the_session_counts_the_tests_whose_search_went_further_than_random_test
     tests += [test("c.py::t", [2.0, *five], [6.0, *five]), test("d.py::t", [900.0, *five], [100.0, *five])]
     tests.append(test("e.py::t", [50.0], [10.0]))  # stopped at its first failure: one path a side
     tests.append(test("f.py::t", [7.0, *five], [8.0, *five], "ratio"))  # by its ratios: 0.07 < 0.08
+    replayed = campaign([], 10.0)  # a saved failure failed first: no search, no comparison
+    replayed["replays"] = [{"length": None}]
+    tests.append(report_entry("g.py::t", "failed", 1.0, [replayed]))
     doc = document(tests, 0, False)
-    assert doc["comparison"]["paired"] == {"longer": 2, "shorter": 2, "same": 1, "too_few": 1}
-    assert all(t["comparison"]["paired"] is None for t in doc["tests"])  # per test: nothing to pair
+    assert doc["comparison"]["paired"] == {"longer": 2, "shorter": 2, "same": 1, "too_few": 1, "not_searched": 1}
+    assert all(t["comparison"]["paired"] is None for t in doc["tests"] if t["comparison"])  # per test: nothing to pair
     line = "compared: the session: the search went further than random testing (longest path, or largest ratio)"
-    tail = " in 2 of 5 tests (2 less far, 1 as far); 1 test with too few paths to compare"
+    tail = (
+        " in 2 of 5 tests (2 less far, 1 as far); 1 test with too few paths to compare; 1 test not compared (a"
+        " replayed layout failed, so the search did not run)"
+    )
     assert summary.comparison_lines(doc)[-2] == line + tail
 
 
