@@ -355,7 +355,8 @@ class GuidedSearch(SearchStrategy):
     It starts from 2 layouts drawn at ``initial``. A layout whose second run gave the same score
     and path is not planned again (a planner that does not depend on its seed would only repeat
     itself), and after :attr:`STALL` mutations in a row that found nothing it draws a fresh layout
-    (a deterministic planner's local optimum). The counts and ``rerun`` were tuned on seeds
+    (a deterministic planner's local optimum, or mutants that meet only verdicts ``fail_on`` leaves
+    out). The counts and ``rerun`` were tuned on seeds
     disjoint from the benchmark's (``benchmarks/tune_guided.py``)."""
 
     name = "guided"
@@ -369,9 +370,11 @@ class GuidedSearch(SearchStrategy):
     STALL = 3
     """After this many mutations in a row that found nothing (one that changed nothing, the same
     path as its parent and its score to 1e-9, since an optimum moves in its last bits when a far
-    obstacle does; or, when its parent is settled, one that did not raise the score), the next
+    obstacle does; when its parent is settled, one that did not raise the score; or one whose
+    verdict ``fail_on`` leaves out, an accepted crash with no length to learn from), the next
     layouts are drawn afresh at ``initial``. A planner that depends on its seed never repeats a
-    path, so only a deterministic one's search is ever restarted."""
+    path, so only a deterministic one's search, or one that keeps meeting accepted verdicts, is
+    ever restarted."""
 
     def __init__(
         self, workspace: Workspace, initial: float, rng: np.random.Generator, rerun: float, batch: int = 1
@@ -426,7 +429,9 @@ class GuidedSearch(SearchStrategy):
         for outcome in outcomes:
             key = layout_key(outcome.matrix)
             parent = self._parents.pop(key, None)
-            if outcome.quality is None:
+            if outcome.quality is None:  # unsolvable, or a verdict fail_on leaves out: nothing to learn
+                if parent is not None and outcome.accepted:  # the mutation found only what the test accepts
+                    self._stuck += 1
                 continue
             score = -outcome.quality
             if parent is not None:

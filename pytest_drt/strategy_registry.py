@@ -97,7 +97,8 @@ BUILT_IN = (
         "score ((sum of its -Q + the mean) / (runs + 1)) and either plans it again with a fresh seed "
         "(probability `rerun`) or puts obstacles on 1-4 free cells of its best run's path and clears 0-2 obstacles "
         "2 or more cells from that path; it starts from 2 layouts drawn at `initial`, and draws a fresh one after 3 "
-        "mutations in a row that found nothing (a deterministic planner's local optimum)",
+        "mutations in a row that found nothing (a deterministic planner's local optimum, or only verdicts `fail_on` "
+        "leaves out)",
     ),
     StrategyEntry(
         "hypothesis",

@@ -161,8 +161,8 @@ def test_near_is_chebyshev_distance_one():
 
 
 class Outcome:
-    def __init__(self, matrix, quality, path=None):
-        self.matrix, self.quality, self.path = matrix, quality, path
+    def __init__(self, matrix, quality, path=None, accepted=False):
+        self.matrix, self.quality, self.path, self.accepted = matrix, quality, path, accepted
 
 
 def test_the_elite_is_the_best_shrunk_score():
@@ -308,6 +308,24 @@ def test_a_deterministic_local_optimum_gets_fresh_layouts():
     """A settled elite whose mutations all plan worse (a higher Q) is a local optimum: fresh layouts follow."""
     step = steps_until_a_fresh_layout(lambda m: 0.01 + 1e-4 * abs(int(m.sum()) - 40), lambda m: STRAIGHT + m.sum())
     assert step is not None
+
+
+def test_mutations_that_meet_only_accepted_verdicts_get_fresh_layouts():
+    """A planner that crashes on every mutant, the crash left out of fail_on (no length to learn
+    from): the search does not mutate the same elite forever."""
+    search = GuidedSearch(SPACE, 0.5, np.random.default_rng(5), 0.2)
+    first = search.propose()
+    search.observe([Outcome(m, 0.01, STRAIGHT) for m in first])
+    fresh = None
+    for step in range(1, 40):
+        elite = search.elite().matrix
+        (matrix,) = search.propose()
+        if (matrix != elite).sum() > GuidedSearch.OCCUPY + GuidedSearch.CLEAR:
+            fresh = step
+            break
+        seen = any((matrix == m).all() for m in first)
+        search.observe([Outcome(matrix, 0.01 if seen else None, STRAIGHT if seen else None, accepted=not seen)])
+    assert fresh is not None and fresh <= 2 * GuidedSearch.STALL + 2  # reruns of the elite on the way do not count
 
 
 def test_a_planner_that_depends_on_its_seed_is_never_restarted():
