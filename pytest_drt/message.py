@@ -263,7 +263,9 @@ def headline(campaign: Data) -> str:
         scenarios, iteration = campaign["scenarios"], failure["iteration"]
         single = campaign["settings"]["chains"] == 1  # chains number their scenarios each from 1
         within = (
-            f" (the failure is scenario {iteration}; its batch ran whole)" if single and iteration < scenarios else ""
+            f" (the failure is scenario {iteration}; {_rest(iteration, scenarios)}, of the same batch, ran as well)"
+            if single and iteration < scenarios
+            else ""
         )
         return f"{name} falsified the planner after {plural(scenarios, 'scenario')}{earlier}{within}."
     # worse failures may have been waived before this one was shown (with explore: of its own kind)
@@ -280,6 +282,11 @@ def headline(campaign: Data) -> str:
     counts = kind_counts(campaign["failure_counts"])
     found = f"found {len(failures)} failing scenarios in {campaign['scenarios']} ({counts})"
     return f"{name} {found}; {shown}."
+
+
+def _rest(iteration: int, scenarios: int) -> str:
+    """The scenarios of a batch after its failure: ``scenario 2``, ``scenarios 5-8``."""
+    return f"scenario {scenarios}" if scenarios == iteration + 1 else f"scenarios {iteration + 1}-{scenarios}"
 
 
 def searched(campaign: Data) -> str:

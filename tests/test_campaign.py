@@ -314,3 +314,16 @@ def test_counts_by_kind_cannot_be_read_as_a_budget():
     message = failure_message(result)
     assert "found 5 failing scenarios in 5 (5 budget failures)" in message
     assert "(budget: 5)" not in message
+
+
+def test_a_failure_early_in_its_batch_names_the_rest_of_the_batch():
+    calls = []
+
+    def first_only(scenario):  # the first call collides, the others go round
+        calls.append(1)
+        return straight(scenario) if len(calls) == 1 else below(scenario)
+
+    result = falsify(first_only, budget=1000, strategy="random", batch=4, seed=3, confirm=0, shrink=False)
+    assert result.failure.iteration == 1 and len(result.history) == 4
+    headline = failure_message(result).splitlines()[0]
+    assert headline.endswith("(the failure is scenario 1; scenarios 2-4, of the same batch, ran as well).")

@@ -349,5 +349,6 @@ def test_a_failure_in_the_first_batch_says_which_scenario_it_was():
     headline = failure_message(result).splitlines()[0]
     assert (
         headline
-        == "Guided campaign falsified the planner after 2 scenarios (the failure is scenario 1; its batch ran whole)."
+        == "Guided campaign falsified the planner after 2 scenarios (the failure is scenario 1; scenario 2, of the same"
+        " batch, ran as well)."
     )
