@@ -27,6 +27,7 @@ from .wording import (
     percent,
     plural,
     rate_text,
+    ratio_number,
     regression_label,
     regression_line,
     rerun_fallback,
@@ -85,7 +86,7 @@ def length_line(scenario: Data, settings: Data) -> str:
         bound = ratio * optimum
         parts.append(
             f"{'>' if length > bound else '<='} {ratio:g} x optimum {optimum:.4f} = {bound:.4f}"
-            f" ({length / optimum:.3f} x optimum)"
+            f" ({ratio_number(length / optimum, ratio)} x optimum)"
         )
     return f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
 
@@ -329,7 +330,11 @@ def failure_text(campaign: Data) -> str:
             + (f" by {entry['depth']:.3g}" if entry.get("depth") is not None else "")
             + ", "
             + (f"length {entry['length']:.4f}" if entry["length"] is not None else "no length")
-            + (f" ({entry['ratio']:.3f} x optimum)" if entry.get("ratio") is not None else "")
+            + (
+                f" ({ratio_number(entry['ratio'], settings['ratio'])} x optimum)"
+                if entry.get("ratio") is not None
+                else ""
+            )
             + f", {plural(len(entry['obstacles']), 'obstacle')}"
             + (" (waived)" if entry["waived"] else "")
             for entry in failures[:FAILURE_LINES]

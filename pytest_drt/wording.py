@@ -47,6 +47,15 @@ def number(value: float | None) -> str:
     return "inf" if value is None else f"{value:g}"
 
 
+def ratio_number(value: float, bound: float | None) -> str:
+    """A path's length / optimum to 3 decimals, or as many more (up to 6) as tell it from the
+    ``ratio`` bound it is judged by: ``1.0403`` against 1.04, not ``1.040``."""
+    decimals = 3
+    while bound is not None and value != bound and decimals < 6 and f"{value:.{decimals}f}" == f"{bound:.{decimals}f}":
+        decimals += 1
+    return f"{value:.{decimals}f}"
+
+
 def rate_text(failures: int, runs: int, noun: str) -> str:
     """``7 of 20 fresh seeds (35 %, 95 % CI 15-59 %)``: a count, its rate and the Clopper-Pearson interval."""
     from .stats import clopper_pearson  # scipy: only when a rate is worded

@@ -168,3 +168,11 @@ def test_a_scenario_of_one_trial_is_its_trial_s_verdict_as_the_aggregation_gives
         assert (record.failed, record.accepted) == (judge.counts(verdict), verdict.failed and not judge.counts(verdict))
         kinds.add(record.kind)
     assert kinds == {"collision", "budget", "no_path", "invalid", "bounds", "error", "timeout"}
+
+
+def test_a_ratio_is_written_with_the_decimals_that_tell_it_from_its_bound():
+    from pytest_drt.wording import ratio_number
+
+    assert ratio_number(1.040312, 1.04) == "1.0403" and ratio_number(1.0412, 1.04) == "1.041"
+    assert ratio_number(1.04000004, 1.04) == "1.040000" and ratio_number(1.04, 1.04) == "1.040"
+    assert ratio_number(1.0403, None) == "1.040"

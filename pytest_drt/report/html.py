@@ -27,6 +27,7 @@ from ..wording import (
     percent,
     plural,
     rate_text,
+    ratio_number,
     regression_label,
     regression_line,
     rerun_fallback,
@@ -380,7 +381,7 @@ def _failure_block(
         robot = campaign["settings"]["robot_radius"]
         best = f"{failure['optimum']:.4f} for a robot of radius {robot:g}"
         if failure.get("ratio") is not None:
-            best += f"; this path is {failure['ratio']:.3f} x it"
+            best += f"; this path is {ratio_number(failure['ratio'], campaign['settings'].get('ratio'))} x it"
         facts.append(("shortest path", escape(best)))
     rate = failure["rate"]
     if rate is not None and rate["runs"] > 1:
@@ -491,7 +492,7 @@ def _failures_table(campaign: dict[str, Any]) -> str:
     for entry in failures[:FAILURE_ROWS]:
         length = "-" if entry["length"] is None else f"{entry['length']:.1f}"
         if entry.get("ratio") is not None:
-            length += f" ({entry['ratio']:.3f} x)"
+            length += f" ({ratio_number(entry['ratio'], campaign['settings'].get('ratio'))} x)"
         rate = entry["rate"]
         detail = entry["detail"]
         detail = detail if len(detail) <= SHOWN_DETAIL else detail[:SHOWN_DETAIL] + " ..."

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..wording import longest_length, percent, plural, rate_text
+from ..wording import longest_length, percent, plural, rate_text, ratio_number
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -85,7 +85,7 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     judged = f"{longest} / {bound_text(drt[0]['settings'])}"
     ratios = [c["worst_ratio"] for c in drt if c["settings"].get("ratio") is not None and c["worst_ratio"] is not None]
     if ratios:  # a ratio bound: the worst ratio reached says more than a length
-        judged += f", worst {max(ratios):.3f} x"
+        judged += f", worst {ratio_number(max(ratios), drt[0]['settings'].get('ratio'))} x"
     return (test["nodeid"], count, judged, verdict, obstacles, f"{seconds:.2f}s")
 
 
