@@ -83,7 +83,14 @@ def collision_data(record: ScenarioRecord) -> dict[str, Any] | None:
         "cell": list(cell),
         "points": path[segment : segment + 2].tolist(),
         "colliding": verdict.colliding,
-        "deepest": None if deepest is None else {"segment": deepest[0], "cell": list(deepest[1]), "depth": deepest[2]},
+        "deepest": None
+        if deepest is None
+        else {
+            "segment": deepest[0],
+            "cell": list(deepest[1]),
+            "depth": deepest[2],
+            "points": path[deepest[0] : deepest[0] + 2].tolist(),
+        },
     }
 
 

@@ -24,6 +24,8 @@ DRT_COLOUR = "#1f5fbf"
 RANDOM_COLOUR = "#222222"
 BUDGET_COLOUR = "#c0392b"
 OFFENDING_COLOUR = "#d81b60"
+DEEPEST_COLOUR = "#f57c00"
+"""A collision's deepest segment, when it is not the first (which :data:`OFFENDING_COLOUR` marks)."""
 START_COLOUR = "#27ae60"
 OBSTACLE_FACE, OBSTACLE_EDGE = "#9aa5b1", "#4a5560"
 GRID_COLOUR = "#d5dae0"
@@ -292,9 +294,10 @@ def scenario_figure(
     """The paper's Fig. 2(c), readable against the regression line: the cell grid, each row and
     column labelled with its index (row 0 at the bottom, as in the matrix), circles, start, goal,
     the planner's path and a legend; a collision's segment and the circle it enters in a colour of
-    their own; a budget failure's length, budget and straight-line distance written on the map.
-    For a disc robot (``robot_radius`` > 0) each circle's reach, r + the robot's radius, is
-    dashed around it, and a collision's circle is drawn at that reach, the one the path entered."""
+    their own (the deepest colliding segment and its circle in another, when it is not the first);
+    a budget failure's length, budget and straight-line distance written on the map. For a disc
+    robot (``robot_radius`` > 0) each circle's reach, r + the robot's radius, is dashed around it,
+    and a collision's circle is drawn at that reach, the one the path entered."""
     from matplotlib.collections import EllipseCollection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Rectangle
@@ -404,6 +407,22 @@ def scenario_figure(
         entered = radius + robot_radius  # the reach the segment came inside
         axes.add_patch(Circle(centre, entered, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=3.0, zorder=5))
         handles.append(hit)
+        deepest = collision.get("deepest")
+        if deepest is not None and deepest["segment"] != collision["segment"]:  # the text names it too
+            (a, b), (i, j) = deepest["points"], deepest["cell"]
+            (deep,) = axes.plot(
+                [a[0], b[0]],
+                [a[1], b[1]],
+                "-",
+                color=DEEPEST_COLOUR,
+                linewidth=4.8,
+                solid_capstyle="round",
+                zorder=5,
+                label=f"segment {deepest['segment']}: deepest, by {deepest['depth']:.3g}, cell ({i}, {j})",
+            )
+            centre = (xmin + (j + 0.5) * width / cols, ymin + (i + 0.5) * height / rows)
+            axes.add_patch(Circle(centre, entered, fill=False, edgecolor=DEEPEST_COLOUR, linewidth=3.0, zorder=5))
+            handles.append(deep)
     length = scenario["length"]
     if scenario["kind"] == "budget" and length is not None and budget is not None:
         straight = geometry["straight_line"]

@@ -201,7 +201,12 @@ def test_a_collision_names_its_segment_and_cell_and_the_map_draws_them():
         "cell": [4, 0],
         "points": [[0.0, 50.0], [100.0, 50.0]],
         "colliding": 1,  # the one segment, through the centre of (4, 0) and of every obstacle of row 4
-        "deepest": {"segment": 0, "cell": [4, 0], "depth": pytest.approx(result.settings.region[2] / 9 / 2 * 0.9)},
+        "deepest": {
+            "segment": 0,
+            "cell": [4, 0],
+            "depth": pytest.approx(result.settings.region[2] / 9 / 2 * 0.9),
+            "points": [[0.0, 50.0], [100.0, 50.0]],
+        },
     }
     assert campaign_data(falsify(below, 250, iterations=1))["longest"]["collision"] is None
     axes = plots.scenario_figure(failure, geometry_of(result), 130.0).axes[0]
@@ -229,6 +234,24 @@ def test_a_collision_message_counts_the_colliding_segments_and_names_the_deepest
     )
     _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
     assert f"{count} of the path&#x27;s 9 segments enter a circle; the deepest, segment {deepest[0]}" in page
+
+
+def test_the_map_draws_the_deepest_colliding_segment_beside_the_first():
+    def graze_then_cross(scenario):  # grazes the circle of (4, 1) by 0.1, then runs into (4, 4)'s centre
+        return [scenario.start, (10.0, 45.1), (20.0, 45.1), (50.0, 50.0), (50.0, 100.0), (100.0, 100.0), scenario.goal]
+
+    from pytest_drt import Example
+
+    found = [Example(((4, 1), (4, 4)), 1, "drt_example")]
+    result = falsify(graze_then_cross, 1000, iterations=1, confirm=0, shrink=False, examples=found)
+    collision = campaign_data(result)["failure"]["collision"]
+    assert collision["segment"] == 1 and collision["deepest"]["segment"] == 2
+    assert collision["deepest"]["points"] == [[20.0, 45.1], [50.0, 50.0]]
+    axes = plots.scenario_figure(campaign_data(result)["failure"], geometry_of(result), 1000.0).axes[0]
+    deep = [line for line in axes.lines if line.get_color() == plots.DEEPEST_COLOUR]
+    assert [line.get_xydata().tolist() for line in deep] == [[[20.0, 45.1], [50.0, 50.0]]]
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "segment 1: enters cell (4, 1)" in labels and "segment 2: deepest, by 5, cell (4, 4)" in labels
 
 
 def test_a_map_shows_the_region_whatever_the_path():
