@@ -212,7 +212,7 @@ def confirmation_lines(confirmation: Data) -> list[str]:
     if confirmation["deterministic"]:
         line += "; " + deterministic_text(confirmation)
     lines = [line]
-    if not confirmation["reproduced"]:
+    if not confirmation["reproduced"] or confirmation["own_path_moved"]:
         lines.append(not_reproduced(confirmation))
     return lines
 

@@ -225,6 +225,10 @@ class Confirmation:
     depend on its seed, and ``seeds`` holds the fresh seeds actually run. Never without the own
     seed (a saved failure's replay counts as it)."""
 
+    own_path_moved: bool = False
+    """True when the own seed, planned once more, failed the same way on another path: the planner
+    draws from randomness the trial seed does not fix (a regression line may replay another path)."""
+
     @property
     def runs(self) -> int:
         return len(self.seeds)
@@ -263,6 +267,7 @@ class Confirmation:
             "own": self.own,
             "own_seed": self.own_seed,
             "reproduced": self.reproduced,
+            "own_path_moved": self.own_path_moved,
             "flaky": self.flaky,
             "deterministic": self.deterministic,
             "seconds": self.seconds,

@@ -175,6 +175,8 @@ class Reproducer:
                 ]
         kinds = tuple(record.kind for record in records)
         head = 1 if recheck else 0  # the own seed's record leads
+        replanned = records[0] if recheck and planned is None and records else None  # the own seed, planned anew
+        moved = replanned is not None and replanned.kind == kind and not _same_path(replanned.path, layout.path)
         return Confirmation(
             kind,
             tuple(seeds[: len(kinds) - head]),
@@ -183,6 +185,7 @@ class Reproducer:
             sum(record.seconds for record in records[len(known) :]),
             layout.lead_seed if recheck else None,
             deterministic,
+            own_path_moved=moved,
         )
 
     def so_far(self) -> list[Reproduction]:
@@ -201,15 +204,12 @@ def _same_answers(records: Sequence[TrialRecord]) -> bool:
     """Whether the trials all gave the same verdict kind and the same path (no path in all of them
     counts as the same)."""
     first = records[0]
-    return all(
-        record.kind == first.kind
-        and (
-            record.path is None
-            if first.path is None
-            else record.path is not None and bool(np.array_equal(record.path, first.path))
-        )
-        for record in records[1:]
-    )
+    return all(record.kind == first.kind and _same_path(record.path, first.path) for record in records[1:])
+
+
+def _same_path(path: np.ndarray | None, other: np.ndarray | None) -> bool:
+    """The same points to the bit, or no path in both."""
+    return other is None if path is None else other is not None and bool(np.array_equal(path, other))
 
 
 def _badness(record: ScenarioRecord) -> tuple[float, float, int]:

@@ -220,6 +220,8 @@ def confirmation_brief(reproduction: Mapping[str, Any]) -> list[str]:
             parts.append(deterministic_text(confirmation))
         if not confirmation["reproduced"]:
             parts.append(f"did not fail again with its own seed (gave {confirmation['own']}): not reproducible")
+        elif confirmation["own_path_moved"]:
+            parts.append("failed again with its own seed on another path: the seed does not fix the planner")
     if reproduction["waived"]:
         parts.append("waived: below min_fail_rate")
     return parts
@@ -249,12 +251,16 @@ def deterministic_text(confirmation: Mapping[str, Any]) -> str:
 
 
 def not_reproduced(confirmation: Mapping[str, Any]) -> str:
-    """The warning for a layout that did not fail again with the seed it failed with."""
+    """The warning for a layout that did not fail again with the seed it failed with, or failed
+    again on another path."""
+    if confirmation["own"] == confirmation["kind"]:
+        gave, lost = f"{confirmation['kind']} again, on another path", "may replay another path"
+    else:
+        gave, lost = f"{confirmation['own']}, not {confirmation['kind']}", "may not reproduce the failure"
     return (
-        f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave "
-        f"{confirmation['own']}, not {confirmation['kind']}: the planner draws from randomness its trial seed does "
-        "not fix (an unseeded generator such as np.random.default_rng(), the clock, threads), so the "
-        "regression line may not reproduce the failure"
+        f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave {gave}: the"
+        " planner draws from randomness its trial seed does not fix (an unseeded generator such as"
+        f" np.random.default_rng(), the clock, threads), so the regression line {lost}"
     )
 
 

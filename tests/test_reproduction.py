@@ -214,6 +214,24 @@ def test_a_planner_that_does_not_repeat_itself_for_a_seed_is_named():
     assert "the planner draws from randomness its trial seed does not fix" in message and "flaky" not in message
 
 
+def test_a_planner_whose_path_moves_for_the_same_seed_is_named():
+    unseeded = random.Random(0)  # a generator the trial seed does not fix
+
+    def drifting(scenario):  # over the budget past (4, 4), on a path that moves every call
+        if scenario.matrix[4, 4]:
+            return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 99.0 - unseeded.random()), (100.0, 50.0)]
+        return below(scenario)
+
+    result = falsify(drifting, budget=250, seed=1)
+    confirmation = result.reproduction.confirmation
+    assert confirmation.reproduced and confirmation.own_path_moved and not confirmation.deterministic
+    message = failure_message(result)
+    assert "the layout gave budget again, on another path: the planner draws from randomness its trial seed" in message
+    assert message.splitlines()[-1].startswith("regression") and "may replay another path" in message
+    steady = falsify(lambda s: LONG if s.matrix[4, 4] else below(s), budget=250, seed=1)
+    assert not steady.reproduction.confirmation.own_path_moved and "another path" not in failure_message(steady)
+
+
 def lucky_for_the_rare_cell(seed):
     return random.Random(seed).random() < 0.05
 
