@@ -152,7 +152,8 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     obstacles = len(minimal["obstacles"])
     if minimal["inherited"]:
         how = "saved 1-minimal and failing the same way again with its seed: not shrunk again"
-        return [f"minimal: {plural(obstacles, 'obstacle')} ({how})"]
+        note = [f"note: {minimal['end_cell_note']}"] if minimal["end_cell_note"] else []
+        return [f"minimal: {plural(obstacles, 'obstacle')} ({how})", *note]
     counts = f"{minimal['original_obstacles']} -> {plural(obstacles, 'obstacle')}"
     calls = plural(minimal["calls"], "planner call")
     seeds = settings["shrink_seeds"]
@@ -252,6 +253,10 @@ def headline(campaign: Data) -> str:
         saved, kind = failure["saved_kind"], failure["kind"]
         another = f" (saved as {saved}, it fails now as {kind})" if saved is not None and saved != kind else ""
         replayed = f"A {origin_name(failure['origin'])} layout still breaks the planner{another}"
+        failing = [entry for entry in campaign["failures"] if entry["origin"] != "search" and not entry["waived"]]
+        if len(failing) > 1:  # with explore every replayed layout runs
+            names = ", ".join(sorted({origin_name(entry["origin"]) for entry in failing}))
+            replayed = f"{len(failing)} replayed layouts ({names}) still break the planner"
         if not campaign["scenarios"]:
             return f"{replayed}; the search did not run."
         return f"{replayed}; with explore the search ran as well: {searched(campaign)}"

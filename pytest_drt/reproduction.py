@@ -137,7 +137,17 @@ class Reproducer:
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
-        self.reproductions.append(reproduction)
+        """Keep ``reproduction``, unless one kept already replays the same failure (the same kind,
+        cells and seed: an explore search's worst shrunk to a replayed saved failure's layout)."""
+        layout = reproduction.layout
+        if reproduction.waived or not any(
+            not kept.waived
+            and kept.kind == reproduction.kind
+            and kept.layout.cells == layout.cells
+            and kept.layout.seed == layout.seed
+            for kept in self.reproductions
+        ):
+            self.reproductions.append(reproduction)
         self._pending = None
         return reproduction
 

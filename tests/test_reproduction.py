@@ -380,7 +380,7 @@ def test_explore_replays_every_example_and_searches_too():
     by_kind = Counter(record.kind for record in searched)  # the search's own, the replays counted apart
     counts = ", ".join(f"{n} {kind} failure" + "s" * (n > 1) for kind, n in sorted(by_kind.items()))
     headline = failure_message(result).splitlines()[0]
-    assert headline.startswith("A drt_example layout still breaks the planner; with explore the search ran as well: ")
+    assert headline.startswith("2 replayed layouts (drt_example) still break the planner; with explore the search ran")
     assert f"ran as well: {len(searched)} of its 30 scenarios failed ({counts}); each failing replayed" in headline
     lone = falsify(
         lambda s: None if s.cells == ((4, 4),) else below(s), budget=300, iterations=10, examples=examples, explore=True
@@ -391,3 +391,17 @@ def test_explore_replays_every_example_and_searches_too():
         .splitlines()[0]
         .endswith("with explore the search ran as well: it found no failure in 10 scenarios.")
     )
+
+
+def test_explore_does_not_show_a_search_failure_twice_when_it_shrinks_to_a_replayed_one():
+    def planner(scenario):
+        return None if scenario.matrix[4, 0] else below(scenario)
+
+    first = falsify(planner, budget=1000, iterations=20, seed=3, explore=True, confirm=3)
+    saved = [
+        Example(r.layout.cells, r.layout.seed, "database", minimal_for=(r.kind, 1, 1)) for r in first.reproductions
+    ]
+    second = falsify(planner, budget=1000, iterations=20, seed=3, explore=True, confirm=3, examples=saved)
+    assert [r.layout.cells for r in first.reproductions] == [((4, 0),)]
+    assert [(r.failure.origin, r.layout.cells) for r in second.reproductions] == [("database", ((4, 0),))]
+    assert "--- 1 of" not in failure_message(second)  # one failure, one block

@@ -169,6 +169,15 @@ def test_an_error_shrunk_to_an_obstacle_in_the_starts_cell_gets_the_note_too():
     assert campaign_data(result)["minimal"]["end_cell_note"].startswith("an obstacle lies in the start's own cell")
 
 
+def test_a_saved_1_minimal_no_path_replayed_keeps_its_end_cell_note():
+    saved = Example(((4, 0),), 11, "database", minimal_for=("no_path", 1, 1))
+    result = falsify(lambda s: None if s.matrix[4, 0] else below(s), budget=1000, examples=[saved])
+    assert result.minimal.inherited and result.failure.origin == "database"
+    message = failure_message(result)
+    assert "minimal: 1 obstacle (saved 1-minimal and failing the same way again" in message
+    assert "note: an obstacle lies in the start's own cell (4, 0)" in message
+
+
 def test_no_end_cell_note_when_the_layout_passed_on_some_seed():
     def unlucky(scenario):  # gives up in the goal's cell on some seeds only: not a blocked grid cell
         return None if scenario.matrix[4, 8] and scenario.seed % 3 else below(scenario)
