@@ -20,6 +20,7 @@ import abc
 import contextlib
 import hashlib
 import json
+import math
 import os
 import reprlib
 import stat
@@ -54,6 +55,9 @@ class SavedFailure:
     one_minimal: bool = False
     shrink_seeds: int = 1
     needed: int = 1
+    length: float | None = None
+    """The failing answer's path length (None without one): a replay on another path says the
+    planner draws from randomness its seed does not fix."""
 
     def to_dict(self) -> dict[str, Any]:
         obstacles = [list(cell) for cell in self.obstacles]
@@ -65,11 +69,12 @@ class SavedFailure:
             "one_minimal": self.one_minimal,
             "shrink_seeds": self.shrink_seeds,
             "needed": self.needed,
+            "length": self.length,
         }
 
     def example(self) -> Example:
         minimal_for = (self.kind, self.shrink_seeds, self.needed) if self.one_minimal else None
-        return Example(self.obstacles, self.seed, "database", minimal_for, self.kind)
+        return Example(self.obstacles, self.seed, "database", minimal_for, self.kind, self.length)
 
 
 class DatabaseProblem(Exception):
@@ -286,11 +291,16 @@ def _parse(entry: Any, path: Path) -> SavedFailure:
     seeded = isinstance(seed, int) and not isinstance(seed, bool) and seed >= 0
     one_minimal, shrink_seeds, needed = (entry.get(key, default) for key, default in NEW_IN_2.items())
     counts = _whole(shrink_seeds) and _whole(needed) and 1 <= int(needed) <= int(shrink_seeds)
-    if not (pairs and sized and seeded and kind in FAILING_KINDS and isinstance(one_minimal, bool) and counts):
+    length = entry.get("length")  # written since 0.1.0's trials' re-check; older entries have none
+    measured = length is None or (type(length) in (int, float) and math.isfinite(length) and length >= 0)
+    if not (
+        pairs and sized and seeded and kind in FAILING_KINDS and isinstance(one_minimal, bool) and counts and measured
+    ):
         raise problem
     assert isinstance(obstacles, list) and isinstance(grid, list) and isinstance(seed, int)
     cells = tuple((cell[0], cell[1]) for cell in obstacles)
-    return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed)
+    shown = None if length is None else float(length)
+    return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed, shown)
 
 
 NEW_IN_2 = {
@@ -312,6 +322,7 @@ def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
         one_minimal,
         settings.shrink_seeds,
         settings.shrink_needed,
+        layout.length,
     )
 
 

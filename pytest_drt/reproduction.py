@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -134,6 +135,9 @@ class Reproducer:
             self.tick("confirm")
             planned = layout.trials[layout.lead] if inherited else None  # its replay, just now
             confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned)
+            saved = example.saved_length if inherited and example is not None else None
+            if saved is not None and planned is not None and planned.length != saved:  # the same seed, another path
+                confirmation = dataclasses.replace(confirmation, own_path_moved=True)
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:

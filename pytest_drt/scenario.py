@@ -62,6 +62,8 @@ class Example(NamedTuple):
     if it fails with that kind again, it is confirmed without being shrunk again."""
     saved_kind: str | None = None
     """The verdict kind a saved failure had when it was saved (None for other origins)."""
+    saved_length: float | None = None
+    """A saved failure's path length when it was saved (None without one, or for other origins)."""
 
 
 class Circle(NamedTuple):

@@ -21,6 +21,7 @@ from pytest_drt.database import (
     SavedFailure,
     newest,
     replayed,
+    saved_from,
     updated,
 )
 from pytest_drt.plugin.saved import DrtDatabaseWarning, SavedFailures
@@ -50,6 +51,7 @@ def test_save_and_load(tmp_path):
                 "one_minimal": True,
                 "shrink_seeds": 1,
                 "needed": 1,
+                "length": None,  # no_path: no length
             }
         ],
     }
@@ -101,6 +103,8 @@ def test_version_1_files_are_read_as_not_known_to_be_1_minimal(tmp_path):
         (saved_file([{"obstacles": [[1, 1]], "seed": -1, "kind": "budget", "grid": [9, 9]}]), "malformed"),
         (saved_file([{"obstacles": [[1, 1]], "seed": 1, "kind": "budget", "grid": [0, 9]}]), "malformed"),
         (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "one_minimal": 1}]), "malformed"),
+        (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "length": "130"}]), "malformed"),
+        (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "length": -1.0}]), "malformed"),
         (saved_file([{"obstacles": [], "seed": 1, "kind": "budget", "grid": [9, 9], "needed": 2}]), "malformed"),
     ],
 )
@@ -608,3 +612,26 @@ def test_no_db_wins_over_the_ini_database_settings(pytester):
     result = pytester.runpytest("--drt-no-db")
     result.assert_outcomes(failed=1)
     assert "failure database" not in result.stdout.str() and not (pytester.path / "shared").exists()
+
+
+def test_a_saved_failure_replayed_on_another_path_warns_that_the_seed_does_not_fix_the_planner():
+    import random
+
+    from pytest_drt import Example, failure_message, falsify
+
+    unseeded = random.Random(0)
+
+    def drifting(scenario):  # over the budget past (4, 4), on a path that moves every call
+        if scenario.matrix[4, 4]:
+            return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 99.0 - unseeded.random()), (100.0, 50.0)]
+        return [(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 50.0)]
+
+    first = falsify(drifting, budget=250, seed=1)
+    saved = saved_from(first.reproduction, first.settings)
+    assert saved.length == first.reproduction.layout.length and saved.one_minimal
+    again = falsify(drifting, budget=250, seed=1, examples=[saved.example()])
+    confirmation = again.reproduction.confirmation
+    assert again.minimal.inherited and confirmation.own == "budget" and confirmation.own_path_moved
+    assert "the layout gave budget again, on another path" in failure_message(again)
+    steady = Example(saved.obstacles, saved.seed, "database", saved.example().minimal_for, "budget", None)
+    assert not falsify(drifting, budget=250, seed=1, examples=[steady]).reproduction.confirmation.own_path_moved
