@@ -158,8 +158,9 @@ def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any
             reach = f" (its circle grown by the robot's radius {robot:g})" if robot else ""
             return (
                 f"an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"
-                f" planner plans on a grid, the fine cell holding the {name} is blocked unless resolution + inflate"
-                f" < b = {workspace.margin:.3g} (docs: planners.md, A grid planner)"
+                f" planner plans on a grid, the fine cell holding the {name} is blocked when resolution + inflate"
+                f" >= b = {workspace.margin:.3g}; on a finer grid it is free and the cause lies elsewhere (docs:"
+                " planners.md, A grid planner)"
             )
     return None
 
@@ -260,7 +261,8 @@ def not_reproduced(confirmation: Mapping[str, Any]) -> str:
     return (
         f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave {gave}: the"
         " planner draws from randomness its trial seed does not fix (an unseeded generator such as"
-        f" np.random.default_rng(), the clock, threads), so the regression line {lost}"
+        f" np.random.default_rng(), the clock, threads), so the regression line {lost} and the minimal layout"
+        " may not be minimal for it"
     )
 
 

@@ -227,7 +227,8 @@ def test_a_planner_whose_path_moves_for_the_same_seed_is_named():
     assert confirmation.reproduced and confirmation.own_path_moved and not confirmation.deterministic
     message = failure_message(result)
     assert "the layout gave budget again, on another path: the planner draws from randomness its trial seed" in message
-    assert message.splitlines()[-1].startswith("regression") and "may replay another path" in message
+    assert message.splitlines()[-1].startswith("regression")
+    assert "may replay another path and the minimal layout may not be minimal for it" in message
     steady = falsify(lambda s: LONG if s.matrix[4, 4] else below(s), budget=250, seed=1)
     assert not steady.reproduction.confirmation.own_path_moved and "another path" not in failure_message(steady)
 

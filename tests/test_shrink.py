@@ -147,7 +147,8 @@ def test_a_no_path_shrunk_to_an_obstacle_in_the_goals_cell_points_to_the_grid_ru
     assert result.failure.kind == "no_path" and result.minimal.record.cells == ((4, 8),)
     room = 100 / 9 / 2 - (100 / 9 / 2 - 100 / 9 / 20)  # the goal on the cell's border: b from the circle
     note = f"note: an obstacle lies in the goal's own cell (4, 8), {room:.3g} from the goal: if the planner plans"
-    assert note + " on a grid, the fine cell holding the goal is blocked unless" in failure_message(result)
+    blocked = " on a grid, the fine cell holding the goal is blocked when resolution + inflate >= b = 0.556; on a finer"
+    assert note + blocked + " grid it is free and the cause lies elsewhere" in failure_message(result)
     data = campaign_data(result)
     assert data["minimal"]["end_cell_note"].startswith(note.removeprefix("note: "))  # the JSON, without the label
     assert data["reproductions"][0]["minimal"]["end_cell_note"] == data["minimal"]["end_cell_note"]
