@@ -168,6 +168,10 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
             time=_infinite(settings["shrink_time"]),
             max_time=_infinite(settings["max_time"]),
         )
+        limit = settings["shrink_time"]
+        overran = limit is not None and minimal["calls"] and minimal["seconds"] > limit * OVERRUN
+        if minimal["bound"] == "shrink_time" and overran:
+            stop += f" ({minimal['seconds']:.3g}s: a planner call under way when it passed ran to its end)"
         how = f"{stop} after {calls}: the smallest failing layout so far, maybe not 1-minimal"
     rows, cols = settings["grid"]
     lines = [f"minimal: {counts} ({how})"]
@@ -245,6 +249,11 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
 def campaign_name(strategy: str) -> str:
     """``DRT campaign``, ``Cross-entropy campaign``, ...: after the strategy's title."""
     return f"{strategy_label(strategy)} campaign"
+
+
+OVERRUN = 1.1
+"""Shrinking that took more than this times ``shrink_time`` says how long it took: the bound is
+checked between planner calls, and a slow planner's last call runs on."""
 
 
 def headline(campaign: Data) -> str:

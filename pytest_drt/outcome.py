@@ -178,6 +178,7 @@ def minimal_data(
         **data,
         "original_obstacles": minimal.original_obstacles,
         "calls": minimal.calls,
+        "seconds": minimal.seconds,
         "bound": minimal.bound,
         "one_minimal": minimal.one_minimal,
         "inherited": minimal.inherited,

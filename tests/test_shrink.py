@@ -1,4 +1,5 @@
 import json
+import time
 import traceback
 
 import numpy as np
@@ -121,6 +122,19 @@ def test_shrink_off():
     cells = ", ".join(f"({i}, {j})" for i, j in zip(*np.nonzero(result.failure.matrix)))
     line = f"@pytest.mark.drt_example(obstacles=[{cells}], seed={result.failure.seed})"
     assert f"regression (paste above the test; shrinking is off): {line}" in failure_message(result)
+
+
+def test_shrinking_past_shrink_time_says_how_long_it_took():
+    def slow(scenario):  # every call 0.05 s: the call under way when shrink_time passes runs on
+        time.sleep(0.05)
+        return None if pair(scenario.matrix) else below(scenario)
+
+    result = falsify(slow, budget=1000, iterations=500, seed=4, shrink_time=0.01, confirm=0)
+    minimal = result.minimal
+    assert minimal.bound == "shrink_time" and minimal.calls >= 1 and minimal.seconds >= 0.05
+    took = f"shrinking stopped at shrink_time=0.01s ({minimal.seconds:.3g}s: a planner call under way when it passed"
+    assert took in failure_message(result) and campaign_data(result)["minimal"]["seconds"] == minimal.seconds
+    assert "s: a planner call under way" not in failure_message(falsify(Recording(pair), budget=1000, seed=4))
 
 
 def test_the_message_shows_both_maps_counts_calls_verdict_and_regression_line():
