@@ -539,7 +539,9 @@ class Settings:
         "the chance that guided plans its best layout again with a fresh seed instead of changing it",
         strategy_parameter=True,
     )
-    explore: bool = setting(Flag(), False, "run every iteration instead of stopping at the first failure")
+    explore: bool = setting(
+        Flag(), False, "run every replayed layout and every iteration instead of stopping at the first failure"
+    )
     fail_on: tuple[str, ...] = setting(
         Kinds(),
         FAILING_KINDS,
