@@ -322,7 +322,7 @@ def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
         one_minimal,
         settings.shrink_seeds,
         settings.shrink_needed,
-        layout.length,
+        layout.length if layout.length is not None and math.isfinite(layout.length) else None,  # JSON: finite
     )
 
 
