@@ -299,8 +299,8 @@ def _parse(entry: Any, path: Path) -> SavedFailure:
         raise problem
     assert isinstance(obstacles, list) and isinstance(grid, list) and isinstance(seed, int)
     cells = tuple((cell[0], cell[1]) for cell in obstacles)
-    shown = None if length is None else float(length)
-    return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed, shown)
+    saved_length = None if length is None else float(length)
+    return SavedFailure(cells, seed, str(kind), (grid[0], grid[1]), one_minimal, shrink_seeds, needed, saved_length)
 
 
 NEW_IN_2 = {

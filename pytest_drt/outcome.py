@@ -295,13 +295,22 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
     worst = result.worst
     first_failure = result.first_failure
     waived = result.waived_ids
-    shown = [failure, reported.minimal.record if reported is not None and reported.minimal is not None else None]
+    shown = [failure]  # the reported minimal is among the reproductions
     for reproduction in result.reproductions:
         shown += [reproduction.failure, reproduction.minimal.record if reproduction.minimal is not None else None]
     for record in shown:
         if record is not None:
             with_optimum(scenario(record), record, workspace)
     plain = {key: finite(v) if isinstance(v, float) else v for key, v in settings.to_dict().items()}
+    reproductions = [reproduction_data(reproduction, plain, scenario) for reproduction in result.reproductions]
+    minimal = next(  # the reported reproduction's, the same dict
+        (
+            data["minimal"]
+            for reproduction, data in zip(result.reproductions, reproductions)
+            if reproduction is reported
+        ),
+        None,
+    )
     return {
         "label": settings.strategy,
         "role": role,
@@ -337,8 +346,8 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         "worst": None if worst is None else scenario(worst),
         "failure": None if failure is None else scenario(failure),
         "first_failure": None if first_failure is None else scenario(first_failure),
-        "minimal": None if reported is None or reported.minimal is None else minimal_data(reported, plain, scenario),
+        "minimal": minimal,
         "failures": [failure_entry(record, id(record) in waived) for record in result.failures],
-        "reproductions": [reproduction_data(reproduction, plain, scenario) for reproduction in result.reproductions],
+        "reproductions": reproductions,
         "profiles": profile_snapshots(result),
     }

@@ -4,7 +4,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -134,10 +133,8 @@ class Reproducer:
         if settings.confirm and not self.control.out_of_time():
             self.tick("confirm")
             planned = layout.trials[layout.lead] if inherited else None  # its replay, just now
-            confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned)
             saved = example.saved_length if inherited and example is not None else None
-            if saved is not None and planned is not None and planned.length != saved:  # the same seed, another path
-                confirmation = dataclasses.replace(confirmation, own_path_moved=True)
+            confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned, saved_length=saved)
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
@@ -156,12 +153,19 @@ class Reproducer:
         return reproduction
 
     def confirm(
-        self, layout: ScenarioRecord, kind: str, *, recheck: bool, planned: TrialRecord | None = None
+        self,
+        layout: ScenarioRecord,
+        kind: str,
+        *,
+        recheck: bool,
+        planned: TrialRecord | None = None,
+        saved_length: float | None = None,
     ) -> Confirmation:
         """Replay ``layout`` with ``confirm`` fresh seeds; with ``recheck``, with its lead trial's seed
         once more (a planner that is deterministic for a seed gives the same verdict), or, given
         ``planned`` (that seed's trial, just planned: a saved failure's replay), with that answer
-        instead of a new call. With ``recheck`` the first batch is the own seed and 3 fresh ones
+        instead of a new call (``saved_length``: the path length that seed gave when the failure was
+        saved, to compare ``planned`` with). With ``recheck`` the first batch is the own seed and 3 fresh ones
         (:data:`PROBE`): when they all gave the same path and verdict and the own seed failed as
         ``kind`` again, the planner does not depend on its seed and confirmation stops there
         (``deterministic``). The other seeds go to the runner in batches of
@@ -189,8 +193,13 @@ class Reproducer:
                 ]
         kinds = tuple(record.kind for record in records)
         head = 1 if recheck else 0  # the own seed's record leads
-        replanned = records[0] if recheck and planned is None and records else None  # the own seed, planned anew
-        moved = replanned is not None and replanned.kind == kind and not _same_path(replanned.path, layout.path)
+        again = records[0] if recheck and records else None  # the own seed's answer, this time
+        if again is None or again.kind != kind:
+            moved = False
+        elif planned is None:  # planned anew: against the path it failed with
+            moved = not _same_path(again.path, layout.path)
+        else:  # a saved failure's replay: against the length it was saved with (no path is saved)
+            moved = saved_length is not None and again.length != saved_length
         return Confirmation(
             kind,
             tuple(seeds[: len(kinds) - head]),

@@ -300,7 +300,7 @@ def scenario_figure(
     and a collision's circle is drawn at that reach, the one the path entered."""
     from matplotlib.collections import EllipseCollection
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Circle, Rectangle
+    from matplotlib.patches import Rectangle
 
     xmin, ymin, xmax, ymax = geometry["region"]
     rows, cols = geometry["grid"]
@@ -392,37 +392,19 @@ def scenario_figure(
     handles += endpoints(axes, geometry, size=1.5)
     collision = scenario.get("collision")
     if collision is not None:
-        (a, b), (i, j) = collision["points"], collision["cell"]
-        (hit,) = axes.plot(
-            [a[0], b[0]],
-            [a[1], b[1]],
-            "-",
-            color=OFFENDING_COLOUR,
-            linewidth=4.8,
-            solid_capstyle="round",
-            zorder=5,
-            label=f"segment {collision['segment']}: enters cell ({i}, {j})",
+        reach = radius + robot_radius  # the reach the segment came inside
+        (i, j) = collision["cell"]
+        label = f"segment {collision['segment']}: enters cell ({i}, {j})"
+        handles.append(
+            _mark_segment(axes, geometry, collision["points"], collision["cell"], reach, OFFENDING_COLOUR, label)
         )
-        centre = (xmin + (j + 0.5) * width / cols, ymin + (i + 0.5) * height / rows)
-        entered = radius + robot_radius  # the reach the segment came inside
-        axes.add_patch(Circle(centre, entered, fill=False, edgecolor=OFFENDING_COLOUR, linewidth=3.0, zorder=5))
-        handles.append(hit)
         deepest = collision.get("deepest")
         if deepest is not None and deepest["segment"] != collision["segment"]:  # the text names it too
-            (a, b), (i, j) = deepest["points"], deepest["cell"]
-            (deep,) = axes.plot(
-                [a[0], b[0]],
-                [a[1], b[1]],
-                "-",
-                color=DEEPEST_COLOUR,
-                linewidth=4.8,
-                solid_capstyle="round",
-                zorder=5,
-                label=f"segment {deepest['segment']}: deepest, by {deepest['depth']:.3g}, cell ({i}, {j})",
+            (i, j) = deepest["cell"]
+            label = f"segment {deepest['segment']}: deepest, by {deepest['depth']:.3g}, cell ({i}, {j})"
+            handles.append(
+                _mark_segment(axes, geometry, deepest["points"], deepest["cell"], reach, DEEPEST_COLOUR, label)
             )
-            centre = (xmin + (j + 0.5) * width / cols, ymin + (i + 0.5) * height / rows)
-            axes.add_patch(Circle(centre, entered, fill=False, edgecolor=DEEPEST_COLOUR, linewidth=3.0, zorder=5))
-            handles.append(deep)
     length = scenario["length"]
     if scenario["kind"] == "budget" and length is not None and budget is not None:
         straight = geometry["straight_line"]
@@ -455,6 +437,24 @@ def scenario_figure(
         columnspacing=1.4,
     )
     return figure
+
+
+def _mark_segment(
+    axes: Any, geometry: dict[str, Any], points: Any, cell: Any, reach: float, colour: str, label: str
+) -> Any:
+    """A colliding segment drawn thick in ``colour``, and the circle it enters at ``reach`` (r plus
+    the robot's radius) around the centre of ``cell``; returns the segment's line for the legend."""
+    from matplotlib.patches import Circle
+
+    xmin, ymin, xmax, ymax = geometry["region"]
+    rows, cols = geometry["grid"]
+    (a, b), (i, j) = points, cell
+    (line,) = axes.plot(
+        [a[0], b[0]], [a[1], b[1]], "-", color=colour, linewidth=4.8, solid_capstyle="round", zorder=5, label=label
+    )
+    centre = (xmin + (j + 0.5) * (xmax - xmin) / cols, ymin + (i + 0.5) * (ymax - ymin) / rows)
+    axes.add_patch(Circle(centre, reach, fill=False, edgecolor=colour, linewidth=3.0, zorder=5))
+    return line
 
 
 def profile_plot(snapshots: list[dict[str, Any]], scenarios: int, geometry: dict[str, Any] | None = None) -> str:
