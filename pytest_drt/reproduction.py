@@ -74,6 +74,7 @@ class Reproducer:
         """Reproduce the worst failure of each failing kind, in the oracle's order; when
         ``min_fail_rate`` waives it, the next worst of that kind, until one is not waived (as a
         campaign without ``explore`` goes on searching). A layout already waived is not screened
+        again, and one a reproduction kept already stands for (:meth:`_found_again`) is not shrunk
         again. Each kind may spend an equal share of what is left of ``shrink_calls``."""
         failing: dict[str, list[ScenarioRecord]] = {}
         for record in sorted((record for record in history if record.failed), key=_badness):
@@ -83,6 +84,8 @@ class Reproducer:
             share = (self.settings.shrink_calls - self.shrink_spent) // (len(kinds) - done)
             waived: set[bytes] = set()
             for record in failing[kind]:
+                if self._found_again(record):
+                    break  # a replayed failure, reproduced already: shrinking it again would end there
                 layout = record.matrix.tobytes()
                 if layout in waived:
                     continue
@@ -136,6 +139,19 @@ class Reproducer:
             saved = example.saved_length if inherited and example is not None else None
             confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned, saved_length=saved)
         return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
+
+    def _found_again(self, failure: ScenarioRecord) -> bool:
+        """Whether a reproduction kept already stands for ``failure``: not waived, of the same kind
+        and seed, its layout within ``failure``'s (an explore search's scenario that a replayed saved
+        failure was shrunk from, met again: the same campaign seed draws it again)."""
+        cells = set(failure.cells)
+        return any(
+            not kept.waived
+            and kept.kind == failure.kind
+            and kept.layout.seed == failure.seed
+            and cells.issuperset(kept.layout.cells)
+            for kept in self.reproductions
+        )
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
         """Keep ``reproduction``, unless one kept already replays the same failure (the same kind,

@@ -395,14 +395,26 @@ def test_explore_replays_every_example_and_searches_too():
 
 
 def test_explore_does_not_show_a_search_failure_twice_when_it_shrinks_to_a_replayed_one():
+    calls = Counter()
+
     def planner(scenario):
+        calls[scenario.cells] += 1
         return None if scenario.matrix[4, 0] else below(scenario)
 
     first = falsify(planner, budget=1000, iterations=20, seed=3, explore=True, confirm=3)
     saved = [
         Example(r.layout.cells, r.layout.seed, "database", minimal_for=(r.kind, 1, 1)) for r in first.reproductions
     ]
+    (found,) = first.reproductions
+    assert found.minimal.calls > 0 and found.failure.cells != found.layout.cells == ((4, 0),)
+    calls.clear()
     second = falsify(planner, budget=1000, iterations=20, seed=3, explore=True, confirm=3, examples=saved)
     assert [r.layout.cells for r in first.reproductions] == [((4, 0),)]
     assert [(r.failure.origin, r.layout.cells) for r in second.reproductions] == [("database", ((4, 0),))]
     assert "--- 1 of" not in failure_message(second)  # one failure, one block
+    # the search met the layout the saved failure was shrunk from again, and did not shrink it again
+    assert found.failure.cells in {record.cells for record in second.history}
+    searched = Counter(record.cells for record in second.history)
+    replayed = 1 + second.reproductions[0].confirmation.runs  # the replay, then its fresh seeds
+    assert sum(calls.values()) == len(second.history) + replayed
+    assert calls - searched == Counter({((4, 0),): replayed})
