@@ -12,8 +12,11 @@
    of 4 points (down to the lower edge, along it, up to the goal) against the numpy floor of one
    scenario (draw C from X, the path's length, eq. (1)), target at most 3.5 x; and the same path
    split into 250 points, as a list of tuples and as an array, target at most 2 x the 4-point
-   scenario. Each is the best of 5 rounds, the four measured in turn in each round (a busy spell
-   of the host then slows every row alike), with how far a row moved between rounds.
+   scenario. Beside them, ``bare_loop``: the leanest loop that keeps the engine's per-scenario
+   guarantees, with no engine around it; and the 4-point campaign with ``seed_globals=False``
+   (what seeding Python's and numpy's global generators costs). Each is the best of 5 rounds, the rows measured in turn
+   in each round (a busy spell of the host then slows every row alike), with how far a row moved
+   between rounds.
 5. The engine's share of a real grid planner's campaign (when libtcod is installed,
    ``pip install tcod``): libtcod's A* on ``scenario.occupancy(0.5)``, its cells through
    ``Occupancy.path`` (about 210 points), 300 scenarios, best of 3.
@@ -131,12 +134,96 @@ def floor(count: int = 20000) -> float:
     return (time.process_time() - started) / count
 
 
-def engine_cpu(path, count: int = 2000, repeat: int = 3) -> float:
+def bare_loop(count: int = 4000) -> float:
+    """CPU seconds per scenario of the leanest loop that keeps the engine's per-scenario guarantees,
+    written flat for the 4-point path on 9 x 9, with no engine around it: draw C from X (cells that
+    cannot hold an obstacle free), the scenario seed derived by hash (``seeds.scenario_seed``),
+    Python's and numpy's global generators seeded (``seed_globals``), the planner called with
+    ``sys.stdout`` and ``sys.stderr`` swapped for a buffer and timed, the path judged exactly
+    (endpoints, bounds, every segment against the circles of the cells its box covers, its
+    ``math.fsum`` length against the budget), a record kept with the path as an array, eq. (1),
+    and a deadline check. What a target below it asks is that some of these go."""
+    import hashlib
+    import io
+    import math
+    import random
+    import sys
+
+    rows = cols = 9
+    size = 100.0 / cols
+    reach2 = (size / 2 - size / 20) ** 2
+    centres = [size * (k + 0.5) for k in range(cols)]
+    path = edge_path(4)
+    start, goal, budget, tolerance = path[0], path[-1], 1e9, 1e-9
+    rng = np.random.default_rng(0)
+    profile = np.full((rows, cols), 0.5)
+    can_hold = np.ones((rows, cols), dtype=bool)  # the default ends keep clear of every circle
+    prefix = hashlib.blake2b(b"str:scenario\x1fint:1\x1f", digest_size=8)
+    buffer, history, previous = io.StringIO(), [], None
+    deadline = time.perf_counter() + 3600
+    started = time.process_time()
+    for iteration in range(1, count + 1):
+        matrix = (rng.random((rows, cols)) < profile) & can_hold
+        matrix.flags.writeable = False
+        hasher = prefix.copy()
+        hasher.update(b"int:%d" % iteration)
+        seed = int.from_bytes(hasher.digest(), "big") % (2**31 - 1) + 1
+        random.seed(seed)
+        np.random.seed(seed)
+        cells = matrix.tobytes()
+        streams = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = buffer
+        called = time.perf_counter()
+        answer = path  # the planner
+        seconds = time.perf_counter() - called
+        sys.stdout, sys.stderr = streams
+        kind = "ok"
+        if math.dist(answer[0], start) > tolerance or math.dist(answer[-1], goal) > tolerance:
+            kind = "endpoints"
+        elif not all(-tolerance <= x <= 100 + tolerance and -tolerance <= y <= 100 + tolerance for x, y in answer):
+            kind = "bounds"
+        for (x1, y1), (x2, y2) in zip(answer, answer[1:]):
+            dx, dy = x2 - x1, y2 - y1
+            low_i, high_i = sorted((min(int(y1 / size), rows - 1), min(int(y2 / size), rows - 1)))
+            low_j, high_j = sorted((min(int(x1 / size), cols - 1), min(int(x2 / size), cols - 1)))
+            for i in range(low_i, high_i + 1):
+                for j in range(low_j, high_j + 1):
+                    if cells[i * cols + j]:
+                        ax, ay = centres[j] - x1, centres[i] - y1
+                        t = min(max((ax * dx + ay * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+                        gx, gy = ax - t * dx, ay - t * dy
+                        if gx * gx + gy * gy < reach2:
+                            kind = "collision"
+        length = math.fsum(map(math.dist, answer, answer[1:]))
+        if kind == "ok" and length > budget:
+            kind = "budget"
+        quality = 1.0 / length
+        history.append((iteration, seed, matrix, np.array(answer), length, quality, kind, seconds))
+        if previous is not None:
+            sign = (previous > quality) - (previous < quality)
+            profile = profile + np.where(matrix, sign * 0.1, -sign * 0.05)
+            np.minimum(np.maximum(profile, 0.0, out=profile), 1.0, out=profile)
+        previous = quality
+        if time.perf_counter() > deadline:
+            break
+    assert {record[6] for record in history} == {"ok"}
+    return (time.process_time() - started) / count
+
+
+def engine_cpu(path, count: int = 2000, repeat: int = 3, *, seed_globals: bool = True) -> float:
     """CPU seconds per scenario of a campaign, the planner's own time taken out (best of ``repeat``)."""
     best = []
     for _ in range(repeat):
         started = time.process_time()
-        result = falsify(lambda scenario: path, budget=1e9, iterations=count, explore=True, shrink=False, confirm=0)
+        result = falsify(
+            lambda scenario: path,
+            budget=1e9,
+            iterations=count,
+            explore=True,
+            shrink=False,
+            confirm=0,
+            seed_globals=seed_globals,
+        )
         assert {record.kind for record in result.history} == {"ok"}
         best.append((time.process_time() - started - result.planner_seconds) / len(result.history))
     return min(best)
@@ -148,15 +235,21 @@ TARGET_ROUNDS = 5
 def targets() -> None:
     print("4. issue 16's targets (CPU time per scenario, 9 x 9)")
     paths = {"4": edge_path(4), "list": edge_path(250), "array": np.array(edge_path(250))}
-    rounds: dict[str, list[float]] = {"floor": [], **{name: [] for name in paths}}
+    rounds: dict[str, list[float]] = {"floor": [], "bare": [], "unseeded": [], **{name: [] for name in paths}}
     for _ in range(TARGET_ROUNDS):  # in turn: a slow spell of the host slows every row alike
         rounds["floor"].append(floor(4000))
+        rounds["bare"].append(bare_loop(4000))
+        rounds["unseeded"].append(engine_cpu(paths["4"], 1000, repeat=1, seed_globals=False))
         for name, path in paths.items():
             rounds[name].append(engine_cpu(path, 1000, repeat=1))
-    bare, four, long_list, long_array = (min(rounds[name]) for name in ("floor", "4", "list", "array"))
+    bare, lean, unseeded, four, long_list, long_array = (
+        min(rounds[k]) for k in ("floor", "bare", "unseeded", "4", "list", "array")
+    )
     rows = [
         ("numpy floor (draw C, length, eq. (1))", bare, ""),
+        ("the bare loop, 4 points (bare_loop)", lean, f"= {lean / bare:.2f} x the floor: the guarantees, no engine"),
         ("4-point path", four, f"= {four / bare:.2f} x the floor (target <= 3.5)"),
+        ("4-point path, seed_globals=False", unseeded, f"= {unseeded / bare:.2f} x the floor: what seeding costs"),
         (
             "250-point path, list of tuples",
             long_list,
