@@ -18,6 +18,14 @@ REPORT_ATTRIBUTE = "drt_json"
 """Name of the test report attribute carrying a drt test's campaigns as a JSON string."""
 
 INSTALL_REPORT = 'pip install "pytest-drt[report]"'
+CI_VARIABLES = ("CI", "BUILD_NUMBER")
+"""Set on a CI machine, as pytest reads it: its log is not a terminal of 80 columns, so the summary
+table is printed whole there (pytest does not cut its short summary lines there either)."""
+
+
+def running_on_ci() -> bool:
+    """True when one of :data:`CI_VARIABLES` is set, pytest's own test."""
+    return any(name in os.environ for name in CI_VARIABLES)
 
 
 class NotRegularFile(OSError):
@@ -176,7 +184,7 @@ class DrtReporter:
 
             document = self.summary_document()
             terminalreporter.write_sep("-", "drt summary")
-            width = getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
+            width = None if running_on_ci() else getattr(getattr(terminalreporter, "_tw", None), "fullwidth", None)
             lines = summary_lines(document, width) + waived_lines(document) + replay_lines(document)
             for line in lines + comparison_lines(document):
                 terminalreporter.write_line(line)

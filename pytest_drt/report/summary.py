@@ -96,12 +96,16 @@ def summary_rows(document: dict[str, Any]) -> list[tuple[str, ...]]:
 
 def summary_lines(document: dict[str, Any], width: int | None = None) -> list[str]:
     """The table as aligned lines: text left, numbers right. Given the terminal's ``width``, node
-    ids too long for it are cut from the left (``...t_nav.py::test_voyage``)."""
+    ids too long for it are cut from the left (``...t_nav.py::test_voyage``), down to 40
+    characters; a table still wider than the terminal (a ratio budget's cells are long) is printed
+    a test a block (:func:`_stacked_lines`)."""
     rows = summary_rows(document)
     widths = [max(len(row[k]) for row in rows) for k in range(len(HEADER))]
     if width is not None:
         others = sum(widths[1:]) + 2 * (len(HEADER) - 1)
         room = max(len(HEADER[0]), 40, width - others)  # a node id stays readable
+        if min(widths[0], room) + others > width:  # still wider than the terminal: a test a block
+            return _stacked_lines(rows[1:], width)
         if widths[0] > room:
             rows = [rows[0]] + [(_cut_left(row[0], room), *row[1:]) for row in rows[1:]]
             widths[0] = max(len(row[0]) for row in rows)
@@ -110,6 +114,23 @@ def summary_lines(document: dict[str, Any], width: int | None = None) -> list[st
     for row in rows:
         cells = [cell.rjust(widths[k]) if k in right else cell.ljust(widths[k]) for k, cell in enumerate(row)]
         lines.append("  ".join(cells).rstrip())
+    return lines
+
+
+def _stacked_lines(rows: list[tuple[str, ...]], width: int) -> list[str]:
+    """The table for a terminal narrower than its rows: each test's node id on a line of its own
+    (cut from the left when longer than the terminal), then its cells, each after its header,
+    indented under it and broken between cells."""
+    lines = []
+    for row in rows:
+        lines.append(_cut_left(row[0], width))
+        line = ""
+        for cell in (f"{name} {cell}" for name, cell in zip(HEADER[1:], row[1:]) if cell != "-"):
+            if line and len(line) + len(cell) + 2 > width:
+                lines.append(line + ";")
+                line = ""
+            line = f"{line}; {cell}" if line else f"    {cell}"
+        lines.append(line)
     return lines
 
 

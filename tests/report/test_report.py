@@ -127,7 +127,8 @@ def test_html_report_is_self_contained_with_a_section_per_test(project):
     assert "flaky, it failed with its own seed only" in page and "waived: below min_fail_rate" in page
 
 
-def test_compare_runs_random_testing_beside_drt(project):
+def test_compare_runs_random_testing_beside_drt(project, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # the summary's rows as one table
     result = project.runpytest(
         "--drt-compare=random", "--drt-report-json=report.json", "--drt-report=r.html", "--drt-no-db"
     )
@@ -342,8 +343,9 @@ def test_junit_xml_carries_drt_properties(project):
 
 
 def test_junit_xml_names_the_ratio_and_the_layouts_replayed_and_counts_them_as_the_summary_does(
-    pytester, shared_planners
+    pytester, shared_planners, monkeypatch
 ):
+    monkeypatch.setenv("COLUMNS", "200")  # the summary's rows as one table
     pytester.makepyfile(
         test_junit="""
         import pytest
@@ -570,3 +572,44 @@ def test_a_ratio_campaign_reports_the_worst_ratio_it_reached():
         plain["worst_ratio"] is None
         and "worst" not in summary_lines(document([report_entry("t.py::t", "passed", 0.1, [plain])], 0, False))[1]
     )
+
+
+def test_a_summary_wider_than_the_terminal_prints_each_test_as_a_block_that_fits():
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+
+    data = campaign_data(falsify(below, ratio=3, budget=250, iterations=8, seed=2))
+    nodeid = "tests/test_navigation_stack.py::test_the_planner_stays_within_three_times_the_optimum"
+    doc = document([report_entry(nodeid, "passed", 0.1, [data])] * 2, 0, False)
+    header, row, _ = summary_lines(doc)
+    assert len(row) > 80 and header.startswith("test ")  # no width given: the aligned table
+    assert summary_lines(doc, len(row)) == [header[: len(row)].rstrip(), row, row]  # it fits: the table
+    lines = summary_lines(doc, 80)
+    assert all(len(line) <= 80 for line in lines) and len(lines) == 6
+    first, *cells = lines[:3]
+    assert first == "..." + nodeid[-77:]  # the node id on its own line, cut from the left
+    said = " ".join(line.strip() for line in cells)
+    assert said.startswith("scenarios 8; longest / budget ") and "250, 3 x optimum, worst " in said
+    # an empty cell is left out
+    assert said.endswith(f"; verdict ok; time {data['seconds']:.2f}s") and "obstacles" not in said
+    assert lines[3:] == lines[:3]
+
+
+@pytest.mark.parametrize("on_ci", [False, True])
+def test_an_80_column_terminal_gets_each_test_as_a_block_and_a_ci_log_the_whole_table(project, monkeypatch, on_ci):
+    monkeypatch.setenv("COLUMNS", "80")
+    for name in ("CI", "BUILD_NUMBER"):
+        monkeypatch.delenv(name, raising=False)
+    if on_ci:
+        monkeypatch.setenv("CI", "true")
+    lines = project.runpytest("--drt-no-db", "-k", "passes or waives").stdout.lines
+    top = next(i for i, line in enumerate(lines) if "drt summary" in line)
+    shown = lines[top + 1 : next(i for i, line in enumerate(lines) if line.startswith("waived: "))]
+    if on_ci:  # a log is read wide: the aligned table, rows longer than 80
+        assert shown[0].split()[:2] == ["test", "scenarios"] and max(map(len, shown)) > 80
+        assert [row.split()[0] for row in shown[1:]] == ["test_drt.py::test_passes", "test_drt.py::test_waives"]
+    else:
+        assert max(map(len, shown)) <= 80 and shown[0] == "test_drt.py::test_passes"
+        assert shown[1].startswith("    scenarios 20; longest / budget 200.0 / 250; verdict ok")
+        assert "test_drt.py::test_waives" in shown and any("verdict ok (1 waived)" in line for line in shown)
