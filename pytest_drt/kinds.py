@@ -28,6 +28,9 @@ class VerdictKind:
     """Only a planner call in a worker process can end this way (``isolate`` or ``workers`` > 1)."""
     failing: bool = True
     """A failure unless ``fail_on`` leaves it out; ``ok`` and ``unsolvable`` never are."""
+    joins_ends: bool = True
+    """Its path runs from the start to the goal, so its length is a length the budget can judge
+    (``endpoints``'s is not: a message gives it without the budget)."""
     locates: bool = False
     """Its words say where or how the answer failed (a segment and cell, a point, an exception):
     a minimal layout that fails in other words gets a line of its own (``minimal why:``). The
@@ -65,7 +68,10 @@ KINDS: tuple[VerdictKind, ...] = (
     ),
     VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False, locates=True),
     VerdictKind(
-        "endpoints", "first or last point further than 1e-6 x max(width, height) from start or goal", locates=True
+        "endpoints",
+        "first or last point further than 1e-6 x max(width, height) from start or goal",
+        joins_ends=False,
+        locates=True,
     ),
     VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,), locates=True),
     VerdictKind(

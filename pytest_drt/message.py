@@ -7,6 +7,7 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
+from .kinds import KIND
 from .oracle import COLLISIONS_COUNTED
 from .runner import cut_line
 from .seeds import chain_seed
@@ -79,6 +80,8 @@ def length_line(scenario: Data, settings: Data) -> str:
     budget, ratio, length, optimum = settings["budget"], settings["ratio"], scenario["length"], scenario["optimum"]
     if length is None:
         return "no path, so no length" + (f" (budget {number(budget)})" if budget is not None else "")
+    if not KIND[scenario["kind"]].joins_ends:
+        return f"path length {length:.4f}, not judged: the path does not run from the start to the goal"
     parts = []
     if budget is not None:
         parts.append(f"{'>' if length > budget else '<='} budget {number(budget)}")

@@ -845,6 +845,13 @@ def _small_first_collision(
     return None
 
 
+CELLS_HINT = (
+    "every coordinate is a whole number: grid cells (row, col)? scenario.occupancy(resolution).path(cells) "
+    "turns cells into points"
+)
+"""Said after an ``endpoints`` verdict on a path of whole numbers."""
+
+
 def _judge_points(
     points: np.ndarray,
     scenario: Scenario,
@@ -878,6 +885,8 @@ def _judge_points(
             if miss > tolerance:
                 where = "first" if name == "start" else "last"
                 detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
+                if not np.mod(points, 1.0).any():  # a usual slip: a grid planner's cells returned as they are
+                    detail += f" ({CELLS_HINT})"
                 return Verdict("endpoints", known, detail)
     row = None if within else _first_outside(points, listed, scenario.bounds, tolerance)
     if row is not None:

@@ -114,6 +114,15 @@ def test_endpoints_within_tolerance():
     assert verdict(list(reversed(STRAIGHT))).kind == "endpoints"
 
 
+def test_an_endpoints_verdict_on_whole_numbers_asks_whether_they_are_grid_cells():
+    from pytest_drt.oracle import CELLS_HINT
+
+    cells = verdict([(100, 0), (100, 1), (100, 198)])  # a grid's (row, col) cells returned as they are
+    assert cells.kind == "endpoints" and cells.detail.endswith(f"({CELLS_HINT})")
+    assert CELLS_HINT not in verdict([(0.0, 50.0), (99.5, 50.0)]).detail  # a fractional point: no question
+    assert CELLS_HINT not in verdict([(0, 50), (100, 50)]).detail  # whole numbers that are a path: ok
+
+
 def test_bounds():
     result = verdict([(0.0, 50.0), (50.0, 100.5), (100.0, 50.0)])
     assert result.kind == "bounds" and "point 1" in result.detail

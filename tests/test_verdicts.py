@@ -176,3 +176,17 @@ def test_a_ratio_is_written_with_the_decimals_that_tell_it_from_its_bound():
     assert ratio_number(1.040312, 1.04) == "1.0403" and ratio_number(1.0412, 1.04) == "1.041"
     assert ratio_number(1.04000004, 1.04) == "1.040000" and ratio_number(1.04, 1.04) == "1.040"
     assert ratio_number(1.0403, None) == "1.040"
+
+
+def test_an_endpoints_failure_gives_its_length_without_the_budget():
+    def cells(scenario):  # grid cells returned as points: the path starts and ends elsewhere
+        return [(100, 0), (100, 199)]
+
+    result = falsify(cells, budget=130, iterations=3, confirm=0)
+    assert result.failure.kind == "endpoints" and result.failure.length == 199
+    lines = failure_message(result).splitlines()
+    said = "path length 199.0000, not judged: the path does not run from the start to the goal"
+    assert said in lines and "minimal verdict: endpoints, " + said in lines
+    assert not any("budget 130" in line for line in lines)
+    within = failure_message(falsify(cells, budget=300, iterations=3, confirm=0))
+    assert "path length 199.0000, not judged" in within and "budget 300" not in within  # below the budget too
