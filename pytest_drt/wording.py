@@ -47,6 +47,11 @@ def number(value: float | None) -> str:
     return "inf" if value is None else f"{value:g}"
 
 
+def literal(value: float) -> str:
+    """A number as Python reads it back to the bit: ``130`` for a whole float, else its repr."""
+    return str(int(value)) if float(value).is_integer() and abs(value) < 2**53 else repr(value)
+
+
 def ratio_number(value: float, bound: float | None) -> str:
     """A path's length / optimum to 3 decimals, or as many more (up to 6) as tell it from the
     ``ratio`` bound it is judged by: ``1.0403`` against 1.04, not ``1.040``."""
@@ -184,10 +189,11 @@ def where_brief(scenario: Mapping[str, Any]) -> str:
 
 
 def rerun_fallback(settings: Mapping[str, Any], seed: int) -> str:
-    """How to repeat a campaign that :func:`pytest_drt.falsify` ran (no command is known)."""
-    budget = settings["budget"]
-    shown = "math.inf" if budget is None else f"{budget:g}"
-    return f"falsify(planner, budget={shown}, seed={seed}, ...) with the same settings"
+    """How to repeat a campaign that :func:`pytest_drt.falsify` ran (no command is known): its
+    bounds as given (``budget``, ``ratio``, both, or ``budget=math.inf`` for neither), to the bit."""
+    bounds = [f"{name}={literal(settings[name])}" for name in ("budget", "ratio") if settings.get(name) is not None]
+    shown = ", ".join(bounds or ["budget=math.inf"])
+    return f"falsify(planner, {shown}, seed={seed}, ...) with the same settings"
 
 
 def shrinking_brief(reproduction: Mapping[str, Any]) -> list[str]:

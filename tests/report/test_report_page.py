@@ -7,6 +7,7 @@ longest path)."""
 
 import html
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -89,6 +90,23 @@ def test_campaign_data_takes_the_rerun_command_and_falsify_users_get_none():
     assert f'<div class="copyable"><pre><code>{html.escape(RERUN)}</code></pre></div>' in with_command
     _, without = page_of(("t.py::t", "failed", [campaign_data(result)]))
     assert "falsify(planner, budget=130, seed=0, ...) with the same settings" in without
+
+
+@pytest.mark.parametrize(
+    ("bounds", "said"),
+    [
+        ({"ratio": 1.5}, "ratio=1.5"),  # no budget given: none shown (it read budget=math.inf, and no ratio)
+        ({"budget": 130.25, "ratio": 3.5}, "budget=130.25, ratio=3.5"),  # over the budget, within 3.5 x
+        ({"budget": math.inf}, "budget=math.inf"),
+    ],
+)
+def test_a_falsify_failure_s_rerun_line_gives_the_bounds_it_was_judged_by(bounds, said):
+    result = falsify(below, iterations=3, confirm=0, seed=4, **bounds)
+    assert result.failure is not None or bounds == {"budget": math.inf}
+    campaign = campaign_data(result)
+    assert wording.rerun_fallback(campaign["settings"], campaign["seed"]).startswith(f"falsify(planner, {said}, seed=")
+    if result.failure is not None:
+        assert f"rerun: falsify(planner, {said}, seed={result.seed}, ...)" in failure_message(result)
 
 
 def test_a_failure_shows_why_its_traceback_output_rates_and_regression_line():
