@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field, fields
 from numbers import Integral, Real
 from typing import Any
@@ -89,6 +89,19 @@ class Rule:
 
     def metavar(self) -> str:
         return "N"
+
+    def suggestion(self, value: Any) -> str | None:
+        """A close allowed value for a mistyped one (a name), said as "did you mean"; None for none."""
+        return None
+
+
+def _closest(words: Iterable[Any], allowed: Sequence[str]) -> str | None:
+    """The allowed name closest to the first of ``words`` that is a string but not allowed."""
+    for word in words:
+        if isinstance(word, str) and word not in allowed:
+            close = difflib.get_close_matches(word, allowed, n=1)
+            return close[0] if close else None
+    return None
 
 
 @dataclass(frozen=True)
@@ -278,6 +291,9 @@ class StrategyName(Rule):
     def metavar(self) -> str:
         return "NAME"
 
+    def suggestion(self, value: Any) -> str | None:
+        return _closest([value], strategy_names())
+
 
 @dataclass(frozen=True)
 class Kinds(Rule):
@@ -303,6 +319,10 @@ class Kinds(Rule):
 
     def metavar(self) -> str:
         return "KINDS"
+
+    def suggestion(self, value: Any) -> str | None:
+        kinds = (value,) if isinstance(value, str) else value if isinstance(value, Iterable) else ()
+        return _closest(kinds, FAILING_KINDS)
 
 
 @dataclass(frozen=True)
@@ -407,9 +427,11 @@ class Setting:
             return self.rule.check(value)
         except ValueError:
             allowed = self.allowed
-            if isinstance(self.rule, StrategyName) and isinstance(value, str):
-                close = difflib.get_close_matches(value, strategy_names(), n=1)
-                allowed += f"; did you mean {close[0]!r}?" if close else ""
+            try:
+                close = self.rule.suggestion(value)
+            except Exception:  # a value that cannot even be looked through: no suggestion
+                close = None
+            allowed += f"; did you mean {close!r}?" if close else ""
             raise SettingsError(self.name, value, allowed) from None
 
     def parse(self, text: str) -> Any:

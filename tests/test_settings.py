@@ -179,3 +179,19 @@ def test_exports_match_all():
 def test_a_misspelt_strategy_suggests_the_closest():
     with pytest.raises(SettingsError, match=r"strategy must be one of 'drt', .*; did you mean 'cem'\?"):
         make_settings(budget=1, strategy="cme")
+
+
+@pytest.mark.parametrize(
+    ("fail_on", "meant"),
+    [("colision", "collision"), (("collision", "budgte"), "budget"), (["timeout", "no-path"], "no_path")],
+)
+def test_a_misspelt_verdict_kind_in_fail_on_suggests_the_closest(fail_on, meant):
+    with pytest.raises(SettingsError, match=rf"fail_on must be a verdict kind .*; did you mean '{meant}'\?$"):
+        make_settings(budget=1, fail_on=fail_on)
+
+
+@pytest.mark.parametrize("fail_on", [("qqq",), 5, [None], ()])
+def test_a_fail_on_with_nothing_close_suggests_nothing(fail_on):
+    with pytest.raises(SettingsError, match="fail_on must be a verdict kind") as caught:
+        make_settings(budget=1, fail_on=fail_on)
+    assert "did you mean" not in str(caught.value)
