@@ -339,8 +339,7 @@ class Scenario:
         if not self.obstacles:
             return shapely.MultiPolygon()
         outer = (self._r + clearance) * (1 + GEOMETRY_MARGIN) / math.cos(math.pi / sides)
-        angles = np.pi * (2 * np.arange(sides) + 1) / sides  # between the axes (shapely closes the ring)
-        ring = outer * np.column_stack([np.cos(angles), np.sin(angles)])
+        ring = outer * _symmetric_ring(sides)
         centres = np.array([(c.x, c.y) for c in self.obstacles])
         return shapely.multipolygons(shapely.polygons(centres[:, None, :] + ring[None, :, :]))
 
@@ -635,3 +634,18 @@ class Occupancy:
     def __repr__(self) -> str:
         ny, nx = self.shape
         return f"Occupancy({ny}x{nx} cells of {self.cell_size[0]:g} x {self.cell_size[1]:g}, inflate={self.inflate:g})"
+
+
+def _symmetric_ring(sides: int) -> np.ndarray:
+    """The unit ``sides``-gon (a multiple of 4) with its corners between the axes, counterclockwise
+    from pi / sides, symmetric to the bit: the other quadrants mirror the first, which mirrors
+    itself across the diagonal. A corner and its mirror image then share a coordinate exactly,
+    where cos and sin of mirrored angles differ in the last bit, which trips visibility-graph
+    planners' inside-the-polygon tests (pyvisgraph drew a chord through an octagon)."""
+    quarter = sides // 4
+    cosines = np.cos(np.pi * (2 * np.arange(quarter) + 1) / sides)
+    first = np.column_stack([cosines, cosines[::-1]])  # sin(t) = cos(pi / 2 - t), the same floats
+    second = first[::-1] * (-1.0, 1.0)
+    third = first * (-1.0, -1.0)
+    fourth = first[::-1] * (1.0, -1.0)
+    return np.concatenate([first, second, third, fourth])

@@ -187,6 +187,19 @@ def test_polygons_of_few_sides_lie_around_the_grown_circles(sides, clearance):
     assert space.scenario(np.zeros((4, 4), dtype=bool), 1).polygons().is_empty
 
 
+@pytest.mark.parametrize("sides", [4, 8, 12, 64])
+def test_a_polygon_s_mirrored_corners_share_their_coordinates_to_the_bit(sides):
+    # cos and sin of mirrored angles differ in the last bit: pyvisgraph then drew a chord through
+    # an octagon whose top corners' y differed so (user trial 13: 35 of 40 layouts collided)
+    scenario = full_scenario(workspace(grid=(3, 3)))
+    for polygon in scenario.polygons(sides, clearance=0.3).geoms:
+        corners = np.array(polygon.exterior.coords)[:-1]
+        x, y = corners[:, 0], corners[:, 1]
+        across_vertical = np.arange(sides // 2 - 1, -sides // 2 - 1, -1) % sides  # the corner at pi - t
+        assert (y == y[across_vertical]).all() and (x == x[::-1]).all()  # and the one at -t
+        assert len({*x}) == len({*y}) == sides // 2  # every coordinate shared by exactly two corners
+
+
 def test_a_disc_robots_polygons_leave_its_start_outside():
     space = workspace(robot_radius=0.2)  # the start lies b = 0.556 from the circle of cell (4, 0)
     scenario = space.scenario(space.matrix([(4, 0), (4, 1)]), 1)
