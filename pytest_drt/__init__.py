@@ -26,6 +26,7 @@ _EXPORTS = {
     "Settings": "settings",
     "SettingsError": "settings",
     "DrtVacuousWarning": "settings",
+    "DrtStoppedWarning": "result",
     "Progress": "campaign",
     "WorkerRunner": "worker",
     "PlannerNotPicklable": "worker",
@@ -56,6 +57,7 @@ __all__ = [
     "CampaignInterrupted",
     "Circle",
     "DrtVacuousWarning",
+    "DrtStoppedWarning",
     "Confirmation",
     "Example",
     "InProcessRunner",
@@ -92,7 +94,7 @@ if TYPE_CHECKING:
     from .message import failure_message
     from .oracle import Verdict, judge
     from .records import Confirmation, Minimal, Reproduction, ScenarioRecord, TrialRecord
-    from .result import Result
+    from .result import DrtStoppedWarning, Result
     from .runner import Call, InProcessRunner, Runner, Trial, call_planner
     from .scenario import Circle, Example, Occupancy, Scenario, Workspace
     from .settings import DrtVacuousWarning, Settings, SettingsError, make_settings

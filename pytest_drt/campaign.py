@@ -15,7 +15,7 @@ from typing import Any
 
 from .chains import merge_chains, run_chains
 from .progress import CampaignInterrupted, Progress, ProgressListener, StopListener
-from .result import Result
+from .result import Result, stopped_warning
 from .runner import InProcessRunner, Planner, Runner
 from .scenario import Example
 from .search import Campaign, keeps_profile
@@ -167,4 +167,7 @@ def falsify(
     if runner is None:
         runner = make_runner(planner, chosen, executor)
     warn_if_vacuous(chosen, stacklevel=3)  # at the line that called falsify
-    return run_campaign(runner, chosen, examples, warn=False, on_stopped=on_stopped)
+    result = run_campaign(runner, chosen, examples, warn=False, on_stopped=on_stopped)
+    if (cut_short := stopped_warning(result)) is not None:
+        warnings.warn(cut_short, stacklevel=2)
+    return result

@@ -12,6 +12,11 @@ from .records import Minimal, Reproduction, ScenarioRecord
 from .settings import Settings
 
 
+class DrtStoppedWarning(UserWarning):
+    """A campaign that passed after ``max_time`` ended its search before ``iterations`` scenarios:
+    it passed on fewer layouts than it was asked to try."""
+
+
 @dataclass(frozen=True)
 class Result:
     """A whole campaign: its settings, every scenario in order, the final profile and timings."""
@@ -129,3 +134,15 @@ class Result:
         if history:
             data["history"] = [scenario_data(record) for record in self.history]
         return data
+
+
+def stopped_warning(result: Result) -> DrtStoppedWarning | None:
+    """The :class:`DrtStoppedWarning` of a passing campaign that ``max_time`` cut short, else None."""
+    settings = result.settings
+    ran = len(result.history)
+    if result.stopped != "max_time" or not result.passed or ran >= settings.iterations:
+        return None
+    return DrtStoppedWarning(
+        f"pytest-drt: max_time={settings.max_time:g}s ended the campaign after {ran} of its {settings.iterations} "
+        "scenarios, and it passed on those: raise max_time, or set iterations to what fits in it"
+    )

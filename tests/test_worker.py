@@ -2,14 +2,16 @@
 
 import math
 import os
+import re
 import signal
 import sys
 import time
+import warnings
 
 import faulty_planners as faulty
 import pytest
 
-from pytest_drt import PlannerNotPicklable, WorkerRunner, failure_message, falsify
+from pytest_drt import DrtStoppedWarning, PlannerNotPicklable, WorkerRunner, failure_message, falsify
 from pytest_drt.campaign import CampaignInterrupted, make_runner
 from pytest_drt.reproduction import PROBE
 from pytest_drt.runner import OUTPUT_LINES, Call, InProcessRunner
@@ -176,9 +178,47 @@ def test_max_time_ends_the_campaign_with_what_it_found():
         time.sleep(0.02)
         return faulty.below(scenario)
 
-    result = falsify(slow, budget=250, iterations=10_000, max_time=0.5)
+    said = r"pytest-drt: max_time=0.5s ended the campaign after (\d+) of its 10000 scenarios, and it passed on those"
+    with pytest.warns(DrtStoppedWarning, match=said) as caught:
+        result = falsify(slow, budget=250, iterations=10_000, max_time=0.5)
     assert result.stopped == "max_time" and result.passed and 5 < len(result.history) < 10_000
     assert "stopped at max_time=0.5s" in failure_message(result)
+    (warned,) = caught
+    assert warned.filename == __file__  # at the line that called falsify
+    assert re.match(said, str(warned.message)).group(1) == str(len(result.history))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DrtStoppedWarning)
+        assert falsify(slow, budget=250, iterations=5, max_time=60).stopped is None  # it ran them all: no warning
+
+
+def test_a_passing_test_that_max_time_cut_short_warns_at_its_line(pytester):
+    pytester.makepyfile(
+        test_cut="""
+        import time
+        import pytest
+
+        def slow(scenario):
+            time.sleep(0.05)
+            return [scenario.start, (0, 0), (100, 0), scenario.goal]
+
+        @pytest.mark.drt(budget=250, iterations=1000, max_time=0.3)
+        def test_cut(drt_scenarios):
+            drt_scenarios.check(slow)
+
+        @pytest.mark.drt(budget=250, iterations=3, max_time=60)
+        def test_whole(drt_scenarios):
+            drt_scenarios.check(slow)
+        """
+    )
+    result = pytester.runpytest_subprocess("--drt-no-db")  # inline runs share this session's filters
+    result.assert_outcomes(passed=2, warnings=1)
+    result.stdout.fnmatch_lines(
+        [
+            "test_cut.py::test_cut",
+            "*test_cut.py:8: DrtStoppedWarning: pytest-drt: max_time=0.3s ended the campaign after * of its 1000 "
+            "scenarios, and it passed on those: raise max_time, or set iterations to what fits in it",
+        ]
+    )
 
 
 def slow_after_the_failure(seconds, by_seed=False):

@@ -71,6 +71,7 @@ class DrtScenarios:
         self.checked = True
         from ..campaign import compare_with_random, make_runner, run_campaign, vacuous_warnings
         from ..message import failure_text
+        from ..result import stopped_warning
         from ..worker import PlannerNotPicklable
 
         if not callable(planner):
@@ -102,6 +103,8 @@ class DrtScenarios:
             self._keep(compare_with_random(runner, result), "comparison")
         if not result.passed:
             pytest.fail(failure_text(data), pytrace=False)
+        if (cut_short := stopped_warning(result)) is not None:
+            self._item.warn(cut_short)
         return result
 
     def _keep_stopped(self, partial: Result) -> None:
