@@ -18,7 +18,7 @@ from numbers import Integral, Real
 from typing import Any
 
 from .kinds import FAILING_KINDS
-from .strategy_registry import strategies, strategy_names
+from .strategy_registry import strategies, strategy, strategy_names
 
 Point = tuple[float, float]
 Bounds = tuple[float, float, float, float]
@@ -102,6 +102,11 @@ def _closest(words: Iterable[Any], allowed: Sequence[str]) -> str | None:
             close = difflib.get_close_matches(word, allowed, n=1)
             return close[0] if close else None
     return None
+
+
+class Unavailable(ValueError):
+    """A value the rule allows that cannot be used here (a strategy whose module is not
+    installed): its message is said after what is allowed."""
 
 
 @dataclass(frozen=True)
@@ -280,6 +285,9 @@ class StrategyName(Rule):
     def check(self, value: Any) -> str:
         if not isinstance(value, str) or value not in strategy_names():
             raise ValueError(value)
+        missing = strategy(value).missing()
+        if missing is not None:
+            raise Unavailable(missing)
         return value
 
     def parse(self, text: str) -> Any:
@@ -425,6 +433,8 @@ class Setting:
         """``value`` normalised, or :class:`SettingsError` naming this setting and what is allowed."""
         try:
             return self.rule.check(value)
+        except Unavailable as error:
+            raise SettingsError(self.name, value, f"{self.allowed}; {error}") from None
         except ValueError:
             allowed = self.allowed
             try:

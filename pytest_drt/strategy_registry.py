@@ -40,6 +40,20 @@ class StrategyEntry:
     """How messages name its campaigns: ``"DRT"`` gives "DRT campaign"."""
     summary: str = ""
     """What it does, in a sentence, for the docs."""
+    requires: tuple[str, ...] = ()
+    """Modules it imports that pytest-drt does not install (``hypothesis``): checked with the
+    settings, so that a missing one is an error naming the setting, not a traceback mid-campaign."""
+    install: str = ""
+    """How to install what :attr:`requires` names."""
+
+    def missing(self) -> str | None:
+        """Why it cannot run here (a module of :attr:`requires` not installed), as words; None when it can."""
+        from importlib.util import find_spec
+
+        absent = [module for module in self.requires if find_spec(module) is None]
+        if not absent:
+            return None
+        return f"strategy {self.name!r} needs {', '.join(absent)}, which is not installed: {self.install}"
 
     def load(self) -> StrategyFactory:
         """The factory itself (importing its module when it is named by a string)."""
@@ -108,6 +122,8 @@ BUILT_IN = (
         "Hypothesis' targeted property-based testing (`hypothesis.target` on the path length), no example "
         "database, derandomised from the campaign seed: a further baseline, judged by the same oracle (needs "
         '`pip install "pytest-drt[hypothesis]"`)',
+        requires=("hypothesis",),
+        install='pip install "pytest-drt[hypothesis]"',
     ),
 )
 
@@ -196,4 +212,4 @@ def _load_entry_points() -> None:
 
 
 def _fields(entry: StrategyEntry) -> tuple[Any, ...]:
-    return entry.factory, entry.parameters, entry.title, entry.summary
+    return entry.factory, entry.parameters, entry.title, entry.summary, entry.requires, entry.install

@@ -483,6 +483,9 @@ def test_a_campaign_whose_hypothesis_thread_fails_raises(monkeypatch):
 
 # --- Hypothesis stays optional ---------------------------------------------------------------------
 
+HYPOTHESIS_MISSING = (
+    "strategy 'hypothesis' needs hypothesis, which is not installed: pip install \"pytest-drt[hypothesis]\""
+)
 WITHOUT_HYPOTHESIS = """
 import sys
 sys.modules["hypothesis"] = None  # import hypothesis now raises ImportError
@@ -497,8 +500,8 @@ for attempt in (
 ):
     try:
         attempt()
-    except ImportError as error:
-        print("ImportError:", error)
+    except (ImportError, pytest_drt.SettingsError) as error:
+        print(f"{type(error).__name__}: {error}")
     else:
         print("no error")
 """
@@ -510,8 +513,10 @@ def test_without_hypothesis_its_strategy_and_module_say_how_to_install_it():
     lines = done.stdout.splitlines()
     assert lines[0].startswith("drt ran ")  # the rest of the package works
     assert len(lines) == 3
-    for line in lines[1:]:
-        assert line.startswith("ImportError: ") and 'pip install "pytest-drt[hypothesis]"' in line
+    assert lines[1].startswith("ImportError: ") and 'pip install "pytest-drt[hypothesis]"' in lines[1]
+    # the strategy is refused with the settings, before the campaign runs (user trial 13: a traceback)
+    assert lines[2].startswith("SettingsError: strategy='hypothesis' is not allowed: ")
+    assert lines[2].endswith(HYPOTHESIS_MISSING)
 
 
 IMPORTS = """
@@ -560,3 +565,21 @@ def test_a_pytest_run_imports_hypothesis_only_for_its_strategy(pytester, shared_
     result = pytester.runpytest_subprocess("-p", "no:hypothesispytest", "-p", "no:cacheprovider")
     result.assert_outcomes(passed=1)
     assert (pytester.path / "modules.txt").read_text() == str(strategy == "hypothesis")
+
+
+def test_a_test_asking_for_hypothesis_without_it_is_a_usage_error_at_collection(pytester):
+    pytester.makeconftest("import sys\nsys.modules['hypothesis'] = None\n")  # Hypothesis not installed
+    pytester.makepyfile(
+        test_targeted="""
+        import pytest
+
+        @pytest.mark.drt(budget=130, strategy="hypothesis")
+        def test_targeted(drt_scenarios):
+            drt_scenarios.check(lambda scenario: [scenario.start, scenario.goal])
+        """
+    )
+    result = pytester.runpytest_subprocess("-p", "no:hypothesispytest", "--drt-no-db")
+    assert result.ret == pytest.ExitCode.USAGE_ERROR
+    error = result.stderr.str()
+    assert "ERROR: test_targeted.py::test_targeted: @pytest.mark.drt(strategy='hypothesis') is not allowed" in error
+    assert HYPOTHESIS_MISSING in error and "Traceback" not in error + result.stdout.str()
