@@ -91,7 +91,19 @@ def length_line(scenario: Data, settings: Data) -> str:
             f"{'>' if length > bound else '<='} {ratio:g} x optimum {optimum:.4f} = {bound:.4f}"
             f" ({ratio_number(length / optimum, ratio)} x optimum)"
         )
-    return f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
+    said = f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
+    if scenario["kind"] == "budget" and ratio is None and optimum is not None and budget is not None:
+        said += f" ({shortest_note(length, budget, optimum)})"
+    return said
+
+
+def shortest_note(length: float, budget: float, optimum: float) -> str:
+    """A budget failure's length against the layout's shortest path: the planner's fault, or no
+    path meets the budget on this layout."""
+    shortest = f"the shortest path for the robot here is {optimum:.4f}"
+    if optimum > budget:
+        return f"{shortest}: no path meets the budget"
+    return f"{shortest}, this one {ratio_number(length / optimum, None)} x it"
 
 
 def seeds_line(scenario: Data, campaign: Data) -> str:

@@ -190,3 +190,22 @@ def test_an_endpoints_failure_gives_its_length_without_the_budget():
     assert not any("budget 130" in line for line in lines)
     within = failure_message(falsify(cells, budget=300, iterations=3, confirm=0))
     assert "path length 199.0000, not judged" in within and "budget 300" not in within  # below the budget too
+
+
+def test_a_budget_failure_says_the_layout_s_shortest_path_and_whether_any_path_meets_the_budget():
+    from pytest_drt import Workspace
+
+    def shortest(result):
+        return Workspace.from_settings(result.settings).scenario(result.failure.matrix, 1).shortest_path().length
+
+    result = falsify(below, budget=130, iterations=3, confirm=0, shrink=False)
+    optimum = shortest(result)
+    lines = failure_message(result).splitlines()
+    said = f"path length 200.0000 > budget 130 (the shortest path for the robot here is {optimum:.4f}, this one "
+    assert any(line.startswith(said) and line.endswith(f" {200 / optimum:.3f} x it)") for line in lines)
+    tight = falsify(below, budget=101, iterations=3, confirm=0, initial=1.0, shrink=False)
+    assert shortest(tight) > 101  # every cell held: no path meets 101
+    assert "> budget 101 (the shortest path for the robot here is " in failure_message(tight)
+    assert ": no path meets the budget)" in failure_message(tight)
+    ratio = failure_message(falsify(below, ratio=1.5, iterations=3, confirm=0))
+    assert "shortest path for the robot here" not in ratio  # a ratio bound names the optimum already
