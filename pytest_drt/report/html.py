@@ -38,7 +38,7 @@ from ..wording import (
 )
 from . import plots
 from .data import INTERVAL_SAMPLES
-from .summary import outcome_counts, page_order, paired_text, summary_rows
+from .summary import bound_text, outcome_counts, page_order, paired_text, summary_rows
 
 FAILURE_ROWS = 500
 """At most this many rows in a campaign's table of every failure (the JSON has them all)."""
@@ -366,7 +366,6 @@ def _failure_block(
     regression line and the rerun command (with copy buttons), the planner's traceback and output,
     the map as found and the map of the layout the regression line replays (one map when the
     minimal layout is the layout as found)."""
-    budget = campaign["settings"]["budget"]
     facts = [("why", escape(failure["detail"]) or "-")]
     if (collided := collisions_text(failure, COLLISIONS_COUNTED)) is not None:
         facts.append(("collisions", escape(collided)))
@@ -375,8 +374,8 @@ def _failure_block(
     )
     if failure["length"] is not None:
         straight = campaign["geometry"]["straight_line"]
-        shown = "inf" if budget is None else f"{budget:g}"
-        facts.append(("length", escape(f"{failure['length']:.4f} (budget {shown}, straight line {straight:.1f})")))
+        bound = bound_text(campaign["settings"])  # a ratio test's bound, not "budget inf"
+        facts.append(("length", escape(f"{failure['length']:.4f} (bound {bound}, straight line {straight:.1f})")))
     if failure.get("optimum") is not None:
         robot = campaign["settings"]["robot_radius"]
         best = f"{failure['optimum']:.4f} for a robot of radius {robot:g}"

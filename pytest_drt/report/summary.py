@@ -126,7 +126,7 @@ def _stacked_lines(rows: list[tuple[str, ...]], width: int) -> list[str]:
         lines.append(_cut_left(row[0], width))
         line = ""
         for cell in (f"{name} {cell}" for name, cell in zip(HEADER[1:], row[1:]) if cell != "-"):
-            if line and len(line) + len(cell) + 2 > width:
+            if line and len(line) + 2 + len(cell) + 1 > width:  # room for "; " before it and ";" after
                 lines.append(line + ";")
                 line = ""
             line = f"{line}; {cell}" if line else f"    {cell}"

@@ -613,3 +613,16 @@ def test_an_80_column_terminal_gets_each_test_as_a_block_and_a_ci_log_the_whole_
         assert max(map(len, shown)) <= 80 and shown[0] == "test_drt.py::test_passes"
         assert shown[1].startswith("    scenarios 20; longest / budget 200.0 / 250; verdict ok")
         assert "test_drt.py::test_waives" in shown and any("verdict ok (1 waived)" in line for line in shown)
+
+
+def test_every_line_of_the_summary_s_blocks_fits_the_terminal_whatever_its_width():
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+
+    data = campaign_data(falsify(below, ratio=3, budget=250, iterations=8, seed=2))
+    doc = document([report_entry("t.py::test_a_planner_within_three_times_the_optimum", "passed", 0.1, [data])], 0, 0)
+    widest = max(map(len, summary_lines(doc)))
+    for width in range(62, widest + 1):  # from where the longest cell (56) fits, indented, with its ";"
+        lines = summary_lines(doc, width)
+        assert max(map(len, lines)) <= width, (width, lines)

@@ -493,3 +493,11 @@ def test_the_script_runs_without_console_errors_and_adds_copy_buttons_filters_an
     assert dom.count('<button type="button" class="copy">copy</button>') == page.count('<div class="copyable">')
     assert '<label class="filter">show: <select>' in dom  # the failure table has four kinds
     assert re.search(r'id="test-a-py-passes"[^>]*>\s*<a class="back"[^>]*>[^<]*</a>\s*<details open=""', dom)
+
+
+@pytest.mark.parametrize(("bounds", "shown"), [({"budget": 130}, "bound 130"), ({"ratio": 1.5}, "bound 1.5 x optimum")])
+def test_a_failure_s_length_fact_names_the_bound_it_was_judged_by(bounds, shown):
+    result = falsify(below, iterations=3, confirm=0, shrink=False, **bounds)
+    _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
+    assert f"{result.failure.length:.4f} ({shown}, straight line 100.0)" in page
+    assert "budget inf" not in page  # a ratio test has no budget to name
