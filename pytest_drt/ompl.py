@@ -198,13 +198,24 @@ def planner(name: str = "RRT", *, time_limit: float = 1.0, simplify: bool = Fals
     planner_class = getattr(_ompl()["geometric"], name)
     for key in params:
         setter = _setter(key)
+        if key in ADAPTER_SETS:
+            raise ValueError(f"{name}'s {key} is not a parameter: the adapter sets it ({ADAPTER_SETS[key]})")
         if not hasattr(planner_class, setter):
             known = sorted(
-                _param_name(attr) for attr in dir(planner_class) if attr[:3] == "set" and attr[3:4].isupper()
+                param
+                for attr in dir(planner_class)
+                if attr[:3] == "set" and attr[3:4].isupper() and (param := _param_name(attr)) not in ADAPTER_SETS
             )
             raise ValueError(f"{name} has no parameter {key!r} (no {setter}); its setters take: {', '.join(known)}")
     _check_params(chosen)
     return chosen
+
+
+ADAPTER_SETS = {
+    "problem_definition": "the start, the goal and the space of each scenario",
+    "name": "the planner's name, from the first argument",
+}
+"""Setters every planner has that the adapter calls itself: not parameters a test may give."""
 
 
 def _param_name(setter: str) -> str:

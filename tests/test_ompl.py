@@ -97,6 +97,14 @@ def test_the_planner_pickles_and_reads_well():
             "RRT has no parameter 'rang' (no setRang); its setters take: goal_bias",
         ),
         (lambda: drt_ompl.planner("RRT", range="far"), "bad parameter for OMPL planner RRT"),
+        (
+            lambda: drt_ompl.planner("RRT", rnage=5.0),
+            "RRT has no parameter 'rnage' (no setRnage); its setters take: goal_bias, intermediate_states, range",
+        ),  # the adapter's own setters (name, problem_definition) are not offered
+        (
+            lambda: drt_ompl.planner("RRT", problem_definition=None),
+            "RRT's problem_definition is not a parameter: the adapter sets it (the start, the goal and the space",
+        ),
         (lambda: drt_ompl.planner("RRT", time_limit=0), "time_limit must be a number of seconds > 0"),
         (lambda: drt_ompl.planner("RRT", simplify="yes"), "simplify must be True or False"),
     ],
