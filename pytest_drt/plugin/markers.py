@@ -56,9 +56,13 @@ def usage(item: pytest.Item, text: str) -> pytest.UsageError:
 
 
 def marker_options(item: pytest.Item) -> dict[str, Any]:
-    """Keywords of every drt marker on the item (module, class, function), the closest winning."""
+    """Keywords of every drt marker on the item (module, class, function, and a parametrized case's
+    ``pytest.param(..., marks=...)``), the closest winning. pytest lists a case's marks after its
+    function's, so they are taken apart: the case's are the closest of all."""
+    per_case = [mark for mark in getattr(getattr(item, "callspec", None), "marks", ()) if mark.name == MARKER]
+    others = [mark for mark in item.iter_markers(MARKER) if not any(mark is case for case in per_case)]
     options: dict[str, Any] = {}
-    for marker in reversed(list(item.iter_markers(MARKER))):
+    for marker in [*reversed(others), *reversed(per_case)]:
         if marker.args:
             raise usage(item, f"@pytest.mark.drt takes keywords only (e.g. budget=130), got {marker.args!r}")
         options.update(marker.kwargs)

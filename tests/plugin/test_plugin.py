@@ -414,6 +414,29 @@ def test_module_and_function_markers_merge(pytester):
     pytester.runpytest().assert_outcomes(passed=1)
 
 
+def test_a_parametrized_case_s_drt_marker_is_the_closest_of_all(pytester):
+    write(
+        pytester,
+        """
+        pytestmark = pytest.mark.drt(grid=(3, 4), iterations=2)
+        CASES = [pytest.param(5, marks=pytest.mark.drt(iterations=5, seed=7), id="five"), pytest.param(3, id="three")]
+
+        @pytest.mark.parametrize("wanted", CASES)
+        @pytest.mark.drt(budget=250, iterations=3)
+        def test_below(drt_scenarios, wanted):
+            result = drt_scenarios.check(below)
+            assert result.settings.grid == (3, 4) and len(result.history) == wanted
+
+        @pytest.mark.drt(budget=250, iterations=3)
+        @pytest.mark.parametrize("wanted", CASES)
+        def test_above(drt_scenarios, wanted):
+            result = drt_scenarios.check(below)
+            assert len(result.history) == wanted and (result.settings.seed == 7) == (wanted == 5)
+        """,
+    )
+    pytester.runpytest("--drt-no-db").assert_outcomes(passed=4)  # above or below parametrize, as pytest's marks go
+
+
 def test_plugin_load_imports_no_numpy():
     code = "import sys, pytest_drt.plugin; print(sorted(m for m in ('numpy', 'shapely', 'ompl') if m in sys.modules))"
     output = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
