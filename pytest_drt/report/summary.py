@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+from collections import Counter
 from typing import Any
 
-from ..wording import longest_length, percent, plural, rate_text, ratio_number
+from ..wording import kind_counts, longest_length, percent, plural, rate_text, ratio_number, regression_line
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -187,6 +188,7 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"compared: {test['nodeid']}: {a12_text(a12, interval)} of {measured} over random testing's, "
             f"{drt} and {random} paths{too_few(interval)}"
         )
+        lines += missed_lines(test)
     session = document.get("comparison")
     if session is not None and (text := paired_text(session.get("paired"))) is not None:
         lines.append(f"compared: the session: {text}")
@@ -198,6 +200,28 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled){too_few(interval)}"
         )
     return lines
+
+
+def missed_lines(test: dict[str, Any]) -> list[str]:
+    """What the random-testing comparison found and the test's own campaigns did not: its failures
+    of kinds they never failed with, counted by kind, with the line that replays the first (the
+    layout as found: comparisons are not shrunk). Empty when there are none."""
+    own = {f["kind"] for c in test["campaigns"] if c["role"] == "main" for f in c["failures"]}
+    missed = [
+        failure
+        for c in test["campaigns"]
+        if c["role"] == "comparison"
+        for failure in c["failures"]
+        if failure["kind"] not in own and not failure["waived"]
+    ]
+    if not missed:
+        return []
+    counts = kind_counts(Counter(failure["kind"] for failure in missed))
+    first = missed[0]
+    return [
+        f"compared: {test['nodeid']}: random testing found {counts} the search did not (in the report); "
+        f"the first: {regression_line(first['obstacles'], first['seed'])}"
+    ]
 
 
 def paired_text(paired: dict[str, int] | None) -> str | None:

@@ -238,6 +238,7 @@ def campaign(lengths, budget, label="drt", ratios=None, quality="length"):
         "longest": longest,
         "settings": {"budget": budget, "quality": quality},
         "failure": None,
+        "failures": [],
         "minimal": None,
         "reproductions": [],
         "replays": [],
@@ -626,3 +627,29 @@ def test_every_line_of_the_summary_s_blocks_fits_the_terminal_whatever_its_width
     for width in range(62, widest + 1):  # from where the longest cell (56) fits, indented, with its ";"
         lines = summary_lines(doc, width)
         assert max(map(len, lines)) <= width, (width, lines)
+
+
+def test_failures_only_the_random_comparison_found_are_said_with_a_line_that_replays_one():
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.summary import comparison_lines
+    from pytest_drt.wording import regression_line
+
+    def lost_behind_the_centre(scenario):  # no path when the centre cell holds an obstacle
+        return None if scenario.matrix[4, 4] else [scenario.start, (0, 0), (100, 0), scenario.goal]
+
+    searched = falsify(lost_behind_the_centre, budget=250, iterations=10, strategy="random", initial=0.0)  # empty maps
+    compared = falsify(lost_behind_the_centre, budget=250, iterations=10, strategy="random", explore=True, seed=4)
+    assert searched.passed and not searched.failures and {f.kind for f in compared.failures} == {"no_path"}
+    campaigns = [campaign_data(searched), campaign_data(compared, "comparison")]
+    lines = comparison_lines(document([report_entry("t.py::t", "passed", 0.1, campaigns)], 0, False))
+    first = compared.failures[0]
+    count = len(compared.failures)
+    said = f"compared: t.py::t: random testing found {count} no_path failure{'s' * (count > 1)} the search did not"
+    assert f"{said} (in the report); the first: {regression_line(first.cells, first.seed)}" in lines
+    both = [campaign_data(compared), campaign_data(compared, "comparison")]  # the search found them too
+    assert not any(
+        "the search did not" in line
+        for line in comparison_lines(document([report_entry("t.py::t", "failed", 0.1, both)], 0, False))
+    )
