@@ -34,11 +34,12 @@ FALSE_WORDS = ("false", "no", "0", "off")
 class SettingsError(ValueError):
     """A setting with a value that is not allowed; the message names both and what is allowed."""
 
-    def __init__(self, name: str, value: Any, allowed: str, *, unknown: bool = False) -> None:
+    def __init__(self, name: str, value: Any, allowed: str, *, unknown: bool = False, meant: str | None = None) -> None:
         self.name = name
         self.value = value
         self.unknown = unknown
-        self.explanation = allowed if unknown else f"{name} must be {allowed}"
+        hint = f"did you mean {meant!r}? " if meant else ""  # first, where a reader looks: the list is long
+        self.explanation = hint + (allowed if unknown else f"{name} must be {allowed}")
         """What is allowed, as a sentence."""
         problem = "is not a setting" if unknown else "is not allowed"
         super().__init__(f"{name}={value!r} {problem}: {self.explanation}")
@@ -436,13 +437,11 @@ class Setting:
         except Unavailable as error:
             raise SettingsError(self.name, value, f"{self.allowed}; {error}") from None
         except ValueError:
-            allowed = self.allowed
             try:
                 close = self.rule.suggestion(value)
             except Exception:  # a value that cannot even be looked through: no suggestion
                 close = None
-            allowed += f"; did you mean {close!r}?" if close else ""
-            raise SettingsError(self.name, value, allowed) from None
+            raise SettingsError(self.name, value, self.allowed, meant=close) from None
 
     def parse(self, text: str) -> Any:
         """An ini or command-line text as a value (checked after)."""
@@ -658,8 +657,8 @@ def check_names(options: Mapping[str, Any]) -> None:
     for name, value in options.items():
         if name not in SETTINGS:
             close = difflib.get_close_matches(name, SETTING_NAMES, n=1)
-            hint = f"did you mean {close[0]!r}? " if close else ""
-            raise SettingsError(name, value, hint + "the settings are " + ", ".join(SETTING_NAMES), unknown=True)
+            meant = close[0] if close else None
+            raise SettingsError(name, value, "the settings are " + ", ".join(SETTING_NAMES), unknown=True, meant=meant)
 
 
 def check_value(name: str, value: Any) -> Any:

@@ -177,7 +177,7 @@ def test_exports_match_all():
 
 
 def test_a_misspelt_strategy_suggests_the_closest():
-    with pytest.raises(SettingsError, match=r"strategy must be one of 'drt', .*; did you mean 'cem'\?"):
+    with pytest.raises(SettingsError, match=r"is not allowed: did you mean 'cem'\? strategy must be one of 'drt', "):
         make_settings(budget=1, strategy="cme")
 
 
@@ -186,7 +186,9 @@ def test_a_misspelt_strategy_suggests_the_closest():
     [("colision", "collision"), (("collision", "budgte"), "budget"), (["timeout", "no-path"], "no_path")],
 )
 def test_a_misspelt_verdict_kind_in_fail_on_suggests_the_closest(fail_on, meant):
-    with pytest.raises(SettingsError, match=rf"fail_on must be a verdict kind .*; did you mean '{meant}'\?$"):
+    with pytest.raises(
+        SettingsError, match=rf"is not allowed: did you mean '{meant}'\? fail_on must be a verdict kind"
+    ):
         make_settings(budget=1, fail_on=fail_on)
 
 

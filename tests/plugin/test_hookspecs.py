@@ -92,8 +92,8 @@ def test_a_strategy_registered_in_a_conftest_is_a_marker_strategy(shared_planner
     result = shared_planners.runpytest("--drt-no-db", "test_typo.py")
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     assert (
-        "test_typo.py::test_typo: @pytest.mark.drt(strategy='emty') is not allowed: strategy must be one of "
-        "'drt', 'random', 'cem', 'guided', 'hypothesis', 'empty'"
+        "test_typo.py::test_typo: @pytest.mark.drt(strategy='emty') is not allowed: did you mean 'empty'? "
+        "strategy must be one of 'drt', 'random', 'cem', 'guided', 'hypothesis', 'empty'"
     ) in result.stderr.str()
     result = shared_planners.runpytest("-s", "--drt-no-db", "test_empty.py")
     result.assert_outcomes(failed=1)

@@ -166,7 +166,8 @@ def test_bad_ini_values_of_the_new_settings_are_usage_errors(pytester, line, exp
     assert result.ret == pytest.ExitCode.USAGE_ERROR and expected in result.stderr.str()
 
 
-def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester):
+def test_a_passing_test_with_accepted_verdicts_says_so_in_the_summary(pytester, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # the summary as one table, whether or not CI is set
     pytester.makepyfile(
         test_gives_up="""
         import pytest

@@ -159,7 +159,8 @@ def test_a_second_ctrl_c_while_the_first_is_handled_leaves_a_truthful_report(pyt
     assert document["tests"][0]["campaigns"][0]["scenarios"] > 0
 
 
-def test_a_test_stopped_before_judging_anything_is_not_ok(pytester):
+def test_a_test_stopped_before_judging_anything_is_not_ok(pytester, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # the summary as one table, whether or not CI is set
     body = """
     def stuck(scenario):
         Path("found").touch()
