@@ -40,6 +40,20 @@ class Result:
     stopped: str | None = None
     """``"max_time"`` when the campaign's time limit ended it early: it holds what it found by then."""
 
+    def __repr__(self) -> str:
+        """One line: strategy, seed, outcome, counts and time (every record would be thousands of
+        characters; :meth:`to_dict` and :func:`pytest_drt.failure_message` say the rest)."""
+        from .wording import plural, where_brief
+
+        failure = self.failure
+        at = None if failure is None else where_brief({"origin": failure.origin, "iteration": failure.iteration})
+        outcome = "passed" if failure is None else f"failed: {failure.kind} at {at}"
+        notes = [plural(len(self.history), "scenario")]
+        notes += [f"{len(self.replays)} replayed"] * bool(self.replays)
+        notes += [f"{len(self.reproductions)} reproduced"] * bool(self.reproductions)
+        notes += ["interrupted"] * self.interrupted + [f"stopped at {self.stopped}"] * bool(self.stopped)
+        return f"<Result {self.settings.strategy} seed={self.seed}: {outcome}; {', '.join(notes)}; {self.seconds:.2f}s>"
+
     @property
     def seed(self) -> int:
         """The campaign seed."""

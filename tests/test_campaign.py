@@ -327,3 +327,13 @@ def test_a_failure_early_in_its_batch_names_the_rest_of_the_batch():
     assert result.failure.iteration == 1 and len(result.history) == 4
     headline = failure_message(result).splitlines()[0]
     assert headline.endswith("(the failure is scenario 1; scenarios 2-4, of the same batch, ran as well).")
+
+
+def test_a_result_s_repr_is_one_line_that_says_how_it_ended():
+    failed = falsify(below, budget=130, iterations=5, confirm=0)
+    assert (
+        repr(failed)
+        == f"<Result drt seed=0: failed: budget at iteration 1; 1 scenario, 1 reproduced; {failed.seconds:.2f}s>"
+    )
+    passed = falsify(below, budget=250, iterations=500, seed=3, strategy="random")
+    assert repr(passed).startswith("<Result random seed=3: passed; 500 scenarios; ") and len(repr(passed)) < 80
