@@ -123,7 +123,9 @@ def _numpy_points(path: Any) -> tuple[np.ndarray | None, str]:
         elif points.dtype.kind not in "iuf":
             return None, f"points must hold numbers, got dtype {points.dtype}"
         if points.ndim != 2 or points.shape[1] != 2:
-            return None, f"expected k x 2 coordinates, got shape {points.shape}"
+            transposed = points.ndim == 2 and points.shape[0] == 2 and points.shape[1] > 2
+            hint = " (transposed? a row of x and a row of y: return its .T)" if transposed else ""
+            return None, f"expected k x 2 coordinates, got shape {points.shape}{hint}"
         if points.shape[0] < 2:
             return None, f"a path needs at least 2 points, got {points.shape[0]}"
         if owned or points.dtype != np.float64:
@@ -845,6 +847,15 @@ def _small_first_collision(
     return None
 
 
+def _looks_like_cells(points: np.ndarray) -> bool:
+    """True for at least 3 points of whole numbers, each a step of at most 1 on each axis from the
+    last: a grid path's (row, col) cells, not a path of points that happen to be whole."""
+    if len(points) < 3 or np.mod(points, 1.0).any():
+        return False
+    with np.errstate(over="ignore"):  # coordinates near float's limits: their steps are no grid's
+        return bool((np.abs(points[1:] - points[:-1]) <= 1).all())
+
+
 CELLS_HINT = (
     "every coordinate is a whole number: grid cells (row, col)? scenario.occupancy(resolution).path(cells) "
     "turns cells into points"
@@ -885,7 +896,7 @@ def _judge_points(
             if miss > tolerance:
                 where = "first" if name == "start" else "last"
                 detail = f"the {where} point {_fmt(point)} is {miss:.6g} from the {name} {_fmt(end)}"
-                if not np.mod(points, 1.0).any():  # a usual slip: a grid planner's cells returned as they are
+                if _looks_like_cells(points):  # a usual slip: a grid planner's cells returned as they are
                     detail += f" ({CELLS_HINT})"
                 return Verdict("endpoints", known, detail)
     row = None if within else _first_outside(points, listed, scenario.bounds, tolerance)

@@ -117,10 +117,24 @@ def test_endpoints_within_tolerance():
 def test_an_endpoints_verdict_on_whole_numbers_asks_whether_they_are_grid_cells():
     from pytest_drt.oracle import CELLS_HINT
 
-    cells = verdict([(100, 0), (100, 1), (100, 198)])  # a grid's (row, col) cells returned as they are
+    cells = verdict([(100, 0), (100, 1), (101, 2), (101, 2), (100, 3)])  # a grid's (row, col) cells as they are
     assert cells.kind == "endpoints" and cells.detail.endswith(f"({CELLS_HINT})")
     assert CELLS_HINT not in verdict([(0.0, 50.0), (99.5, 50.0)]).detail  # a fractional point: no question
     assert CELLS_HINT not in verdict([(0, 50), (100, 50)]).detail  # whole numbers that are a path: ok
+    reversed_path = verdict([(100, 50), (50, 0), (0, 50)])  # whole numbers, but no grid's steps
+    assert reversed_path.kind == "endpoints" and CELLS_HINT not in reversed_path.detail
+    assert CELLS_HINT not in verdict([(0, 100), (100, 50)]).detail  # two points: a transposed pair, say
+
+
+def test_a_transposed_array_is_asked_about():
+    path = np.array([(0.0, 50.0), (0.0, 0.0), (100.0, 0.0), (100.0, 50.0)])
+    flipped = verdict(path.T)
+    assert flipped.kind == "invalid"
+    assert (
+        flipped.detail
+        == "expected k x 2 coordinates, got shape (2, 4) (transposed? a row of x and a row of y: return its .T)"
+    )
+    assert "transposed" not in verdict(np.zeros((4, 3))).detail
 
 
 def test_bounds():
