@@ -678,9 +678,15 @@ def _test_section(test: dict[str, Any]) -> str:
         blocks = _failure_blocks(campaign, drawer, prefix)
         hoisted.append(bool(blocks))
         parts += blocks
-    parts.append("<h3>Path length per scenario</h3>")
+    ratio = main["settings"].get("ratio")
+    parts.append(
+        "<h3>Path length / optimum per scenario</h3>" if ratio is not None else "<h3>Path length per scenario</h3>"
+    )
     if any(campaign["scenarios"] for campaign in campaigns):
-        parts.append('<div class="plots">' + _figure(plots.lengths_plot(campaigns, budget), "path lengths") + "</div>")
+        plot = plots.lengths_plot(campaigns, budget, ratio)
+        parts.append(
+            '<div class="plots">' + _figure(plot, "path lengths / optimum" if ratio else "path lengths") + "</div>"
+        )
     else:
         parts.append("<p>The search did not run: a replayed layout failed first.</p>")
     if test["comparison"]:

@@ -102,13 +102,15 @@ def colour_of(campaign: dict[str, Any]) -> str:
     return DRT_COLOUR if campaign["role"] == "main" else RANDOM_COLOUR
 
 
-def lengths_plot(campaigns: list[dict[str, Any]], budget: float | None) -> str:
+def lengths_plot(campaigns: list[dict[str, Any]], budget: float | None, ratio: float | None = None) -> str:
     """:func:`lengths_figure` as a data URI."""
-    return data_uri(lengths_figure(campaigns, budget))
+    return data_uri(lengths_figure(campaigns, budget, ratio))
 
 
-def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Figure:
-    """The paper's Fig. 2(b): path length per scenario, the running longest, and the budget line.
+def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None, ratio: float | None = None) -> Figure:
+    """The paper's Fig. 2(b): path length per scenario, the running longest, and the budget line;
+    with a ``ratio`` bound, each path's length / the layout's optimum and the ratio line instead
+    (what a ratio test is judged by; lengths of different layouts do not compare).
 
     Every scenario with a length is a point (with a marker when there are few); verdicts without a
     length (no_path, error, crash, timeout, invalid) get a strip of their own below, one row per
@@ -125,12 +127,14 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
     else:
         axes, bar = figure.add_subplot(), None
     handles: list[Any] = []
+    measure = "length / optimum" if ratio is not None else "length"
     most = max((c["scenarios"] for c in campaigns), default=0)
     for rank, campaign in enumerate(campaigns):
         colour = colour_of(campaign)
         style: Literal["-", "--"] = "-" if campaign["role"] == "main" else "--"
         label = campaign["label"]
-        points = [(k + 1, length) for k, length in enumerate(campaign["lengths"]) if length is not None]
+        values = campaign["ratios"] if ratio is not None else campaign["lengths"]
+        points = [(k + 1, value) for k, value in enumerate(values) if value is not None]
         if points:
             xs, ys = zip(*points)
             marker = "." if len(points) <= MARKED_POINTS else None
@@ -143,7 +147,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
                 alpha=0.6,
                 marker=marker,
                 markersize=4,
-                label=f"{label}: length",
+                label=f"{label}: {measure}",
             )
             running = np.maximum.accumulate(np.asarray(ys, dtype=float))
             (longest,) = axes.plot(
@@ -153,13 +157,13 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
                 color=colour,
                 linewidth=2.0,
                 drawstyle="steps-post",
-                label=f"{label}: longest so far",
+                label=f"{label}: {'largest' if ratio is not None else 'longest'} so far",
             )
             handles += [line, longest]
             failed = [
-                (k + 1, length)
-                for k, (length, kind) in enumerate(zip(campaign["lengths"], campaign["kinds"]))
-                if length is not None and kind not in SCORED_KINDS
+                (k + 1, value)
+                for k, (value, kind) in enumerate(zip(values, campaign["kinds"]))
+                if value is not None and kind not in SCORED_KINDS
             ]
             if failed:
                 fx, fy = zip(*failed)
@@ -182,7 +186,7 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
                     [],
                     linestyle=style,
                     color=colour,
-                    label=f"{label}: no path length in {count} scenarios",
+                    label=f"{label}: no {'ratio' if ratio is not None else 'path length'} in {count} scenarios",
                 )
             )
         if bar is not None:
@@ -199,11 +203,13 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None) -> Fig
                 )
                 marks.set_label(f"{label}: verdict without a length (strip below)")
                 handles.append(marks)
-    if budget is not None:
+    if ratio is not None:
+        handles.append(axes.axhline(ratio, color=BUDGET_COLOUR, linewidth=1.2, linestyle=":", label=f"ratio {ratio:g}"))
+    elif budget is not None:
         handles.append(
             axes.axhline(budget, color=BUDGET_COLOUR, linewidth=1.2, linestyle=":", label=f"budget {budget:g}")
         )
-    axes.set_ylabel("path length")
+    axes.set_ylabel("path length / optimum" if ratio is not None else "path length")
     axes.grid(alpha=0.3)
     lowest = bar if bar is not None else axes
     lowest.set_xlabel("scenario")

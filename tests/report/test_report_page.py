@@ -374,6 +374,23 @@ def test_lengths_plot_strips_lengthless_verdicts_whole_ticks_and_a_legend_outsid
     assert "random: verdict without a length (strip below)" in labels and "budget 170" in labels
 
 
+def test_a_ratio_test_s_plot_draws_each_path_s_ratio_and_the_ratio_line():
+    result = falsify(below, ratio=3, budget=250, iterations=6, seed=2)
+    data = campaign_data(result)
+    figure = plots.lengths_figure([data], 250.0, 3.0)
+    (axes,) = figure.axes
+    (line,) = [line for line in axes.lines if line.get_label() == "drt: length / optimum"]
+    assert line.get_ydata().tolist() == [record.ratio for record in result.history]  # not the lengths
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "ratio 3" in labels and "budget 250" not in labels and axes.get_ylabel() == "path length / optimum"
+    (bound,) = [line for line in axes.lines if line.get_label() == "ratio 3"]
+    assert set(bound.get_ydata()) == {3.0}
+    _, page = page_of(("t.py::t", "passed", [data]))
+    assert "<h3>Path length / optimum per scenario</h3>" in page
+    _, plain = page_of(("t.py::t", "passed", [campaign_data(falsify(below, budget=250, iterations=3))]))
+    assert "<h3>Path length per scenario</h3>" in plain
+
+
 def test_compare_gives_a12_in_plain_words_with_a_bootstrap_interval():
     main = falsify(below, 500, iterations=30)
     runner = make_runner(straight, main.settings)
