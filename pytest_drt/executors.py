@@ -4,7 +4,8 @@
 collects the trials in the order of the calls. The planner travels pickled with every task and
 is loaded once per process (by the digest of its pickle); ``sys.path`` travels with it, so that a
 worker can import the planner's module the way the test session did. A task that the executor
-loses (its process died, a Dask worker went away after ``retries``) is the verdict ``crash``.
+loses (its process died, a Dask worker went away after ``retries``) is run again alone, and lost
+again it is the verdict ``crash``: another call of its batch may have taken its worker down.
 
 :class:`DaskSession` connects to a ``dask.distributed`` scheduler (or starts a ``LocalCluster``
 for ``"local"``) and gives its client's executor, with one retry for a call lost with a worker.
@@ -107,6 +108,27 @@ class ExecutorRunner:
         self._pending = []
 
     def run(self, calls: Sequence[Call]) -> list[Trial]:
+        """The trials of ``calls``, run at once. A call the executor lost while others ran beside
+        it is run again alone: a worker that another call took down takes the calls queued on it
+        too (Dask gives them ``KilledWorker``), so only a call lost on its own is a ``crash``."""
+        trials = self._run(calls)
+        if len(calls) > 1:
+            trials = [
+                self._alone(call, trial) if trial.status == "crashed" else trial for trial, call in zip(trials, calls)
+            ]
+        return trials
+
+    def _alone(self, call: Call, lost: Trial) -> Trial:
+        """``call`` run again by itself; ``lost`` when the executor refuses it now (a process pool
+        that a dead process broke refuses every call after)."""
+        try:
+            return self._run([call])[0]
+        except KeyboardInterrupt:
+            raise
+        except Exception:
+            return lost
+
+    def _run(self, calls: Sequence[Call]) -> list[Trial]:
         path = list(sys.path)
         started = time.perf_counter()
         self._pending = [
@@ -129,6 +151,8 @@ class ExecutorRunner:
 
     @staticmethod
     def _collect(future: Future[Trial], call: Call, started: float) -> Trial:
+        """The call's trial; ``crashed`` only when the executor lost it (:func:`remote_call` turns
+        whatever the planner raises into a trial)."""
         try:
             return future.result()
         except KeyboardInterrupt:

@@ -160,3 +160,25 @@ def test_a_call_lost_with_a_dask_worker_is_retried_once_then_a_crash(tmp_path, m
         assert fine[0].status == "returned"  # the cluster lives on
     finally:
         session.close()
+
+
+def test_calls_lost_beside_a_crashing_call_on_dask_are_run_again_alone_and_only_it_is_a_crash():
+    pytest.importorskip("distributed")
+    from pytest_drt import Workspace
+    from pytest_drt.executors import DaskSession
+    from pytest_drt.runner import Call
+
+    session = DaskSession("local")
+    try:
+        runner = session.runner(faulty.exits_0)  # takes its worker down with (4, 4): and what was queued on it
+        workspace = Workspace.from_settings(make_settings(budget=250))
+        crashing = Call(workspace.scenario(workspace.matrix([(4, 4)]), 1), 1)
+        innocent = [Call(workspace.scenario(workspace.matrix([(0, k)]), 1), 10 + k) for k in range(6)]
+        with runner:
+            for _ in range(3):  # without the rerun, innocent calls were lost in 2 of 3 such batches
+                trials = runner.run([crashing, *innocent])
+                assert trials[0].status == "crashed" and "KilledWorker" in trials[0].detail
+                assert [trial.status for trial in trials[1:]] == ["returned"] * 6
+                assert [trial.seed for trial in trials] == [1, *range(10, 16)]
+    finally:
+        session.close()
