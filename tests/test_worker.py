@@ -219,6 +219,10 @@ def test_a_passing_test_that_max_time_cut_short_warns_at_its_line(pytester):
             "scenarios, and it passed on those: raise max_time, or set iterations to what fits in it",
         ]
     )
+    strict = pytester.runpytest_subprocess("--drt-no-db", "-W", "error::pytest_drt.DrtStoppedWarning")
+    strict.assert_outcomes(passed=1, failed=1)  # the warning is the failure, in its own words
+    strict.stdout.fnmatch_lines(["DrtStoppedWarning: pytest-drt: max_time=0.3s ended the campaign after *"])
+    assert "_pytest" not in strict.stdout.str()  # not pytest's Node.warn source
 
 
 def slow_after_the_failure(seconds, by_seed=False):

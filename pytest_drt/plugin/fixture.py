@@ -91,7 +91,7 @@ class DrtScenarios:
         if unpicklable:  # failed outside the except: the report shows the message once, not chained
             pytest.fail(f"usage error: {unpicklable}", pytrace=False)
         for warning in vacuous_warnings(self.settings):  # at the test's own line, as pytest's warnings are
-            self._item.warn(warning)
+            self._warn(warning)
         try:
             result = run_campaign(
                 runner, self.settings, replays, self._progress, warn=False, on_stopped=self._keep_stopped
@@ -104,8 +104,17 @@ class DrtScenarios:
         if not result.passed:
             pytest.fail(failure_text(data), pytrace=False)
         if (cut_short := stopped_warning(result)) is not None:
-            self._item.warn(cut_short)
+            self._warn(cut_short)
         return result
+
+    def _warn(self, warning: Warning) -> None:
+        """Warn at the test's line; under ``-W error::...`` the warning fails the test with its own
+        words (raised from pytest's ``Node.warn``, its traceback would show pytest's source)."""
+        __tracebackhide__ = True
+        try:
+            self._item.warn(warning)
+        except type(warning) as raised:
+            pytest.fail(f"{type(raised).__name__}: {raised}", pytrace=False)
 
     def _keep_stopped(self, partial: Result) -> None:
         """Ctrl-C, SIGTERM, pytest-timeout: what the campaign found before it stopped is not lost."""
