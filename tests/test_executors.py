@@ -182,3 +182,33 @@ def test_calls_lost_beside_a_crashing_call_on_dask_are_run_again_alone_and_only_
                 assert [trial.seed for trial in trials] == [1, *range(10, 16)]
     finally:
         session.close()
+
+
+DASK_TESTS = """
+import pytest
+
+def border(scenario):
+    return [scenario.start, (0, 0), (100, 0), scenario.goal]
+
+@pytest.mark.drt(budget=250, iterations=4)
+def test_first(drt_scenarios):
+    assert len(drt_scenarios.check(border).history) == 4
+
+@pytest.mark.drt(budget=250, iterations=4)
+def test_second(drt_scenarios):
+    drt_scenarios.check(border)
+"""
+
+
+def test_the_plugin_runs_campaigns_on_a_dask_cluster_and_an_unreachable_one_is_one_usage_error(pytester):
+    pytest.importorskip("distributed")
+    pytester.makepyfile(test_on_dask=DASK_TESTS)
+    pytester.makeconftest('import dask\ndask.config.set({"distributed.comm.timeouts.connect": "1s"})\n')
+    local = pytester.runpytest_subprocess("--drt-no-db", "--drt-dask=local", "-p", "no:cacheprovider")
+    local.assert_outcomes(passed=2)
+    unreachable = pytester.runpytest_subprocess("--drt-no-db", "--drt-dask=tcp://127.0.0.1:1", "-p", "no:cacheprovider")
+    assert unreachable.ret == pytest.ExitCode.USAGE_ERROR
+    said = unreachable.stdout.str()
+    assert "--drt-dask=tcp://127.0.0.1:1: Timed out trying to connect to tcp://127.0.0.1:1 after 1 s" in said
+    assert said.count("Timed out trying to connect") == 1  # once: the second test does not wait again
+    assert "fixture.py" not in said and "passed" not in said

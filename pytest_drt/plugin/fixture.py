@@ -158,7 +158,9 @@ def drt_scenarios(request: pytest.FixtureRequest) -> DrtScenarios:
 
 
 def dask_session(config: pytest.Config) -> DaskSession:
-    """The session's Dask client, connected on the first drt test that needs it (closed at unconfigure)."""
+    """The session's Dask client, connected on the first drt test that needs it (closed at
+    unconfigure). A scheduler it cannot reach ends the session as a usage error (exit code 4), once:
+    every drt test after would wait for the connection's timeout again (30 s each)."""
     session = config.stash.get(DASK_KEY, None)
     if session is None:
         from ..executors import DaskSession
@@ -167,6 +169,6 @@ def dask_session(config: pytest.Config) -> DaskSession:
         try:
             session = DaskSession(str(drt.dask))
         except (ImportError, OSError) as error:
-            raise pytest.UsageError(f"{OPTION_DASK}={drt.dask}: {error}") from None
+            pytest.exit(f"{OPTION_DASK}={drt.dask}: {error}", returncode=pytest.ExitCode.USAGE_ERROR)
         config.stash[DASK_KEY] = session
     return session
