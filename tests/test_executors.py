@@ -206,6 +206,7 @@ def test_the_plugin_runs_campaigns_on_a_dask_cluster_and_an_unreachable_one_is_o
     pytester.makeconftest('import dask\ndask.config.set({"distributed.comm.timeouts.connect": "1s"})\n')
     local = pytester.runpytest_subprocess("--drt-no-db", "--drt-dask=local", "-p", "no:cacheprovider")
     local.assert_outcomes(passed=2)
+    local.stdout.fnmatch_lines(["drt: base seed 0 (--drt-seed=0), planner calls on Dask (--drt-dask=local)"])
     unreachable = pytester.runpytest_subprocess("--drt-no-db", "--drt-dask=tcp://127.0.0.1:1", "-p", "no:cacheprovider")
     assert unreachable.ret == pytest.ExitCode.USAGE_ERROR
     said = unreachable.stdout.str()

@@ -325,7 +325,7 @@ def report_paths(config: pytest.Config) -> dict[str, Path]:
 
 
 def header(drt: DrtConfig) -> str:
-    """The line pytest's header shows: the base seed, the override, the database."""
+    """The line pytest's header shows: the base seed, the override, the database, the Dask cluster."""
     text = f"drt: base seed {drt.base_seed} ({OPTION_SEED}={drt.base_seed})"
     if drt.iterations_override is not None:
         text += f", every campaign {drt.iterations_override} scenarios ({OPTION_ITERATIONS})"
@@ -335,6 +335,8 @@ def header(drt: DrtConfig) -> str:
         text += ", failure database in pytest's cache"
     if drt.database_readonly:
         text += " (read-only: failures are replayed, not saved)"
+    if drt.dask:
+        text += f", planner calls on Dask ({OPTION_DASK}={drt.dask})"
     return text
 
 
