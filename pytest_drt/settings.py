@@ -612,6 +612,7 @@ class Settings:
         Number(0, low_open=True, unit="seconds", infinite="no limit"),
         math.inf,
         "per campaign: search, shrinking and confirmation",
+        option="--drt-max-time",
     )
     max_saved: int = setting(Whole(0), 20, "saved failures replayed per test, newest first")
 

@@ -208,9 +208,16 @@ def test_a_passing_test_that_max_time_cut_short_warns_at_its_line(pytester):
         @pytest.mark.drt(budget=250, iterations=3, max_time=60)
         def test_whole(drt_scenarios):
             drt_scenarios.check(slow)
+
+        @pytest.mark.drt(budget=250, iterations=1000)
+        def test_unbounded(drt_scenarios):
+            drt_scenarios.check(slow)
         """
     )
-    result = pytester.runpytest_subprocess("--drt-no-db")  # inline runs share this session's filters
+    twin = pytester.runpytest_subprocess("--drt-no-db", "--drt-max-time=0.3", "-k", "whole or unbounded")
+    twin.assert_outcomes(passed=2, warnings=1)  # the command line's max_time, the marker's beating it
+    twin.stdout.fnmatch_lines(["*test_cut.py:16: DrtStoppedWarning: pytest-drt: max_time=0.3s ended the campaign*"])
+    result = pytester.runpytest_subprocess("--drt-no-db", "-k", "not unbounded")  # inline runs share our filters
     result.assert_outcomes(passed=2, warnings=1)
     result.stdout.fnmatch_lines(
         [
@@ -219,7 +226,9 @@ def test_a_passing_test_that_max_time_cut_short_warns_at_its_line(pytester):
             "scenarios, and it passed on those: raise max_time, or set iterations to what fits in it",
         ]
     )
-    strict = pytester.runpytest_subprocess("--drt-no-db", "-W", "error::pytest_drt.DrtStoppedWarning")
+    strict = pytester.runpytest_subprocess(
+        "--drt-no-db", "-k", "not unbounded", "-W", "error::pytest_drt.DrtStoppedWarning"
+    )
     strict.assert_outcomes(passed=1, failed=1)  # the warning is the failure, in its own words
     strict.stdout.fnmatch_lines(["DrtStoppedWarning: pytest-drt: max_time=0.3s ended the campaign after *"])
     assert "_pytest" not in strict.stdout.str()  # not pytest's Node.warn source

@@ -110,6 +110,7 @@ def test_bad_isolation_settings_are_usage_errors_naming_the_test(pytester, marke
     [
         (["--drt-timeout=0"], "--drt-timeout=0 is not allowed: timeout must be a number of seconds > 0"),
         (["--drt-timeout=soon"], "--drt-timeout=soon is not allowed: timeout must be a number of seconds > 0"),
+        (["--drt-max-time=0"], "--drt-max-time=0 is not allowed: max_time must be a number of seconds > 0"),
         (["--drt-workers=0"], "--drt-workers=0 is not allowed: workers must be a whole number >= 1 or 'auto'"),
     ],
 )
