@@ -860,7 +860,7 @@ CELLS_HINT = (
     "every coordinate is a whole number: grid cells (row, col)? scenario.occupancy(resolution).path(cells) "
     "turns cells into points"
 )
-"""Said after an ``endpoints`` verdict on a path of whole numbers."""
+"""Said after an ``endpoints`` verdict on a path that looks like grid cells (:func:`_looks_like_cells`)."""
 
 
 def _judge_points(

@@ -145,28 +145,24 @@ class Reproducer:
         and seed, its layout within ``failure``'s (an explore search's scenario that a replayed saved
         failure was shrunk from, met again: the same campaign seed draws it again)."""
         cells = set(failure.cells)
-        return any(
-            not kept.waived
-            and kept.kind == failure.kind
-            and kept.layout.seed == failure.seed
-            and cells.issuperset(kept.layout.cells)
-            for kept in self.reproductions
-        )
+        return self._kept(failure.kind, failure.seed, lambda kept: cells.issuperset(kept))
 
     def _keep(self, reproduction: Reproduction) -> Reproduction:
         """Keep ``reproduction``, unless one kept already replays the same failure (the same kind,
         cells and seed: an explore search's worst shrunk to a replayed saved failure's layout)."""
         layout = reproduction.layout
-        if reproduction.waived or not any(
-            not kept.waived
-            and kept.kind == reproduction.kind
-            and kept.layout.cells == layout.cells
-            and kept.layout.seed == layout.seed
-            for kept in self.reproductions
-        ):
+        if reproduction.waived or not self._kept(reproduction.kind, layout.seed, lambda kept: kept == layout.cells):
             self.reproductions.append(reproduction)
         self._pending = None
         return reproduction
+
+    def _kept(self, kind: str, seed: int, cells_match: Callable[[tuple[tuple[int, int], ...]], bool]) -> bool:
+        """Whether a kept, unwaived reproduction of ``kind`` replays with ``seed`` a layout whose cells
+        ``cells_match``."""
+        return any(
+            not kept.waived and kept.kind == kind and kept.layout.seed == seed and cells_match(kept.layout.cells)
+            for kept in self.reproductions
+        )
 
     def confirm(
         self,

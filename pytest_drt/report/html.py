@@ -678,15 +678,14 @@ def _test_section(test: dict[str, Any]) -> str:
         blocks = _failure_blocks(campaign, drawer, prefix)
         hoisted.append(bool(blocks))
         parts += blocks
-    ratio = main["settings"].get("ratio")
-    parts.append(
-        "<h3>Path length / optimum per scenario</h3>" if ratio is not None else "<h3>Path length per scenario</h3>"
+    ratio = main["settings"].get("ratio")  # a ratio test's plot is of length / optimum
+    heading, caption = (
+        ("Path length / optimum", "path lengths / optimum") if ratio is not None else ("Path length", "path lengths")
     )
+    parts.append(f"<h3>{heading} per scenario</h3>")
     if any(campaign["scenarios"] for campaign in campaigns):
         plot = plots.lengths_plot(campaigns, budget, ratio)
-        parts.append(
-            '<div class="plots">' + _figure(plot, "path lengths / optimum" if ratio else "path lengths") + "</div>"
-        )
+        parts.append('<div class="plots">' + _figure(plot, caption) + "</div>")
     else:
         parts.append("<p>The search did not run: a replayed layout failed first.</p>")
     if test["comparison"]:
