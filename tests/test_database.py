@@ -506,10 +506,13 @@ def test_database_paths_are_relative_to_the_invocation_directory_or_the_rootdir(
     ini_dir = pytester.path / "ci" / "drt-failures"  # beside the ini file, not under "elsewhere"
     from_ini.stdout.fnmatch_lines([f"drt: base seed 0 (--drt-seed=0), failure database {ini_dir}"])
     assert [path.name for path in ini_dir.iterdir()] == [DirectoryFailureStore(ini_dir).path(node).name]
+    rerun = "rerun: pytest '../test_pair.py::test_pair_1' (the marker fixes the campaign seed)"
+    assert f"{rerun}\n" in from_ini.stdout.str()  # the ini names the folder for the rerun too
     from_command_line = pytester.runpytest(str(pytester.path / "test_pair.py"), "--drt-database=mine")
     from_command_line.assert_outcomes(failed=1)  # the command line wins over the ini
     assert REPLAYED not in from_command_line.stdout.str()
     assert DirectoryFailureStore(pytester.path / "elsewhere" / "mine").load(node) != []
+    assert f"{rerun} --drt-database=mine\n" in from_command_line.stdout.str()  # as typed: no runner's path
 
 
 @pytest.mark.parametrize("how", ["option", "ini"])

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import stat
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -64,6 +65,9 @@ class DrtConfig:
     ini drt_database, cacheprovider on)."""
     database: Path | None = None
     """The failure database's directory from --drt-database or ini drt_database (None: pytest's cache)."""
+    database_given: str | None = None
+    """--drt-database as typed (relative to the directory pytest was run from, as a rerun command is):
+    what a rerun line repeats; ini ``drt_database`` applies to a rerun by itself."""
     database_readonly: bool = False
     """--drt-database-readonly (or ini drt_database_readonly): saved failures are replayed, none saved."""
     compare: str | None = None
@@ -206,6 +210,7 @@ def read_config(config: pytest.Config) -> DrtConfig:
         ini_text=ini_text,
         cache=config.cache if in_cache else None,
         database=database,
+        database_given=config.getoption(OPTION_DATABASE) if database is not None else None,
         database_readonly=database_readonly and (in_cache or database is not None),
         compare=config.getoption(OPTION_COMPARE),
         command_line=command_line,
@@ -353,7 +358,9 @@ def cwd_relative(config: pytest.Config, nodeid: str) -> str:
 def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
     """The command that repeats a test's campaign: its node id, the base seed (unless its marker
     fixes the campaign seed), the iterations override, the settings' command-line twins given and
-    the failure database's folder (its saved failures are replayed first)."""
+    the failure database's folder as given on the command line (its saved failures are replayed
+    first; a folder from the ini file is the rerun's too, and a path typed relative stays relative,
+    so that a line copied from a CI log names the checkout's folder, not the runner's)."""
     command = f"pytest '{nodeid}'"
     if seed_in_marker:
         command += " (the marker fixes the campaign seed)"
@@ -364,8 +371,8 @@ def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
     for option, name in TWINS.items():
         if name in drt.command_line:
             command += f" {option}" + _as_text(drt.command_line[name], SETTINGS[name])
-    if drt.database is not None:
-        command += f" {OPTION_DATABASE}={drt.database}"
+    if drt.database_given is not None:
+        command += f" {OPTION_DATABASE}={shlex.quote(drt.database_given)}"
     return command
 
 
