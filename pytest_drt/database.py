@@ -321,7 +321,7 @@ def saved_from(reproduction: Reproduction, settings: Settings) -> SavedFailure:
         settings.grid,
         one_minimal,
         settings.shrink_seeds,
-        settings.shrink_needed,
+        settings.needed(reproduction.kind),
         layout.length if layout.length is not None and math.isfinite(layout.length) else None,  # JSON: finite
     )
 

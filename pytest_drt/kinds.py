@@ -28,6 +28,10 @@ class VerdictKind:
     """Only a planner call in a worker process can end this way (``isolate`` or ``workers`` > 1)."""
     failing: bool = True
     """A failure unless ``fail_on`` leaves it out; ``ok`` and ``unsolvable`` never are."""
+    rated: bool = False
+    """``min_fail_rate`` may waive it: a sampling planner's seed rightly decides how good its answer
+    is (``budget``, ``suboptimal``) or whether one came in time (``no_path``, ``timeout``). The
+    others are wrong answers (a collision, a crash, a malformed path), which fail at any rate."""
     joins_ends: bool = True
     """Its path runs from the start to the goal, so its length is a length the budget can judge
     (``endpoints``'s is not: a message gives it without the budget)."""
@@ -46,7 +50,7 @@ KINDS: tuple[VerdictKind, ...] = (
         needs_isolation=True,
         locates=True,
     ),
-    VerdictKind("timeout", "the call ran past `timeout` seconds", has_length=False),
+    VerdictKind("timeout", "the call ran past `timeout` seconds", has_length=False, rated=True),
     VerdictKind(
         "error",
         "the planner raised anything but KeyboardInterrupt (`SystemExit`, `MemoryError`, `GeneratorExit` "
@@ -65,6 +69,7 @@ KINDS: tuple[VerdictKind, ...] = (
         "no_path",
         "it returned `None` or an empty path where a path exists (the message gives its length)",
         has_length=False,
+        rated=True,
     ),
     VerdictKind("invalid", "not a finite k x 2 array of numbers with k >= 2", has_length=False, locates=True),
     VerdictKind(
@@ -81,11 +86,12 @@ KINDS: tuple[VerdictKind, ...] = (
         kept_points=(0, 1),
         locates=True,
     ),
-    VerdictKind("budget", "polyline length > budget", scored=True),
+    VerdictKind("budget", "polyline length > budget", scored=True, rated=True),
     VerdictKind(
         "suboptimal",
         "with `ratio=k`: polyline length > k x the layout's shortest path for the robot",
         scored=True,
+        rated=True,
     ),
     VerdictKind("ok", "none of the above", scored=True, failing=False),
 )
@@ -103,6 +109,9 @@ FAILING_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS if kind.faili
 
 SCORED_KINDS = frozenset(kind.name for kind in KINDS if kind.scored)
 """Verdicts whose quality is 1/length; every other verdict has quality 0 (or, when accepted, none)."""
+
+RATED_KINDS = frozenset(kind.name for kind in KINDS if kind.rated)
+"""Verdicts ``min_fail_rate`` may waive; any other failure fails the test on one seed."""
 
 LENGTHLESS_KINDS: tuple[str, ...] = tuple(kind.name for kind in KINDS if not kind.has_length)
 """Verdicts that never carry a path length, in the oracle's order."""

@@ -7,7 +7,7 @@ from collections import Counter
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .kinds import KIND
+from .kinds import KIND, RATED_KINDS
 from .oracle import COLLISIONS_COUNTED
 from .runner import cut_line
 from .seeds import chain_seed
@@ -250,7 +250,13 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
     confirmation = reproduction["confirmation"]
     if confirmation is not None:
         lines += confirmation_lines(confirmation)
-        if confirmation["flaky"] and not settings["min_fail_rate"]:
+        rare = confirmation["flaky"] or confirmation["rate"] < settings["min_fail_rate"]
+        if rare and reproduction["kind"] not in RATED_KINDS:
+            lines.append(
+                f"note: a wrong answer ({reproduction['kind']}) fails the test at any rate; min_fail_rate does not "
+                "waive one: no seed of a correct planner gives it"
+            )
+        elif confirmation["flaky"] and not settings["min_fail_rate"]:
             lines.append(FLAKY_HINT)
     if reproduction["lost_rate"]:
         lines.append(

@@ -51,7 +51,8 @@ class CampaignInterrupted(KeyboardInterrupt):
         scenarios = len(result.history)
         super().__init__(
             f"the drt campaign was stopped after {scenarios} scenario{'' if scenarios == 1 else 's'}; "
-            "what it had found is kept (report, failure database)"
+            "what it had found is kept (in this exception's result, and in the reports and failure database the run "
+            "has on)"
         )
         self.result = result
 

@@ -161,11 +161,15 @@ def _quality(kind: Any) -> str:
     return "0, none when `fail_on` leaves it out" if kind.failing else "none"
 
 
+def _fails(kind: Any) -> str:
+    if not kind.failing:
+        return "never"
+    rate = ", or `min_fail_rate` waives it" if kind.rated else ", whatever `min_fail_rate` says"
+    return "unless `fail_on` leaves it out" + rate
+
+
 def verdicts_page() -> str:
-    rows = [
-        (f"`{kind.name}`", kind.meaning, "unless `fail_on` leaves it out" if kind.failing else "never", _quality(kind))
-        for kind in KINDS
-    ]
+    rows = [(f"`{kind.name}`", kind.meaning, _fails(kind), _quality(kind)) for kind in KINDS]
     return _page(
         "Verdict kinds",
         "pytest_drt.kinds.KINDS",

@@ -101,15 +101,16 @@ class Reproducer:
         confirmed first, and waived without shrinking when its rate is below ``min_fail_rate``."""
         settings = self.settings
         minimal: Minimal | None = None
-        predicate = (failure.kind, settings.shrink_seeds, settings.shrink_needed)
+        rate, needed = settings.fail_rate(failure.kind), settings.needed(failure.kind)  # a wrong answer: any rate
+        predicate = (failure.kind, settings.shrink_seeds, needed)
         inherited = example is not None and example.minimal_for == predicate
         self._pending = (failure, None, None)
         screening = None
-        if settings.min_fail_rate > 0 and settings.shrink and not inherited and not self.control.out_of_time():
+        if rate > 0 and settings.shrink and not inherited and not self.control.out_of_time():
             self.tick("confirm")
             screening = self.confirm(failure, failure.kind, recheck=False)
-            if screening.rate < settings.min_fail_rate:
-                return self._keep(Reproduction(failure, None, None, settings.min_fail_rate, screening))
+            if screening.rate < rate:
+                return self._keep(Reproduction(failure, None, None, rate, screening))
         if inherited:
             minimal = Minimal(failure, failure.obstacle_count, 0, 0.0, 0.0, None, inherited=True)
         elif settings.shrink:
@@ -119,7 +120,7 @@ class Reproducer:
                 self.runner,
                 self.judge,
                 seeds=settings.shrink_seeds,
-                needed=settings.shrink_needed,
+                needed=needed,
                 max_calls=settings.shrink_calls - self.shrink_spent if max_calls is None else max_calls,
                 max_seconds=settings.shrink_time,
                 deadline=self.control.deadline,
@@ -138,7 +139,7 @@ class Reproducer:
             planned = layout.trials[layout.lead] if inherited else None  # its replay, just now
             saved = example.saved_length if inherited and example is not None else None
             confirmation = self.confirm(layout, failure.kind, recheck=True, planned=planned, saved_length=saved)
-        return self._keep(Reproduction(failure, minimal, confirmation, settings.min_fail_rate, screening))
+        return self._keep(Reproduction(failure, minimal, confirmation, rate, screening))
 
     def _found_again(self, failure: ScenarioRecord) -> bool:
         """Whether a reproduction kept already stands for ``failure``: not waived, of the same kind
@@ -231,7 +232,7 @@ class Reproducer:
             failure, shrinker, minimal = self._pending
             if minimal is None and shrinker is not None:
                 minimal = shrinker.result("interrupted")
-            reproductions.append(Reproduction(failure, minimal, None, self.settings.min_fail_rate))
+            reproductions.append(Reproduction(failure, minimal, None, self.settings.fail_rate(failure.kind)))
         return reproductions
 
 

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, field, fields
 from numbers import Integral, Real
 from typing import Any
 
-from .kinds import FAILING_KINDS
+from .kinds import FAILING_KINDS, RATED_KINDS
 from .strategy_registry import strategies, strategy, strategy_names
 
 Point = tuple[float, float]
@@ -591,7 +591,12 @@ class Settings:
     )
     shrink_seeds: int = setting(Whole(1), 1, "trial seeds each candidate layout is tried with while shrinking")
     confirm: int = setting(Whole(0), 20, "fresh seeds a minimal layout is replayed with; 0 turns confirmation off")
-    min_fail_rate: float = setting(UNIT, 0.0, "fail only on layouts whose confirmed failure rate is at least this")
+    min_fail_rate: float = setting(
+        UNIT,
+        0.0,
+        "the confirmed failure rate a long path, no path or timeout must reach to fail; a collision or another "
+        "wrong answer fails at any",
+    )
     isolate: bool = setting(
         Flag(), False, "run planner calls in a worker process that survives crashes", option="--drt-isolate"
     )
@@ -618,8 +623,18 @@ class Settings:
 
     @property
     def shrink_needed(self) -> int:
-        """Of the ``shrink_seeds`` seeds, how many a candidate layout must fail on to count as failing."""
+        """Of the ``shrink_seeds`` seeds, how many a candidate layout must fail on to count as failing
+        with a kind ``min_fail_rate`` judges (:meth:`needed` for any kind)."""
         return max(1, math.ceil(self.min_fail_rate * self.shrink_seeds))
+
+    def fail_rate(self, kind: str) -> float:
+        """The confirmed rate at which a failure of ``kind`` fails the test: ``min_fail_rate`` for the
+        kinds it judges (:data:`pytest_drt.kinds.RATED_KINDS`), 0 (any rate) for a wrong answer."""
+        return self.min_fail_rate if kind in RATED_KINDS else 0.0
+
+    def needed(self, kind: str) -> int:
+        """:attr:`shrink_needed` for a failure of ``kind``: 1 for a wrong answer."""
+        return self.shrink_needed if kind in RATED_KINDS else 1
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as JSON-ready plain data (tuples become lists)."""

@@ -21,7 +21,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .kinds import SCORED_KINDS
+from .kinds import RATED_KINDS, SCORED_KINDS
 from .oracle import Verdict, examine, length_verdict
 from .records import ScenarioRecord, TrialRecord
 from .runner import Trial, Unpicklable
@@ -135,8 +135,9 @@ class Judge:
     ) -> ScenarioRecord:
         """A layout planned the way shrinking plans it (with the shrink seeds derived from
         ``base_seed``): it fails when at least ``needed`` trials give ``kind`` (with None: any kind in
-        ``fail_on``; with ``raised``, an error must come from there, its verdict's ``origin``); its
-        verdict is then the first such trial's."""
+        ``fail_on``, and one trial of a kind ``min_fail_rate`` does not judge is enough; with
+        ``raised``, an error must come from there, its verdict's ``origin``); its verdict is then the
+        first such trial's."""
         judged = tuple(self.trial(trial, scenario) for trial in trials)
         wanted = [
             index
@@ -144,8 +145,9 @@ class Judge:
             if (trial.kind == kind if kind is not None else trial.kind in self.fail_on)
             and (raised is None or trial.kind != "error" or trial.verdict.origin == raised)
         ]
-        if len(wanted) >= needed:
-            lead = wanted[0]
+        wrong = [index for index in wanted if judged[index].kind not in RATED_KINDS] if kind is None else []
+        if len(wanted) >= needed or wrong:
+            lead = wanted[0] if len(wanted) >= needed else wrong[0]
             verdict, failed = judged[lead].verdict, True
         else:
             verdict, lead = self.aggregated(judged)

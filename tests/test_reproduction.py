@@ -418,3 +418,73 @@ def test_explore_does_not_show_a_search_failure_twice_when_it_shrinks_to_a_repla
     replayed = 1 + second.reproductions[0].confirmation.runs  # the replay, then its fresh seeds
     assert sum(calls.values()) == len(second.history) + replayed
     assert calls - searched == Counter({((4, 0),): replayed})
+
+
+WRONG_ANSWER_NOTE = (
+    "note: a wrong answer (collision) fails the test at any rate; min_fail_rate does not waive one: no seed of a "
+    "correct planner gives it"
+)
+THROUGH = [(0.0, 50.0), (100.0, 50.0)]
+"""The straight line: it collides when the middle row holds an obstacle."""
+
+
+def rarely_wrong(wrong):
+    """On about 10 % of seeds, when cell (4, 4) holds an obstacle: ``wrong``, else a path below it."""
+
+    def planner(scenario):
+        if scenario.matrix[4, 4] and random.random() < 0.1:
+            return wrong
+        return below(scenario)
+
+    return planner
+
+
+def test_min_fail_rate_waives_a_rare_long_path_but_never_a_rare_collision():
+    """A seed may decide how long a path is, never whether it is valid (user trial 17: a rare
+    collision of an edge-sampling planner was waived as seed luck)."""
+    rare_long = falsify(rarely_wrong(LONG), budget=250, min_fail_rate=0.5, iterations=60)
+    assert rare_long.passed and rare_long.waived and {r.kind for r in rare_long.waived} == {"budget"}
+    rare_collision = falsify(rarely_wrong(THROUGH), budget=250, min_fail_rate=0.5, shrink_seeds=5)
+    assert not rare_collision.passed and not rare_collision.waived
+    reproduction = rare_collision.reproduction
+    assert reproduction.kind == "collision" and reproduction.screening is None  # nothing to screen it against
+    assert reproduction.minimal.cells == ((4, 4),)  # shrunk as a failure on 1 of the 5 shrink seeds
+    assert reproduction.confirmation.rate < 0.5  # rare, as found
+    assert WRONG_ANSWER_NOTE in failure_message(rare_collision)  # below min_fail_rate, and why it fails
+
+
+def test_a_flaky_wrong_answer_is_not_told_to_set_min_fail_rate():
+    result = falsify(one_lucky_seed_gives(THROUGH), budget=250)
+    assert result.reproduction.kind == "collision" and result.reproduction.confirmation.flaky
+    message = failure_message(result)
+    assert "set min_fail_rate" not in message
+    assert WRONG_ANSWER_NOTE in message
+    assert not falsify(one_lucky_seed_gives(THROUGH), budget=250, min_fail_rate=0.5).passed
+
+
+def one_lucky_seed_gives(wrong):
+    """A planner that answers ``wrong`` for exactly one seed, the first it is given, when the
+    middle row is not empty (so that the straight line collides)."""
+    lucky = []
+
+    def planner(scenario):
+        lucky.append(lucky[0] if lucky else scenario.seed)
+        return wrong if scenario.seed == lucky[0] and scenario.matrix[4].any() else below(scenario)
+
+    return planner
+
+
+def test_a_replayed_wrong_answer_fails_on_one_of_the_shrink_seeds():
+    """A saved collision replayed with shrink_seeds=5 under min_fail_rate=0.5: one colliding seed
+    of the five fails it (a long path would need three)."""
+    seed = 12345
+    for wrong, fails in ((THROUGH, True), (LONG, False)):
+
+        def planner(scenario, wrong=wrong):
+            return wrong if scenario.seed == seed else below(scenario)
+
+        example = Example(((4, 4),), seed, "drt_example")
+        result = falsify(planner, budget=250, examples=[example], min_fail_rate=0.5, shrink_seeds=5, iterations=5)
+        [replay] = result.replays
+        assert replay.failed is fails and [t.seed for t in replay.trials][0] == seed
+        assert replay.kind == ("collision" if fails else "budget")  # 1 of 5 long paths: a verdict, not a failure

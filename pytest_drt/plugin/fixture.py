@@ -1,5 +1,5 @@
-"""The ``drt_scenarios`` fixture and the object it gives a test: one campaign per ``check()``,
-its result handed to the sinks (report, failure database, JUnit, other plugins' hooks)."""
+"""The ``drt_scenarios`` fixture and the object it gives a test: one campaign, run by its one
+``check()``, its result handed to the sinks (report, failure database, JUnit, other plugins' hooks)."""
 
 from __future__ import annotations
 
@@ -55,7 +55,8 @@ class DrtScenarios:
         self._progress = progress
         self._dask = dask
         self.checked = False
-        """True once :meth:`check` was called (a test that never calls it fails)."""
+        """True once :meth:`check` was called (a test that never calls it fails, one that calls it
+        twice too)."""
         self._item = item
         """The test: warnings name its line."""
 
@@ -68,6 +69,13 @@ class DrtScenarios:
         :class:`pytest_drt.Result` when no scenario failed.
         """
         __tracebackhide__ = True
+        if self.checked:  # a second campaign would share the test's seed, saved failures and summary row
+            pytest.fail(
+                f"{self._item.nodeid}: drt_scenarios.check() was already called in this test: a test runs one "
+                "campaign (its seed, its saved failures and its summary row are the test's); check several "
+                "planners with @pytest.mark.parametrize('planner', [...]) and one check(planner) each",
+                pytrace=False,
+            )
         self.checked = True
         from ..campaign import compare_with_random, make_runner, run_campaign, vacuous_warnings
         from ..message import failure_text

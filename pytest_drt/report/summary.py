@@ -205,8 +205,11 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
 def missed_lines(test: dict[str, Any]) -> list[str]:
     """What the random-testing comparison found and the test's own campaigns did not: its failures
     of kinds they never failed with, counted by kind, with the line that replays the first (the
-    layout as found: comparisons are not shrunk). Empty when there are none."""
-    own = {f["kind"] for c in test["campaigns"] if c["role"] == "main" for f in c["failures"]}
+    layout as found: comparisons are not shrunk). A test with ``min_fail_rate`` is told that they
+    are unconfirmed: each failed on one seed, and the test fails a layout only at its rate (its
+    replay line may pass). Empty when there are none."""
+    mains = [c for c in test["campaigns"] if c["role"] == "main"]
+    own = {f["kind"] for c in mains for f in c["failures"]}
     missed = [
         failure
         for c in test["campaigns"]
@@ -218,8 +221,15 @@ def missed_lines(test: dict[str, Any]) -> list[str]:
         return []
     counts = kind_counts(Counter(failure["kind"] for failure in missed))
     first = missed[0]
+    rate = max((c["settings"]["min_fail_rate"] for c in mains), default=0.0)
+    where = "in the report"
+    if rate:
+        where += (
+            f"; unconfirmed, each on one seed: this test fails a layout only at min_fail_rate {percent(rate)} "
+            "of fresh seeds, and the line replays it so"
+        )
     return [
-        f"compared: {test['nodeid']}: random testing found {counts} the search did not (in the report); "
+        f"compared: {test['nodeid']}: random testing found {counts} the search did not ({where}); "
         f"the first: {regression_line(first['obstacles'], first['seed'])}"
     ]
 

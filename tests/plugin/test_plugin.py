@@ -463,7 +463,10 @@ def test_ctrl_c_in_a_campaign_interrupts_pytest_and_says_how_far_it_got(pytester
     result = pytester.runpytest()
     assert result.ret == pytest.ExitCode.INTERRUPTED
     result.stdout.fnmatch_lines(
-        ["*CampaignInterrupted: the drt campaign was stopped after 2 scenarios; what it had found is kept*"]
+        [  # not "(report, failure database)": a run may have neither on (user trial 17)
+            "*CampaignInterrupted: the drt campaign was stopped after 2 scenarios; what it had found is kept (in this "
+            "exception's result, and in the reports and failure database the run has on)*"
+        ]
     )
 
 
@@ -480,3 +483,26 @@ def test_a_test_that_never_calls_check_fails_clearly(pytester):
     result.assert_outcomes(failed=1)
     forgot = "test_planner.py::test_forgot requests the drt_scenarios fixture but never calls drt_scenarios.check"
     result.stdout.fnmatch_lines([f"*{forgot}(planner)*"])
+
+
+def test_a_second_check_in_one_test_fails_clearly(pytester):
+    """Two campaigns in one test shared its seed and saved failures: a failure of the second planner
+    was replayed against the first on the next run, passed there and was dropped (user trial 17)."""
+    write(
+        pytester,
+        """
+        @pytest.mark.drt(budget=250, iterations=5)
+        def test_two(drt_scenarios):
+            drt_scenarios.check(below)
+            drt_scenarios.check(below)
+        """,
+    )
+    result = pytester.runpytest()
+    result.assert_outcomes(failed=1)
+    text = result.stdout.str()
+    assert (
+        "test_planner.py::test_two: drt_scenarios.check() was already called in this test: a test runs one "
+        "campaign (its seed, its saved failures and its summary row are the test's); check several planners "
+        "with @pytest.mark.parametrize('planner', [...]) and one check(planner) each\n" in text
+    )
+    assert "Traceback" not in text

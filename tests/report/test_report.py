@@ -648,6 +648,14 @@ def test_failures_only_the_random_comparison_found_are_said_with_a_line_that_rep
     count = len(compared.failures)
     said = f"compared: t.py::t: random testing found {count} no_path failure{'s' * (count > 1)} the search did not"
     assert f"{said} (in the report); the first: {regression_line(first.cells, first.seed)}" in lines
+    rated = falsify(lost_behind_the_centre, budget=250, iterations=10, strategy="random", initial=0.0, min_fail_rate=1)
+    campaigns = [campaign_data(rated), campaign_data(compared, "comparison")]
+    lines = comparison_lines(document([report_entry("t.py::t", "passed", 0.1, campaigns)], 0, False))
+    [line] = [line for line in lines if line.startswith(said)]
+    assert line.startswith(  # the pasted line of a min_fail_rate test may pass: it is told so (user trial 17)
+        f"{said} (in the report; unconfirmed, each on one seed: this test fails a layout only at min_fail_rate 100 % "
+        "of fresh seeds, and the line replays it so); the first: "
+    )
     both = [campaign_data(compared), campaign_data(compared, "comparison")]  # the search found them too
     assert not any(
         "the search did not" in line
