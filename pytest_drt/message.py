@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 from .kinds import KIND, RATED_KINDS
 from .oracle import COLLISIONS_COUNTED
+from .outcome import OPTIMUM_CELLS
 from .runner import cut_line
 from .seeds import chain_seed
 from .strategy_registry import strategy_label
@@ -79,7 +80,10 @@ def length_line(scenario: Data, settings: Data) -> str:
     ``ratio``, ratio x the layout's optimum."""
     budget, ratio, length, optimum = settings["budget"], settings["ratio"], scenario["length"], scenario["optimum"]
     if length is None:
-        return "no path, so no length" + (f" (budget {number(budget)})" if budget is not None else "")
+        said = "no path, so no length" + (f" (budget {number(budget)})" if budget is not None else "")
+        if scenario["kind"] not in ("no_path", "unsolvable"):  # their words say whether a path exists
+            said += path_exists(scenario, settings)
+        return said
     if not KIND[scenario["kind"]].joins_ends:
         return f"path length {length:.4f}, not judged: the path does not run from the start to the goal"
     parts = []
@@ -95,6 +99,19 @@ def length_line(scenario: Data, settings: Data) -> str:
     if scenario["kind"] == "budget" and ratio is None and optimum is not None and budget is not None:
         said += f" ({shortest_note(length, budget, optimum)})"
     return said
+
+
+def path_exists(scenario: Data, settings: Data) -> str:
+    """Whether the robot has a path in a layout where the planner gave none (an ``error``, a
+    ``timeout``, a ``crash``), when the data knows: ``""`` when it does not."""
+    if scenario.get("optimum") is not None:
+        return f"; a path exists: the shortest for the robot here is {scenario['optimum']:.4f}"
+    rows, cols = settings["grid"]
+    if "optimum_path" in scenario and scenario["optimum_path"] is None and rows * cols <= OPTIMUM_CELLS:
+        radius = settings["robot_radius"]
+        robot = f"a robot of radius {radius:g}" if radius else "the robot"
+        return f"; no path exists here for {robot}"
+    return ""
 
 
 def shortest_note(length: float, budget: float, optimum: float) -> str:
@@ -224,7 +241,7 @@ def shrink_trials(scenario: Data) -> str:
     return f"; {scenario['kind']} with {rate_text(failing, len(trials), 'shrink seeds')}"
 
 
-def confirmation_lines(confirmation: Data) -> list[str]:
+def confirmation_lines(confirmation: Data, seed_globals: bool = True) -> list[str]:
     """The confirmed failure rate, the flaky label and the own-seed check."""
     line = f"confirmation: fails in {rate_text(confirmation['failures'], confirmation['runs'], 'fresh seeds')}"
     if confirmation["flaky"]:
@@ -233,7 +250,7 @@ def confirmation_lines(confirmation: Data) -> list[str]:
         line += "; " + deterministic_text(confirmation)
     lines = [line]
     if not confirmation["reproduced"] or confirmation["own_path_moved"]:
-        lines.append(not_reproduced(confirmation))
+        lines.append(not_reproduced(confirmation, seed_globals))
     return lines
 
 
@@ -249,7 +266,7 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
     lines += describe_minimal(reproduction, campaign)
     confirmation = reproduction["confirmation"]
     if confirmation is not None:
-        lines += confirmation_lines(confirmation)
+        lines += confirmation_lines(confirmation, settings["seed_globals"])
         rare = confirmation["flaky"] or confirmation["rate"] < settings["min_fail_rate"]
         if rare and reproduction["kind"] not in RATED_KINDS:
             lines.append(

@@ -192,14 +192,16 @@ def _end_cell_note(
 ) -> str | None:
     """:func:`~pytest_drt.wording.end_cell_note` for a ``no_path`` or ``error`` minimal layout (a grid
     library may raise for a blocked start) that failed on every seed it was confirmed with: a
-    blocked end cell fails every time, so a layout that passed on some seed did not fail for it."""
-    if minimal["kind"] not in ("no_path", "error"):
-        return None
-    if confirmation is not None and (
-        confirmation.failures < confirmation.runs or confirmation.own not in (None, confirmation.kind)
-    ):
-        return None
-    return end_cell_note(minimal["obstacles"], settings)
+    blocked end cell fails every time. One that passed on some seed (a ``budget`` or ``suboptimal``
+    one too) gets the sampling planner's note: the narrow gap by that end (user trial 16)."""
+    every = confirmation is None or (
+        confirmation.failures == confirmation.runs and confirmation.own in (None, confirmation.kind)
+    )
+    if every and minimal["kind"] in ("no_path", "error"):
+        return end_cell_note(minimal["obstacles"], settings)
+    if not every and minimal["kind"] in ("no_path", "error", "budget", "suboptimal"):
+        return end_cell_note(minimal["obstacles"], settings, sampled=True)
+    return None
 
 
 def reproduction_data(

@@ -150,9 +150,11 @@ def workspace_of(settings: Mapping[str, Any]) -> Workspace:
     return Workspace(tuple(settings["region"]), tuple(settings["grid"]), settings["start"], settings["goal"])
 
 
-def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any]) -> str | None:
-    """For a no_path or error layout with an obstacle in the start's or the goal's own cell: a note
-    on the trap it may be, a grid planner's blocked end cell (planners.md, "A grid planner"); else None."""
+def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any], sampled: bool = False) -> str | None:
+    """For a layout with an obstacle in the start's or the goal's own cell: a note on the trap it
+    may be; else None. A no_path or error on every seed: a grid planner's blocked end cell
+    (planners.md, "A grid planner"). With ``sampled`` (it failed on some seeds only): the narrow
+    gap a sampling planner must find, and the ``clearance`` that keeps the cell free."""
     workspace = workspace_of(settings)
     held = {tuple(cell) for cell in obstacles}
     for name, point in (("start", workspace.start), ("goal", workspace.goal)):
@@ -161,6 +163,13 @@ def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any
             robot = settings.get("robot_radius") or 0.0
             room = math.dist(point, workspace.centre(*cell)) - workspace.radius - robot
             reach = f" (its circle grown by the robot's radius {robot:g})" if robot else ""
+            if sampled:
+                clearance = math.ceil((room + robot) * 10 + 1e-9) / 10  # past the cell's centre: it stays free
+                return (
+                    f"the {name}'s own cell {cell} holds an obstacle, {room:.3g} from the {name}{reach}: a narrow"
+                    f" gap, which a sampling planner may miss on some seeds; to test past it, clearance={clearance:g}"
+                    " keeps obstacles out of the cells by the start and the goal (docs: method.md)"
+                )
             return (
                 f"an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"
                 f" planner plans on a grid, the fine cell holding the {name} is blocked when resolution + inflate"
@@ -257,18 +266,20 @@ def deterministic_text(confirmation: Mapping[str, Any]) -> str:
     return f"the same path on {fresh + own} seeds: the planner does not depend on its seed{which}"
 
 
-def not_reproduced(confirmation: Mapping[str, Any]) -> str:
+def not_reproduced(confirmation: Mapping[str, Any], seed_globals: bool = True) -> str:
     """The warning for a layout that did not fail again with the seed it failed with, or failed
-    again on another path."""
+    again on another path; with ``seed_globals`` off, the global generators come first among the causes."""
     if confirmation["own"] == confirmation["kind"]:
         gave, lost = f"{confirmation['kind']} again, on another path", "may replay another path"
     else:
         gave, lost = f"{confirmation['own']}, not {confirmation['kind']}", "may not reproduce the failure"
+    causes = "an unseeded generator such as np.random.default_rng(), the clock, threads"
+    if not seed_globals:
+        causes = "with seed_globals=False, random and np.random are not seeded before a call; or " + causes
     return (
         f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave {gave}: the"
-        " planner draws from randomness its trial seed does not fix (an unseeded generator such as"
-        f" np.random.default_rng(), the clock, threads), so the regression line {lost} and the minimal layout"
-        " may not be minimal for it"
+        f" planner draws from randomness its trial seed does not fix ({causes}), so the regression line {lost} and"
+        " the minimal layout may not be minimal for it"
     )
 
 

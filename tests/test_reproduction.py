@@ -488,3 +488,24 @@ def test_a_replayed_wrong_answer_fails_on_one_of_the_shrink_seeds():
         [replay] = result.replays
         assert replay.failed is fails and [t.seed for t in replay.trials][0] == seed
         assert replay.kind == ("collision" if fails else "budget")  # 1 of 5 long paths: a verdict, not a failure
+
+
+def test_with_seed_globals_off_the_unseeded_global_generators_are_named_first():
+    """An RRT drawing from the global ``random`` (PythonRobotics') under seed_globals=False was told
+    of np.random.default_rng(), the clock and threads, not of the generators left unseeded (user
+    trial 16)."""
+
+    def global_rrt_like(scenario):  # no path past (4, 4) for a third of the global generator's draws
+        return None if scenario.matrix[4, 4] and random.random() < 0.3 else below(scenario)
+
+    random.seed(7)
+    seeded = failure_message(falsify(global_rrt_like, budget=250, confirm=5))
+    assert "seed_globals=False" not in seeded  # seeded: its own seed fails again, nothing to warn of
+    random.seed(7)
+    result = falsify(global_rrt_like, budget=250, confirm=5, seed_globals=False, seed=3)
+    assert not result.reproduction.confirmation.reproduced
+    assert (
+        "the planner draws from randomness its trial seed does not fix (with seed_globals=False, random and "
+        "np.random are not seeded before a call; or an unseeded generator such as np.random.default_rng(), the "
+        "clock, threads)" in failure_message(result)
+    )

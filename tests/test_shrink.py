@@ -193,15 +193,23 @@ def test_a_saved_1_minimal_no_path_replayed_keeps_its_end_cell_note():
     assert "note: an obstacle lies in the start's own cell (4, 0)" in message
 
 
-def test_no_end_cell_note_when_the_layout_passed_on_some_seed():
+def test_a_layout_that_passed_on_some_seed_gets_the_gap_note_not_the_grid_note():
     def unlucky(scenario):  # gives up in the goal's cell on some seeds only: not a blocked grid cell
         return None if scenario.matrix[4, 8] and scenario.seed % 3 else below(scenario)
 
     result = falsify(unlucky, budget=1000, iterations=50, seed=1)
     confirmation = result.reproduction.confirmation
     assert result.minimal.record.cells == ((4, 8),) and 0 < confirmation.failures < confirmation.runs
-    assert "note: an obstacle lies in the goal's own cell" not in failure_message(result)
-    assert campaign_data(result)["minimal"]["end_cell_note"] is None
+    message = failure_message(result)
+    assert "note: an obstacle lies in the goal's own cell" not in message  # not the grid's blocked cell
+    gap = (  # but the gap a sampling planner must find, and how to test past it (user trial 16)
+        "note: the goal's own cell (4, 8) holds an obstacle, 0.556 from the goal: a narrow gap, which a sampling "
+        "planner may miss on some seeds; to test past it, clearance=0.6 keeps obstacles out of the cells by the "
+        "start and the goal (docs: method.md)"
+    )
+    assert gap in message and campaign_data(result)["minimal"]["end_cell_note"] == gap.removeprefix("note: ")
+    passes = falsify(unlucky, budget=1000, iterations=50, seed=1, clearance=0.6)
+    assert passes.passed and not any(record.matrix[4, 8] for record in passes.history)  # the cell stays free
     every = falsify(lambda s: None if s.matrix[4, 8] else below(s), budget=1000, iterations=50, seed=1)
     assert every.reproduction.confirmation.failures == every.reproduction.confirmation.runs
     assert "note: an obstacle lies in the goal's own cell" in failure_message(every)  # on every seed: the note

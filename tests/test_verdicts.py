@@ -209,3 +209,29 @@ def test_a_budget_failure_says_the_layout_s_shortest_path_and_whether_any_path_m
     assert ": no path meets the budget)" in failure_message(tight)
     ratio = failure_message(falsify(below, ratio=1.5, iterations=3, confirm=0))
     assert "shortest path for the robot here" not in ratio  # a ratio bound names the optimum already
+
+
+def test_an_error_says_whether_the_robot_has_a_path_where_the_planner_gave_none():
+    """ "no path, so no length" read as "no path exists" on a planner that raised on an unsolvable
+    layout; the message now says which it is (user trial 16: PythonRobotics' Dijkstra)."""
+    from pytest_drt import Workspace, make_settings
+
+    def raises_where_blocked(scenario):
+        if scenario.shortest_path() is None:
+            raise ValueError("min() arg is an empty sequence")
+        return scenario.shortest_path().points
+
+    said = "minimal verdict: error, no path, so no length (budget 250); "
+    unsolvable = failure_message(falsify(raises_where_blocked, budget=250, robot_radius=1.5))
+    assert f"{said}no path exists here for a robot of radius 1.5\n" in unsolvable
+
+    def raises_at_the_centre(scenario):
+        if scenario.matrix[4, 4]:
+            raise ValueError("centre")
+        return below(scenario)
+
+    result = falsify(raises_at_the_centre, budget=250)
+    assert result.minimal.cells == ((4, 4),)
+    workspace = Workspace.from_settings(make_settings(budget=250))
+    optimum = workspace.scenario(matrix=workspace.matrix([(4, 4)]), seed=1).shortest_path().length
+    assert f"{said}a path exists: the shortest for the robot here is {optimum:.4f}\n" in failure_message(result)

@@ -40,15 +40,20 @@ def report_target(path: Path) -> Path:
 
 def check_writable(option: str, given: str, path: Path) -> None:
     """Raise a UsageError now, at session start, if ``path`` (``given`` on the command line, then
-    made absolute) cannot be written after the run: its directory is missing or read-only, or it
-    exists and is not a regular file (a directory, a device such as /dev/null, a FIFO, a socket),
-    which a report never replaces. A symbolic link is followed (:func:`report_target`): the report
-    is written to its target, which must be a regular file or not exist yet, in a directory that
-    does; the link itself is left as it is."""
+    made absolute) cannot be written after the run: its directory cannot be made (a missing one is
+    made now, as ``--junitxml`` makes its own) or is read-only, or it exists and is not a regular
+    file (a directory, a device such as /dev/null, a FIFO, a socket), which a report never
+    replaces. A symbolic link is followed (:func:`report_target`): the report is written to its
+    target, which must be a regular file or not exist yet; the link itself is left as it is."""
     target = report_target(path)
     if not target.parent.is_dir():
         shown = target.parent if path.is_symlink() else Path(given).parent
-        raise pytest.UsageError(f"{option}={given}: the directory {shown} does not exist")
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as error:  # a file in the way, no permission
+            blocked = isinstance(error, (FileExistsError, NotADirectoryError))
+            why = "a file is in the way" if blocked else _reason(error)
+            raise pytest.UsageError(f"{option}={given}: cannot make the directory {shown} ({why})") from None
     try:
         what = not_regular(target)
     except OSError as error:  # cannot even look at it (a directory that may not be searched, say)

@@ -19,6 +19,7 @@ from matplotlib import rc_context
 from matplotlib.figure import Figure
 
 from ..kinds import LENGTHLESS_KINDS, SCORED_KINDS, VERDICT_KINDS
+from ..wording import plural
 
 DRT_COLOUR = "#1f5fbf"
 RANDOM_COLOUR = "#222222"
@@ -102,6 +103,19 @@ def colour_of(campaign: dict[str, Any]) -> str:
     return DRT_COLOUR if campaign["role"] == "main" else RANDOM_COLOUR
 
 
+LEAST_FILL = 0.25
+"""The share of the lengths plot's height the paths must keep when the budget (or ratio) line is
+drawn above them; a line further up is named in the legend only (a budget of 1000 squashed
+lengths of 110-170 to the bottom; user trial 17)."""
+
+
+def _keeps_paths_readable(bound: float, low: float, high: float) -> bool:
+    """Whether a line at ``bound`` leaves paths from ``low`` (the shortest, or a ratio's 1) to
+    ``high`` :data:`LEAST_FILL` of the height from ``low`` (paths of one length count as a tenth of
+    it tall)."""
+    return bound <= high or max(high - low, 0.1 * high) >= LEAST_FILL * (bound - low)
+
+
 def lengths_plot(campaigns: list[dict[str, Any]], budget: float | None, ratio: float | None = None) -> str:
     """:func:`lengths_figure` as a data URI."""
     return data_uri(lengths_figure(campaigns, budget, ratio))
@@ -180,13 +194,14 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None, ratio:
                 handles.append(marks)
         else:
             count = campaign["scenarios"]
+            what = "ratio" if ratio is not None else "path length"
             handles.append(
                 Line2D(
                     [],
                     [],
                     linestyle=style,
                     color=colour,
-                    label=f"{label}: no {'ratio' if ratio is not None else 'path length'} in {count} scenarios",
+                    label=f"{label}: no {what} in {plural(count, 'scenario')}",
                 )
             )
         if bar is not None:
@@ -203,12 +218,16 @@ def lengths_figure(campaigns: list[dict[str, Any]], budget: float | None, ratio:
                 )
                 marks.set_label(f"{label}: verdict without a length (strip below)")
                 handles.append(marks)
-    if ratio is not None:
-        handles.append(axes.axhline(ratio, color=BUDGET_COLOUR, linewidth=1.2, linestyle=":", label=f"ratio {ratio:g}"))
-    elif budget is not None:
+    bound, name = (ratio, "ratio") if ratio is not None else (budget, "budget")
+    drawn = [value for c in campaigns for value in (c["ratios"] if ratio is not None else c["lengths"]) if value]
+    low = 1.0 if ratio is not None else min(drawn, default=0.0)  # a ratio's floor is the optimum's 1
+    if bound is not None and drawn and _keeps_paths_readable(bound, low, max(drawn)):
         handles.append(
-            axes.axhline(budget, color=BUDGET_COLOUR, linewidth=1.2, linestyle=":", label=f"budget {budget:g}")
+            axes.axhline(bound, color=BUDGET_COLOUR, linewidth=1.2, linestyle=":", label=f"{name} {bound:g}")
         )
+    elif bound is not None:  # far above the paths (or none to draw): a line there would squash them flat
+        where = "above the plot" if drawn else "no path to draw against it"
+        handles.append(Line2D([], [], color=BUDGET_COLOUR, linestyle=":", label=f"{name} {bound:g} ({where})"))
     axes.set_ylabel("path length / optimum" if ratio is not None else "path length")
     axes.grid(alpha=0.3)
     lowest = bar if bar is not None else axes

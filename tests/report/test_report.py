@@ -470,8 +470,8 @@ def test_zz_interrupted(drt_scenarios):
 @pytest.mark.parametrize(
     "option, expected",
     [
-        ("--drt-report=missing/dir/report.html", "the directory missing/dir does not exist"),
-        ("--drt-report-json=missing/report.json", "the directory missing does not exist"),
+        ("--drt-report=test_drt.py/report.html", "cannot make the directory test_drt.py (a file is in the way)"),
+        ("--drt-report-json=test_drt.py/a/r.json", "cannot make the directory test_drt.py/a (a file is in the way)"),
         ("--drt-report=.", "that is a directory"),
     ],
 )
@@ -480,6 +480,14 @@ def test_an_unwritable_report_path_is_an_error_at_session_start(project, option,
     assert result.ret == pytest.ExitCode.USAGE_ERROR
     assert expected in result.stderr.str()
     assert "passed" not in result.stdout.str() and "failed" not in result.stdout.str()
+
+
+def test_a_missing_report_directory_is_made_as_junitxml_makes_its_own(project):
+    """It was refused (user trial 16: --drt-report=reports/rrt.html with no reports/ yet)."""
+    result = project.runpytest("--drt-report=reports/html/rrt.html", "--drt-report-json=reports/r.json", "--drt-no-db")
+    assert result.ret in (pytest.ExitCode.OK, pytest.ExitCode.TESTS_FAILED)
+    assert (project.path / "reports" / "html" / "rrt.html").is_file()
+    validate(json.loads((project.path / "reports" / "r.json").read_text()))
 
 
 @pytest.mark.skipif(getattr(os, "geteuid", lambda: 1)() == 0, reason="root may write into a read-only directory")

@@ -518,3 +518,19 @@ def test_a_failure_s_length_fact_names_the_bound_it_was_judged_by(bounds, shown)
     _, page = page_of(("t.py::t", "failed", [campaign_data(result)]))
     assert f"{result.failure.length:.4f} ({shown}, straight line 100.0)" in page
     assert "budget inf" not in page  # a ratio test has no budget to name
+
+
+def test_a_budget_far_above_the_paths_is_named_not_drawn_so_they_are_not_squashed():
+    """budget=1000 drew its line at 1000 and squashed lengths of 110-170 flat (user trial 17)."""
+    lengths = [110.0, 170.0, 140.0]
+    figure = plots.lengths_figure([lengths_campaign(lengths, ["ok"] * 3)], 1000.0)
+    (axes,) = figure.axes
+    assert not [line for line in axes.lines if line.get_label().startswith("budget")]
+    assert axes.get_ylim()[1] < 200  # the paths fill the plot
+    labels = [text.get_text() for text in axes.get_legend().get_texts()]
+    assert "budget 1000 (above the plot)" in labels
+    near = plots.lengths_figure([lengths_campaign(lengths, ["ok"] * 3)], 250.0)
+    assert [line for line in near.axes[0].lines if line.get_label() == "budget 250"]  # near: drawn
+    none = plots.lengths_figure([lengths_campaign([None], ["no_path"])], 200.0)
+    labels = [text.get_text() for text in none.axes[0].get_legend().get_texts()]
+    assert "budget 200 (no path to draw against it)" in labels and "drt: no path length in 1 scenario" in labels
