@@ -215,6 +215,8 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     lines.append(f"minimal verdict: {minimal['kind']}, {minimal_length}" + shrink_trials(minimal))
     if says_where_it_failed(minimal, reproduction["failure"]):
         lines.append(f"minimal why: {minimal['detail']}")
+    elif KIND[minimal["kind"]].locates and minimal["detail"] == reproduction["failure"]["detail"]:
+        lines.append("minimal why: the same as above")  # said once; a missing line read as lost
     lines += collisions_line(minimal, "minimal ")
     if minimal["end_cell_note"]:
         lines.append(f"note: {minimal['end_cell_note']}")

@@ -226,7 +226,7 @@ def test_the_minimal_layout_s_own_collision_is_named():
     assert f"why: {found.detail}" in message and f"minimal why: {minimal.detail}" in message
     plain = falsify(lambda scenario: [scenario.start, scenario.goal], budget=1000, seed=0)
     assert plain.failure.verdict.detail == plain.minimal.record.verdict.detail  # the same words: said once
-    assert "minimal why:" not in failure_message(plain)
+    assert "minimal why: the same as above\n" in failure_message(plain)  # not left out unsaid
     lost = falsify(Recording(pair), budget=1000, iterations=500, seed=4)  # no_path: only the optimum differs
     assert lost.failure.verdict.detail != lost.minimal.record.verdict.detail
     assert "minimal why:" not in failure_message(lost)
