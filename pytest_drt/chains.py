@@ -120,4 +120,5 @@ def merge_chains(settings: Settings, results: Sequence[Result], started: float, 
         replays=results[0].replays if results else (),
         reproductions=tuple(reproduction for result in results for reproduction in result.reproductions),
         stopped=next((result.stopped for result in results if result.stopped), None),
+        planner_randomness=results[0].planner_randomness if results else None,
     )

@@ -129,7 +129,7 @@ def seeds_line(scenario: Data, campaign: Data) -> str:
         text += f", chain {scenario['chain']} {chain_seed(campaign['seed'], scenario['chain'])}"
     if len(scenario["trials"]) == 1:
         return f"seeds: {text}, scenario (planner) {scenario['seed']}"
-    return f"seeds: {text}, scenario {scenario['scenario_seed']}, failing trial (planner) {scenario['seed']}"
+    return f"seeds: {text}, scenario {scenario['scenario_seed']}, failing trial (planner) {scenario['lead_seed']}"
 
 
 def cut(line: str) -> str:
@@ -240,10 +240,11 @@ def shrink_trials(scenario: Data) -> str:
     if len(trials) < 2:
         return ""
     failing = sum(trial["kind"] == scenario["kind"] for trial in trials)
-    return f"; {scenario['kind']} with {rate_text(failing, len(trials), 'shrink seeds')}"
+    shown = f"; {scenario['kind']} with {rate_text(failing, len(trials), 'shrink seeds')}"
+    return shown + f", this path with seed {scenario['lead_seed']}"  # the planner seed to replay it by hand
 
 
-def confirmation_lines(confirmation: Data, seed_globals: bool = True) -> list[str]:
+def confirmation_lines(confirmation: Data, seed_globals: bool = True, randomness: str | None = None) -> list[str]:
     """The confirmed failure rate, the flaky label and the own-seed check."""
     line = f"confirmation: fails in {rate_text(confirmation['failures'], confirmation['runs'], 'fresh seeds')}"
     if confirmation["flaky"]:
@@ -252,7 +253,7 @@ def confirmation_lines(confirmation: Data, seed_globals: bool = True) -> list[st
         line += "; " + deterministic_text(confirmation)
     lines = [line]
     if not confirmation["reproduced"] or confirmation["own_path_moved"]:
-        lines.append(not_reproduced(confirmation, seed_globals))
+        lines.append(not_reproduced(confirmation, seed_globals, randomness))
     return lines
 
 
@@ -268,7 +269,7 @@ def describe_reproduction(reproduction: Data, campaign: Data, rerun: str) -> str
     lines += describe_minimal(reproduction, campaign)
     confirmation = reproduction["confirmation"]
     if confirmation is not None:
-        lines += confirmation_lines(confirmation, settings["seed_globals"])
+        lines += confirmation_lines(confirmation, settings["seed_globals"], campaign.get("planner_randomness"))
         rare = confirmation["flaky"] or confirmation["rate"] < settings["min_fail_rate"]
         if rare and reproduction["kind"] not in RATED_KINDS:
             lines.append(

@@ -96,6 +96,12 @@ def _setter(name: str) -> str:
     return "set" + "".join(part[:1].upper() + part[1:] for part in name.split("_"))
 
 
+THREADED_PLANNERS = frozenset({"PRM", "PRMstar"})
+"""OMPL planners that grow a roadmap in a thread of their own while solving: their paths vary run to run."""
+ANYTIME_PLANNERS = frozenset({"RRTstar", "InformedRRTstar", "BITstar", "PRMstar"})
+"""OMPL planners that improve their path for their whole time limit: how far they get depends on the machine."""
+
+
 class OmplPlanner:
     """A planner callable around one OMPL geometric planner; holds only plain settings (picklable)."""
 
@@ -104,6 +110,17 @@ class OmplPlanner:
         self.time_limit = time_limit
         self.simplify = simplify
         self.params = dict(params)
+
+    @property
+    def drt_randomness(self) -> str | None:
+        """What this planner's seed does not fix, for a not-reproduced warning: PRM's roadmap thread,
+        an anytime planner's wall-clock ``time_limit``; None for the planners the seed fixes."""
+        causes = []
+        if self.name in THREADED_PLANNERS:
+            causes.append(f"OMPL's {self.name} grows its roadmap in a second thread")
+        if self.name in ANYTIME_PLANNERS:
+            causes.append(f"OMPL's {self.name} improves its path until time_limit={self.time_limit:g} s of wall time")
+        return "; ".join(causes) or None
 
     def __repr__(self) -> str:
         extra = "".join(f", {key}={value!r}" for key, value in self.params.items())

@@ -330,6 +330,7 @@ def campaign_data(result: Result, role: str = "main", rerun: str | None = None) 
         },
         "passed": result.passed,
         "interrupted": result.interrupted,
+        "planner_randomness": result.planner_randomness,
         "stopped": result.stopped,
         "scenarios": len(result.history),
         "failure_counts": result.failure_counts,

@@ -39,6 +39,9 @@ class Result:
     waived (the search goes on after a waived one)."""
     stopped: str | None = None
     """``"max_time"`` when the campaign's time limit ended it early: it holds what it found by then."""
+    planner_randomness: str | None = None
+    """What the planner says its seed does not fix (its ``drt_randomness`` attribute, e.g. the
+    OMPL adapter's for PRM's roadmap thread): the first cause a not-reproduced warning names."""
 
     def __repr__(self) -> str:
         """One line: strategy, seed, outcome, counts and time (every record would be thousands of

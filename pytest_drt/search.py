@@ -204,4 +204,13 @@ class Campaign:
             replays=tuple(self.replays),
             reproductions=tuple(reproductions),
             stopped=self.control.stopped,
+            planner_randomness=planner_randomness(self.runner),
         )
+
+
+def planner_randomness(runner: Runner) -> str | None:
+    """The runner's planner's ``drt_randomness``: a phrase naming what its seed does not fix, for
+    planners that know it (:class:`pytest_drt.ompl.OmplPlanner` for PRM and the anytime planners);
+    None for any other (a runner of one's own need not hold a planner)."""
+    note = getattr(getattr(runner, "planner", None), "drt_randomness", None)
+    return note if isinstance(note, str) and note else None

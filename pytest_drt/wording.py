@@ -266,9 +266,13 @@ def deterministic_text(confirmation: Mapping[str, Any]) -> str:
     return f"the same path on {fresh + own} seeds: the planner does not depend on its seed{which}"
 
 
-def not_reproduced(confirmation: Mapping[str, Any], seed_globals: bool = True) -> str:
+def not_reproduced(
+    confirmation: Mapping[str, Any], seed_globals: bool = True, planner_randomness: str | None = None
+) -> str:
     """The warning for a layout that did not fail again with the seed it failed with, or failed
-    again on another path; with ``seed_globals`` off, the global generators come first among the causes."""
+    again on another path. The causes it names: what the planner says its seed does not fix
+    (``planner_randomness``) first, then with ``seed_globals`` off the global generators, then the
+    usual suspects."""
     if confirmation["own"] == confirmation["kind"]:
         gave, lost = f"{confirmation['kind']} again, on another path", "may replay another path"
     else:
@@ -276,6 +280,8 @@ def not_reproduced(confirmation: Mapping[str, Any], seed_globals: bool = True) -
     causes = "an unseeded generator such as np.random.default_rng(), the clock, threads"
     if not seed_globals:
         causes = "with seed_globals=False, random and np.random are not seeded before a call; or " + causes
+    if planner_randomness:
+        causes = f"{planner_randomness}; or " + causes
     return (
         f"warning: planned again with the seed it failed with, {confirmation['own_seed']}, the layout gave {gave}: the"
         f" planner draws from randomness its trial seed does not fix ({causes}), so the regression line {lost} and"

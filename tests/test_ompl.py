@@ -306,3 +306,14 @@ def test_the_motion_validator_answers_as_segment_is_free_with_its_clearance():
         assert validator.checkMotion(s1, s2) == scenario.segment_is_free(x1, y1, x2, y2, clearance)
     assert scenario.segment_is_free(*segments[0]) and not scenario.segment_is_free(*segments[0], clearance)
     assert scenario.segment_is_free(*segments[1], clearance)
+
+
+def test_the_adapter_says_what_the_seed_does_not_fix_for_prm_and_the_anytime_planners():
+    from pytest_drt.ompl import planner
+
+    assert planner("RRT").drt_randomness is None and planner("RRTConnect").drt_randomness is None
+    assert planner("PRM").drt_randomness == "OMPL's PRM grows its roadmap in a second thread"
+    assert planner("RRTstar", time_limit=0.1).drt_randomness == (
+        "OMPL's RRTstar improves its path until time_limit=0.1 s of wall time"
+    )
+    assert "second thread; OMPL's PRMstar improves" in planner("PRMstar").drt_randomness

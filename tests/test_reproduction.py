@@ -509,3 +509,50 @@ def test_with_seed_globals_off_the_unseeded_global_generators_are_named_first():
         "np.random are not seeded before a call; or an unseeded generator such as np.random.default_rng(), the "
         "clock, threads)" in failure_message(result)
     )
+
+
+def test_a_layout_planned_with_shrink_seeds_names_the_seed_whose_path_failed():
+    """The message named the base seed as the failing trial's, whose path passes; the failing path
+    came from shrink seed 2 and no line named it (user trial 18)."""
+    from pytest_drt.seeds import shrink_seed
+
+    base = 1039209036
+    culprit = shrink_seed(base, 2)
+
+    def planner(scenario):  # over the budget with one seed only, on any layout
+        return LONG if scenario.seed == culprit else below(scenario)
+
+    example = Example((), base, "drt_example")
+    result = falsify(planner, budget=250, examples=[example], shrink_seeds=3, iterations=3, confirm=3)
+    [replay] = result.replays
+    assert replay.failed and replay.lead_seed == culprit and replay.seed == base
+    message = failure_message(result)
+    assert f"failing trial (planner) {culprit}" in message and f"failing trial (planner) {base}" not in message
+    assert f"budget with 1 of 3 shrink seeds (33 %, 95 % CI 1-91 %), this path with seed {culprit}" in message
+    assert f"@pytest.mark.drt_example(obstacles=[], seed={base})" in message  # the line replays all three
+
+
+def test_a_planner_that_says_what_its_seed_does_not_fix_is_named_first_in_the_warning():
+    """OMPL's PRM was told of np.random.default_rng(), the clock and threads in general; the adapter
+    knows its roadmap thread (user trials 14 and 18)."""
+
+    class Threaded:
+        drt_randomness = "its roadmap grows in a second thread"
+
+        def __init__(self):
+            self.calls = 0
+
+        def __call__(self, scenario):  # no path on its first call only: its own seed then passes
+            self.calls += 1
+            return None if self.calls == 1 else below(scenario)
+
+    result = falsify(Threaded(), budget=250, confirm=3)
+    assert result.planner_randomness == "its roadmap grows in a second thread"
+    assert not result.reproduction.confirmation.reproduced
+    assert (
+        "the planner draws from randomness its trial seed does not fix (its roadmap grows in a second thread; or an "
+        "unseeded generator such as np.random.default_rng(), the clock, threads)" in failure_message(result)
+    )
+    from pytest_drt.outcome import campaign_data
+
+    assert campaign_data(result)["planner_randomness"] == "its roadmap grows in a second thread"

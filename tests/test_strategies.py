@@ -6,9 +6,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
-from planners import counted_detour
+from planners import below, counted_detour, straight
 
-from pytest_drt import SettingsError, Workspace, make_settings
+from pytest_drt import SettingsError, Workspace, falsify, make_settings
 from pytest_drt.strategies import DynamicRandomTesting, RandomTesting, drt_update, make_strategy, sign
 
 
@@ -311,3 +311,15 @@ def test_random_testing_gives_two_planners_the_same_scenarios_for_one_seed():
 
     drt = [falsify(p, budget=1e9, seed=5, iterations=30, strategy="drt", explore=True) for p in (below, by_count)]
     assert [r.matrix.tolist() for r in drt[0].history] != [r.matrix.tolist() for r in drt[1].history]
+
+
+def test_random_testing_with_a_fixed_seed_puts_every_planner_on_the_same_layouts():
+    """docs/reports.md's recipe for comparing planners (user trial 18)."""
+    runs = [
+        falsify(planner, budget=250, strategy="random", seed=7, iterations=30, explore=True, shrink=False, confirm=0)
+        for planner in (below, straight)
+    ]
+    first, second = (result.history for result in runs)
+    assert len(first) == len(second) == 30
+    assert all(np.array_equal(a.matrix, b.matrix) for a, b in zip(first, second))
+    assert [a.kind for a in first] != [b.kind for b in second]  # the planners differ; their layouts do not

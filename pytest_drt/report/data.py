@@ -174,7 +174,10 @@ def session_comparison(tests: list[dict[str, Any]]) -> dict[str, Any] | None:
         found = test["comparison"]
         if found is None:
             main = [c for c in test["campaigns"] if c["role"] == "main"]
-            counts["not_searched"] += bool(main) and not any(c["scenarios"] for c in main)
+            compared = any(c["role"] == "comparison" for c in test["campaigns"])
+            ran = any(c["scenarios"] for c in main)
+            counts["not_searched"] += bool(main) and not ran
+            counts["too_few"] += compared and ran  # a side measured no length: none to compare
             continue
         by_ratio = found["ratios"] is not None
         values = ratios_of if by_ratio else lengths_of

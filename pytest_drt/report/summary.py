@@ -6,6 +6,7 @@ from collections import Counter
 from typing import Any
 
 from ..wording import kind_counts, longest_length, percent, plural, rate_text, ratio_number, regression_line
+from .data import lengths_of
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -72,6 +73,8 @@ def _row(test: dict[str, Any]) -> tuple[str, ...]:
     notes += [f"{unsolvable} unsolvable"] * bool(unsolvable)
     if notes:
         verdict += f" ({', '.join(notes)})"
+    if failing is None and test.get("outcome") == "failed":  # an assert after check(), a second check()
+        verdict += " (the test failed outside the campaign)"
     if any(c["interrupted"] for c in drt):
         verdict += " (interrupted)"
     elif any(c.get("stopped") for c in drt):
@@ -173,7 +176,8 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
     lines = []
     for test in document["tests"]:
         found = test["comparison"]
-        if found is None:
+        if found is None:  # a side measured no length: no A12, but what random testing found is said
+            lines += unmeasured_lines(test) + missed_lines(test)
             continue
         main = next(c for c in test["campaigns"] if c["role"] == "main")
         who = strategy_label(main["strategy"])
@@ -200,6 +204,24 @@ def comparison_lines(document: dict[str, Any]) -> list[str]:
             f"longest paths over random testing's, {drt} and {random} campaigns (every test pooled){too_few(interval)}"
         )
     return lines
+
+
+def unmeasured_lines(test: dict[str, Any]) -> list[str]:
+    """For a compared test with no A12 (a side measured no path length): which side, in how many
+    scenarios, with its verdicts; nothing for a test that was not compared or whose search did not
+    run (a replayed layout failed first: the session's line counts those)."""
+    sides = {role: [c for c in test["campaigns"] if c["role"] == role] for role in ("main", "comparison")}
+    if not sides["comparison"] or not any(c["scenarios"] for c in sides["main"]):
+        return []
+    for role, who in (("main", "the search"), ("comparison", "random testing")):
+        if not any(lengths_of(c) for c in sides[role]):
+            kinds = Counter(kind for c in sides[role] for kind in c["kinds"])
+            scenarios = sum(c["scenarios"] for c in sides[role])
+            return [
+                f"compared: {test['nodeid']}: no A12: {who} measured no path length in "
+                f"{plural(scenarios, 'scenario')} ({kind_counts(kinds, 'verdict')})"
+            ]
+    return []
 
 
 def missed_lines(test: dict[str, Any]) -> list[str]:

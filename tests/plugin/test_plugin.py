@@ -506,3 +506,4 @@ def test_a_second_check_in_one_test_fails_clearly(pytester):
         "with @pytest.mark.parametrize('planner', [...]) and one check(planner) each\n" in text
     )
     assert "Traceback" not in text
+    assert "ok (the test failed outside the campaign)" in text  # its summary row: not a bare "ok" (user trial 18)

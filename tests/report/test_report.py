@@ -637,6 +637,34 @@ def test_every_line_of_the_summary_s_blocks_fits_the_terminal_whatever_its_width
         assert max(map(len, lines)) <= width, (width, lines)
 
 
+def test_a_comparison_without_lengths_still_says_what_random_testing_found_and_is_counted():
+    """Random testing that found only no_path got no compared: line and was left out of the
+    session's count (user trial 18)."""
+    from pytest_drt import falsify
+    from pytest_drt.outcome import campaign_data
+    from pytest_drt.report.data import document, report_entry
+    from pytest_drt.report.summary import comparison_lines
+
+    searched = falsify(below, budget=250, iterations=10, seed=1)
+    lost = falsify(lambda scenario: None, budget=250, iterations=3, strategy="random", explore=True, seed=4)
+    both = falsify(below, budget=250, iterations=10, strategy="random", explore=True, seed=5)
+    tests = [
+        report_entry("t.py::t_lost", "passed", 0.1, [campaign_data(searched), campaign_data(lost, "comparison")]),
+        report_entry("t.py::t_both", "passed", 0.1, [campaign_data(searched), campaign_data(both, "comparison")]),
+    ]
+    doc = document(tests, 0, False)
+    lines = comparison_lines(doc)
+    assert (
+        "compared: t.py::t_lost: no A12: random testing measured no path length in 3 scenarios (3 no_path verdicts)"
+        in lines
+    )
+    assert any(line.startswith("compared: t.py::t_lost: random testing found 3 no_path failures the search did not")
+               for line in lines)  # fmt: skip
+    paired = doc["comparison"]["paired"]
+    assert sum(paired.values()) == 2 and paired["too_few"] == 1  # every compared test counted
+    assert any(line.startswith("compared: the session: the search went further") for line in lines)
+
+
 def test_failures_only_the_random_comparison_found_are_said_with_a_line_that_replays_one():
     from pytest_drt import falsify
     from pytest_drt.outcome import campaign_data
