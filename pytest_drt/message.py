@@ -193,7 +193,8 @@ def describe_minimal(reproduction: Data, campaign: Data) -> list[str]:
     if minimal["one_minimal"] and obstacles == 0:
         how = f"it fails on the empty map: no obstacle is needed; {calls} spent shrinking{seeds_text}"
     elif minimal["one_minimal"]:
-        how = f"1-minimal: removing any one obstacle makes it pass; {calls} spent shrinking{seeds_text}"
+        with_seeds = "with its seed" if seeds == 1 else f"on enough of the {seeds} shrink seeds"  # not on every seed
+        how = f"1-minimal: removing any one obstacle makes it pass {with_seeds}; {calls} spent shrinking"
     else:
         stop = BOUNDS[minimal["bound"] or "interrupted"].format(
             calls=settings["shrink_calls"],

@@ -257,7 +257,8 @@ def test_shrink_seeds_finds_the_layout_that_fails_on_most_seeds():
     assert several.minimal.cells == ((4, 8),) and several.reproduction.confirmation.rate > 0.6
     assert len(several.minimal.record.trials) == 5 and several.minimal.record.trials[0].seed == seed
     message = failure_message(several)
-    assert "each candidate tried with 5 seeds" in message
+    assert "1-minimal: removing any one obstacle makes it pass on enough of the 5 shrink seeds; " in message
+    assert "1-minimal: removing any one obstacle makes it pass with its seed; " in failure_message(one)
     failing = several.minimal.record.failing_trials
     assert failing >= 3 and f"; no_path with {failing} of 5 shrink seeds (" in message
 
