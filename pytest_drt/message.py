@@ -303,7 +303,8 @@ def headline(campaign: Data) -> str:
     if failure["origin"] != "search":
         saved, kind = failure["saved_kind"], failure["kind"]
         another = f" (saved as {saved}, it fails now as {kind})" if saved is not None and saved != kind else ""
-        replayed = f"A {origin_name(failure['origin'])} layout still breaks the planner{another}"
+        name = origin_name(failure["origin"])
+        replayed = f"{'An' if name[:1] in 'aeiou' else 'A'} {name} layout still breaks the planner{another}"
         failing = [entry for entry in campaign["failures"] if entry["origin"] != "search" and not entry["waived"]]
         if len(failing) > 1:  # with explore every replayed layout runs
             names = ", ".join(sorted({origin_name(entry["origin"]) for entry in failing}))

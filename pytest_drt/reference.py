@@ -149,8 +149,8 @@ def options_page() -> str:
         _table(("ini option", "what it sets"), session),
         "## ini: the settings\n",
         f"Each sets the default of the setting it is named after, with a `{INI_PREFIX}` prefix ([Settings]"
-        "(settings.md)). Pairs are written `9x9`, `9,9` or `9 9`, lists with commas or spaces, flags as "
-        "true/false.\n",
+        "(settings.md)). Pairs are written `9x9`, `9,9`, `9 9` or `(9, 9)`, lists with commas or spaces, "
+        "flags as true/false (yes/no, on/off and 1/0 too), an infinite number as `inf` or `math.inf`.\n",
         _table(("ini option", "what it sets"), settings),
     )
 

@@ -54,7 +54,10 @@ def _is_whole(value: Any) -> bool:
 
 
 def parse_number(text: str) -> Any:
-    """``text`` as an int, else a float, else the text itself (the check then says what is allowed)."""
+    """``text`` as an int, else a float (``inf``, and ``math.inf`` as a marker writes it), else the
+    text itself (the check then says what is allowed)."""
+    if text.strip().removeprefix("+") == "math.inf":  # the docs' spelling, typed in an ini file
+        return math.inf
     try:
         return int(text)
     except ValueError:
@@ -66,7 +69,11 @@ def parse_number(text: str) -> Any:
 
 
 def _numbers(text: str) -> tuple[Any, ...]:
-    """``9x9``, ``9,9`` or ``9 9`` as a tuple of numbers."""
+    """``9x9``, ``9,9`` or ``9 9`` as a tuple of numbers; in parentheses or brackets too, as
+    Python writes it (``(6, 12)``)."""
+    text = text.strip()
+    if text[:1] + text[-1:] in ("()", "[]"):
+        text = text[1:-1]
     return tuple(parse_number(part) for part in text.replace("x", " ").replace(",", " ").split())
 
 
@@ -684,8 +691,8 @@ def check_value(name: str, value: Any) -> Any:
 
 def parse_ini(name: str, text: str) -> Any:
     """Turn an ini string into the Python value of setting ``name`` (validation comes after):
-    pairs are written ``9x9``, ``9,9`` or ``9 9``; flags take true/false; ``fail_on`` is a list
-    of kinds separated by commas or spaces."""
+    pairs are written ``9x9``, ``9,9``, ``9 9`` or ``(9, 9)``; flags take true/false (yes/no,
+    on/off, 1/0); ``fail_on`` is a list of kinds separated by commas or spaces."""
     return SETTINGS[name].parse(text)
 
 

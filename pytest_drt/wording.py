@@ -128,13 +128,21 @@ def origin_name(origin: str) -> str:
 
 def collisions_text(scenario: Mapping[str, Any], counted: int) -> str | None:
     """How many of a collision's segments collide (``counted``: the most that were counted) and the
-    deepest; None unless more than one did (the verdict's words name the first)."""
+    deepest; for one segment through several circles, the deepest circle (the verdict's words name
+    the first in row-major order); None for one segment into one circle."""
     collision = scenario.get("collision")
-    if collision is None or (collision["colliding"] or 0) < 2 or collision["deepest"] is None:
+    if collision is None or collision["deepest"] is None:
         return None
-    count = collision["colliding"]
+    count = collision["colliding"] or 0
     deepest = collision["deepest"]
     i, j = deepest["cell"]
+    if count == 1 and deepest["cell"] != collision["cell"]:  # one segment through several circles
+        return (
+            f"segment {deepest['segment']} enters more than one circle; the deepest, of cell ({i}, {j}), by"
+            f" {deepest['depth']:.3g}"
+        )
+    if count < 2:
+        return None
     many = count >= counted
     return (
         f"{f'{count} or more' if many else count} of the path's {scenario['path_points'] - 1} segments"
@@ -168,7 +176,8 @@ def end_cell_note(obstacles: Sequence[Sequence[int]], settings: Mapping[str, Any
                 return (
                     f"the {name}'s own cell {cell} holds an obstacle, {room:.3g} from the {name}{reach}: a narrow"
                     f" gap, which a sampling planner may miss on some seeds; to test past it, clearance={clearance:g}"
-                    " keeps obstacles out of the cells by the start and the goal (docs: method.md)"
+                    " keeps obstacles out of the cells by the start and the goal (docs: planners.md, Start and"
+                    " goal on the region's edge)"
                 )
             return (
                 f"an obstacle lies in the {name}'s own cell {cell}, {room:.3g} from the {name}{reach}: if the"

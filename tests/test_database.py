@@ -534,6 +534,11 @@ def test_a_read_only_database_replays_and_never_writes(pytester, monkeypatch, ho
     assert f"failure database {shared} (read-only: failures are replayed, not saved)" in text
     assert REPLAYED in text and "verdict: no_path at iteration" in text  # test_pair_2's, reported
     assert saved_files(shared) == before  # no new file, the old one byte-identical
+    rerun = "rerun: pytest 'test_pair.py::test_pair_2' (the marker fixes the campaign seed)"
+    if how == "option":  # a rerun stays read-only (user trial 19); the ini's setting applies to it by itself
+        assert f"{rerun} --drt-database=shared --drt-database-readonly\n" in text
+    else:
+        assert f"{rerun}\n" in text
 
     monkeypatch.setenv("FIXED", "1")  # the saved failure passes now: a writable database would drop it
     pytester.runpytest(*args).assert_outcomes(passed=2)

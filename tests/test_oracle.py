@@ -846,3 +846,23 @@ def test_a_short_path_reads_the_same_from_tuples_lists_ints_and_arrays():
             assert expected.length == math.fsum(segments)
             kinds.add(expected.kind)
     assert {"ok", "budget", "collision"} <= kinds
+
+
+def test_one_segment_through_several_circles_names_the_deepest_beside_the_first():
+    """The verdict named the first circle (by 2.25) while the failures list gave the deepest's depth
+    (4.7), whose circle no line named (user trial 19)."""
+    from pytest_drt import Example, failure_message, falsify
+
+    def rising(scenario):  # down the edge, then one segment up to the goal through (4, 4) and (4, 8)
+        return [scenario.start, (0.0, 44.5), scenario.goal]
+
+    example = Example(((4, 4), (4, 8)), 1, "drt_example")
+    result = falsify(rising, budget=1000, examples=[example], shrink=False, confirm=0, iterations=1)
+    verdict = result.failure.verdict
+    assert verdict.kind == "collision" and verdict.cell == (4, 4) and verdict.deepest[1] == (4, 8)
+    message = failure_message(result)
+    assert "enters the obstacle of cell (4, 4)" in message
+    assert (
+        f"collisions: segment 1 enters more than one circle; the deepest, of cell (4, 8), by {verdict.deepest[2]:.3g}"
+        in message
+    )

@@ -154,6 +154,10 @@ def test_every_ini_text_of_a_default_reads_back(name):
         ("start", "0,2.5", (0, 2.5)),
         ("budget", "130.5", 130.5),
         ("budget", "inf", math.inf),
+        ("budget", "math.inf", math.inf),  # the docs' spelling (user trial 19)
+        ("timeout", " math.inf ", math.inf),
+        ("grid", "(6, 12)", (6, 12)),  # as Python writes a pair (user trial 19)
+        ("region", "[0, 0, 200, 100]", (0, 0, 200, 100)),
         ("iterations", "40", 40),
         ("explore", "True", True),
         ("explore", "off", False),

@@ -205,7 +205,7 @@ def test_a_layout_that_passed_on_some_seed_gets_the_gap_note_not_the_grid_note()
     gap = (  # but the gap a sampling planner must find, and how to test past it (user trial 16)
         "note: the goal's own cell (4, 8) holds an obstacle, 0.556 from the goal: a narrow gap, which a sampling "
         "planner may miss on some seeds; to test past it, clearance=0.6 keeps obstacles out of the cells by the "
-        "start and the goal (docs: method.md)"
+        "start and the goal (docs: planners.md, Start and goal on the region's edge)"
     )
     assert gap in message and campaign_data(result)["minimal"]["end_cell_note"] == gap.removeprefix("note: ")
     passes = falsify(unlucky, budget=1000, iterations=50, seed=1, clearance=0.6)

@@ -77,6 +77,10 @@ class DrtConfig:
     ``--drt-workers``): above ini, below markers."""
     dask: str | None = None
     """``--drt-dask`` (or ini ``drt_dask``): the Dask scheduler's address, or ``local``."""
+    seed_from_ini: bool = False
+    """The base seed came from ini ``drt_seed`` (the header says so, not ``--drt-seed``)."""
+    readonly_given: bool = False
+    """``--drt-database-readonly`` was on the command line: a rerun line repeats it."""
 
 
 def _whole_number(option: str, low: int) -> Callable[[str], int]:
@@ -215,6 +219,8 @@ def read_config(config: pytest.Config) -> DrtConfig:
         compare=config.getoption(OPTION_COMPARE),
         command_line=command_line,
         dask=config.getoption(OPTION_DASK) or (str(config.getini(INI_DASK) or "").strip() or None),
+        seed_from_ini=config.getoption(OPTION_SEED) is None and str(config.getini(INI_SEED) or "").strip() != "",
+        readonly_given=bool(config.getoption(OPTION_DATABASE_READONLY)),
     )
 
 
@@ -331,7 +337,8 @@ def report_paths(config: pytest.Config) -> dict[str, Path]:
 
 def header(drt: DrtConfig) -> str:
     """The line pytest's header shows: the base seed, the override, the database, the Dask cluster."""
-    text = f"drt: base seed {drt.base_seed} ({OPTION_SEED}={drt.base_seed})"
+    source = f"ini {INI_SEED} = {drt.base_seed}" if drt.seed_from_ini else f"{OPTION_SEED}={drt.base_seed}"
+    text = f"drt: base seed {drt.base_seed} ({source})"
     if drt.iterations_override is not None:
         text += f", every campaign {drt.iterations_override} scenarios ({OPTION_ITERATIONS})"
     if drt.database is not None:
@@ -373,6 +380,8 @@ def rerun_hint(nodeid: str, seed_in_marker: bool, drt: DrtConfig) -> str:
             command += f" {option}" + _as_text(drt.command_line[name], SETTINGS[name])
     if drt.database_given is not None:
         command += f" {OPTION_DATABASE}={shlex.quote(drt.database_given)}"
+    if drt.readonly_given:  # a rerun must not save what the read-only run did not
+        command += f" {OPTION_DATABASE_READONLY}"
     return command
 
 

@@ -523,7 +523,11 @@ def profile_figure(snapshots: list[dict[str, Any]], scenarios: int, geometry: di
             interpolation="none",
             aspect="equal",
         )
-        at = f"after {scenarios} scenarios" if snapshot["iteration"] is None else f"at scenario {snapshot['iteration']}"
+        at = (
+            f"after {plural(scenarios, 'scenario')}"
+            if snapshot["iteration"] is None
+            else f"at scenario {snapshot['iteration']}"
+        )
         axes.set_title(f"X {at}", fontsize=HEAT_MAP_FONT + 1)
         cell_axes(axes, shown, fontsize=HEAT_MAP_FONT, coordinates=False, most=HEAT_MAP_LABELS)
         if index % columns:  # the rows are those of the row's first heat map

@@ -123,8 +123,8 @@ def test_the_base_seed_has_an_ini_twin(pytester):
     pytester.makeini("[pytest]\ndrt_seed = 17\n")
     pytester.makepyfile(test_nothing="def test_nothing(): pass")
     result = pytester.runpytest()
-    result.stdout.fnmatch_lines(["drt: base seed 17 (--drt-seed=17)"])
-    assert "drt: base seed 3 " in pytester.runpytest("--drt-seed=3").stdout.str()  # the command line wins
+    result.stdout.fnmatch_lines(["drt: base seed 17 (ini drt_seed = 17)"])  # not as if given on the command line
+    assert "drt: base seed 3 (--drt-seed=3)" in pytester.runpytest("--drt-seed=3").stdout.str()  # the command line wins
     pytester.makeini("[pytest]\ndrt_seed = -2\n")
     bad = pytester.runpytest()
     assert bad.ret == pytest.ExitCode.USAGE_ERROR
