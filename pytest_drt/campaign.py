@@ -81,8 +81,11 @@ def run_campaign(
     TypeError for a runner without the members of :class:`pytest_drt.Runner`.
     """
     if not isinstance(runner, Runner):
+        members = {"run": "run(calls)", "parallelism": "parallelism", "__enter__": "__enter__", "__exit__": "__exit__"}
+        lacks = " and ".join(shown for name, shown in members.items() if not hasattr(runner, name))
         raise TypeError(
-            f"runner must have run(calls), parallelism, __enter__ and __exit__ (pytest_drt.Runner), got {runner!r}"
+            f"runner must have run(calls), parallelism, __enter__ and __exit__ (pytest_drt.Runner); {runner!r} lacks "
+            f"{lacks or 'one of them'}"
         )
     if warn:
         warn_if_vacuous(settings, stacklevel=3)

@@ -78,7 +78,12 @@ KINDS: tuple[VerdictKind, ...] = (
         joins_ends=False,
         locates=True,
     ),
-    VerdictKind("bounds", "a point outside the region (same tolerance)", kept_points=(0,), locates=True),
+    VerdictKind(
+        "bounds",
+        "a point outside the region (same tolerance; for a disc robot, its centre: the disc may overhang the edge)",
+        kept_points=(0,),
+        locates=True,
+    ),
     VerdictKind(
         "collision",
         "a segment passes strictly closer than r + `robot_radius` to a circle's centre (beyond the touching "

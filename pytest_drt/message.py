@@ -96,6 +96,8 @@ def length_line(scenario: Data, settings: Data) -> str:
             f" ({ratio_number(length / optimum, ratio)} x optimum)"
         )
     said = f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
+    if scenario["kind"] == "collision" and (exists := path_exists(scenario, settings)).startswith("; no path"):
+        said += f"{exists}: the planner should have returned None"  # it cut through instead (user trial 19)
     if scenario["kind"] == "budget" and ratio is None and optimum is not None and budget is not None:
         said += f" ({shortest_note(length, budget, optimum)})"
     return said

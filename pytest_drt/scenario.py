@@ -26,7 +26,7 @@ import numpy as np
 
 from . import geometry
 from .geometry import Layout, cell_index
-from .settings import Bounds, Point, Settings, check_clearance, check_value
+from .settings import Bounds, Point, Settings, check_clearance, check_point, check_value
 
 if TYPE_CHECKING:
     from shapely.geometry.base import BaseGeometry
@@ -91,6 +91,14 @@ class Workspace:
     path comes closer than r + robot_radius to a centre (0: a point robot, the paper's)."""
 
     def __post_init__(self) -> None:
+        """Every field checked as its setting is (a SettingsError naming it): Hypothesis prints
+        failures as ``Workspace(...)`` code that users copy and edit (user trial 19: a grid of
+        (6, 0) raised ZeroDivisionError, a start outside the region passed)."""
+        bounds = check_value("region", self.bounds)
+        object.__setattr__(self, "bounds", bounds)
+        object.__setattr__(self, "grid", check_value("grid", self.grid))
+        for name in ("start", "goal"):
+            object.__setattr__(self, name, check_point(name, getattr(self, name), bounds))
         object.__setattr__(self, "clearance", check_clearance(self.clearance))
         object.__setattr__(self, "robot_radius", check_value("robot_radius", self.robot_radius))
 

@@ -34,7 +34,16 @@ FALSE_WORDS = ("false", "no", "0", "off")
 class SettingsError(ValueError):
     """A setting with a value that is not allowed; the message names both and what is allowed."""
 
-    def __init__(self, name: str, value: Any, allowed: str, *, unknown: bool = False, meant: str | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        value: Any,
+        allowed: str,
+        *,
+        unknown: bool = False,
+        meant: str | None = None,
+        missing: bool = False,
+    ) -> None:
         self.name = name
         self.value = value
         self.unknown = unknown
@@ -42,7 +51,8 @@ class SettingsError(ValueError):
         self.explanation = hint + (allowed if unknown else f"{name} must be {allowed}")
         """What is allowed, as a sentence."""
         problem = "is not a setting" if unknown else "is not allowed"
-        super().__init__(f"{name}={value!r} {problem}: {self.explanation}")
+        said = f"{name} was not given" if missing else f"{name}={value!r} {problem}"  # not "budget=None": unwritten
+        super().__init__(f"{said}: {self.explanation}")
 
 
 def _is_number(value: Any) -> bool:
@@ -684,6 +694,20 @@ def check_names(options: Mapping[str, Any]) -> None:
             raise SettingsError(name, value, "the settings are " + ", ".join(SETTING_NAMES), unknown=True, meant=meant)
 
 
+def check_point(name: str, given: Any, region: Bounds) -> Point:
+    """``start`` or ``goal`` as (x, y) floats when it is a point of finite numbers in ``region``,
+    else :class:`SettingsError` naming it and the region."""
+    xmin, ymin, xmax, ymax = region
+    inside = f"a point (x, y) inside the region [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]"
+    try:
+        x, y = SETTINGS[name].rule.check(given)
+    except ValueError:
+        raise SettingsError(name, given, inside) from None
+    if not (xmin <= x <= xmax and ymin <= y <= ymax):
+        raise SettingsError(name, given, inside)
+    return x, y
+
+
 def check_value(name: str, value: Any) -> Any:
     """Setting ``name``'s ``value``, validated on its own (:class:`SettingsError` if not allowed)."""
     return SETTINGS[name].check(value)
@@ -755,25 +779,22 @@ def make_settings(**options: Any) -> Settings:
     ``goal`` default to the mid-height points of the region's left and right edges.
     """
     check_names(options)
+    if "budget" in options and options["budget"] is None and options.get("ratio") is not None:
+        options = {name: value for name, value in options.items() if name != "budget"}  # None beside ratio: none
     if "budget" not in options and options.get("ratio") is None:
         raise SettingsError(
-            "budget", None, "given: a number > 0, the longest acceptable path length (or give ratio=k instead)"
+            "budget",
+            None,
+            "a number > 0, the longest acceptable path length (or give ratio=k instead)",
+            missing=True,
         )
     values = {
         name: entry.check(options[name]) for name, entry in SETTINGS.items() if name in options and name not in POINTS
     }
     xmin, ymin, xmax, ymax = values.setdefault("region", Settings.region)
-    inside = f"a point (x, y) inside the region [{xmin:g}, {xmax:g}] x [{ymin:g}, {ymax:g}]"
     middle = (ymin + ymax) / 2
     for name, default in zip(POINTS, ((xmin, middle), (xmax, middle))):
-        given = options.get(name, default)
-        try:
-            x, y = SETTINGS[name].rule.check(given)
-        except ValueError:
-            raise SettingsError(name, given, inside) from None
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            raise SettingsError(name, given, inside)
-        values[name] = (x, y)
+        values[name] = check_point(name, options.get(name, default), values["region"])
     values.setdefault("budget", math.inf)  # ratio alone judges the paths
     if "clearance" not in values:
         values["clearance"] = values.get("robot_radius", Settings.robot_radius)

@@ -10,7 +10,7 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from pytest_drt import Workspace
+from pytest_drt import SettingsError, Workspace
 from pytest_drt.optimal import ShortestPath, shortest_path
 from pytest_drt.oracle import judge
 
@@ -278,13 +278,13 @@ def test_a_wall_with_gaps_is_crossed_through_a_gap():
 # the ends
 
 
-def test_an_end_inside_an_inflated_circle_or_outside_the_region_has_no_path():
+def test_an_end_inside_an_inflated_circle_has_no_path_and_one_outside_the_region_is_refused():
     scenario = SPACE.scenario(SPACE.matrix([(4, 0)]), 1)  # centre (5.56, 50): 5.56 from the start
     assert shortest_path(scenario, 0.0) is not None
     assert shortest_path(scenario, 0.5) is not None  # R = 5.5 < 5.56
     assert shortest_path(scenario, 1.0) is None
-    outside = Workspace(REGION, (9, 9), (-1.0, 50.0), (100.0, 50.0))
-    assert shortest_path(outside.scenario(np.zeros((9, 9), dtype=bool), 1)) is None
+    with pytest.raises(SettingsError, match=r"start=\(-1.0, 50.0\) is not allowed"):  # no workspace to plan in
+        Workspace(REGION, (9, 9), (-1.0, 50.0), (100.0, 50.0))
 
 
 def test_an_end_on_an_inflated_circle_leaves_along_it():

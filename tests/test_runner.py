@@ -180,8 +180,11 @@ def test_a_runner_without_the_protocols_members_is_a_type_error():
         def run(self, calls):
             return []
 
-    with pytest.raises(TypeError, match=r"runner must have run\(calls\), parallelism, __enter__ and __exit__"):
+    with pytest.raises(
+        TypeError, match=r"runner must have run\(calls\), parallelism, __enter__ and __exit__"
+    ) as lacking:
         run_campaign(NoParallelism(), make_settings(budget=130, iterations=1))
+    assert str(lacking.value).endswith(" lacks parallelism")  # what it lacks, not the list again (user trial 19)
 
 
 def test_each_call_keeps_its_own_output_and_a_call_inside_a_call_too():

@@ -547,3 +547,25 @@ def test_every_kind_of_matrix_gives_the_same_read_only_layout_without_the_cells_
         scenario = space.scenario(matrix, 1)
         assert scenario.matrix.dtype == bool and not scenario.matrix.flags.writeable
         assert np.array_equal(scenario.matrix, expected) and scenario.matrix is not matrix
+
+
+@pytest.mark.parametrize(
+    "fields, said",
+    [
+        ({"grid": (6, 0)}, "grid=(6, 0) is not allowed: grid must be (rows, cols): two whole numbers >= 1"),
+        (
+            {"start": (500, 30)},
+            "start=(500, 30) is not allowed: start must be a point (x, y) inside the region [0, 200]",
+        ),
+        ({"bounds": (0, 0, -5, 100)}, "region=(0, 0, -5, 100) is not allowed: region must be"),
+    ],
+)
+def test_a_workspace_built_by_hand_is_checked_as_its_settings_are(fields, said):
+    """Hypothesis prints failures as Workspace(...) code; a grid of (6, 0) raised ZeroDivisionError
+    and a start outside the region passed (user trial 19)."""
+    from pytest_drt import SettingsError
+
+    given = {"bounds": (0, 0, 200, 100), "grid": (6, 12), "start": (20, 30), "goal": (180, 70), **fields}
+    with pytest.raises(SettingsError) as refused:
+        Workspace(**given)
+    assert str(refused.value).startswith(said)

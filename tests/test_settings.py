@@ -103,9 +103,16 @@ def test_an_unknown_setting_suggests_the_closest():
 
 
 def test_budget_is_required_and_may_be_infinite():
-    with pytest.raises(SettingsError, match="budget"):
+    with pytest.raises(SettingsError) as missing:
         make_settings(iterations=3)
+    assert str(missing.value) == (  # not "budget=None is not allowed": nobody wrote it (user trial 19)
+        "budget was not given: budget must be a number > 0, the longest acceptable path length (or give ratio=k "
+        "instead)"
+    )
     assert make_settings(budget=math.inf).budget == math.inf
+    assert make_settings(budget=None, ratio=1.1).budget == math.inf  # the reference's "then math.inf"
+    with pytest.raises(SettingsError, match=r"budget=None is not allowed"):
+        make_settings(budget=None)
 
 
 def test_to_dict_is_plain_data():

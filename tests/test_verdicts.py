@@ -235,3 +235,21 @@ def test_an_error_says_whether_the_robot_has_a_path_where_the_planner_gave_none(
     workspace = Workspace.from_settings(make_settings(budget=250))
     optimum = workspace.scenario(matrix=workspace.matrix([(4, 4)]), seed=1).shortest_path().length
     assert f"{said}a path exists: the shortest for the robot here is {optimum:.4f}\n" in failure_message(result)
+
+
+def test_a_collision_where_no_path_exists_says_so():
+    """A grid A* that planned as a point collided where the disc robot has no path; the message did
+    not say that None was the right answer (user trial 19)."""
+    from pytest_drt import Workspace
+
+    def straight_through(scenario):
+        return [scenario.start, scenario.goal]
+
+    said = "no path exists here for a robot of radius 2: the planner should have returned None"
+    for initial, blocked in ((0.8, True), (0.5, False)):  # crowded maps block the disc; the defaults' do not
+        result = falsify(straight_through, budget=1000, robot_radius=2.0, initial=initial, shrink=False, confirm=0)
+        failure = result.failure
+        scenario = Workspace.from_settings(result.settings).scenario(failure.matrix, failure.seed)
+        assert failure.kind == "collision" and (scenario.shortest_path() is None) is blocked
+        length_line = failure_message(result).splitlines()[2]
+        assert (said in length_line) is blocked and "a path exists" not in length_line

@@ -118,8 +118,17 @@ def examples_for(item: pytest.Item, settings: Settings) -> list[Example]:
     workspace = Workspace.from_settings(settings)
     examples = []
     for index, marker in enumerate(reversed(list(item.iter_markers(EXAMPLE_MARKER))), start=1):
-        written = "@pytest.mark.drt_example(" + ", ".join(f"{k}={v!r}" for k, v in marker.kwargs.items()) + ")"
-        if marker.args or set(marker.kwargs) - {"obstacles", "seed"} or "obstacles" not in marker.kwargs:
+        given = [repr(arg) for arg in marker.args] + [f"{k}={v!r}" for k, v in marker.kwargs.items()]
+        written = "@pytest.mark.drt_example(" + ", ".join(given) + ")"
+        unknown = sorted(set(marker.kwargs) - {"obstacles", "seed"})
+        if marker.args:
+            raise usage(item, f"{written} is not allowed: drt_example takes keywords only, {EXAMPLE_SHAPE}")
+        if unknown:
+            names = ", ".join(unknown)
+            raise usage(
+                item, f"{written} is not allowed: {names} is not a keyword of drt_example, which takes {EXAMPLE_SHAPE}"
+            )
+        if "obstacles" not in marker.kwargs:
             raise usage(item, f"{written} is not allowed: drt_example takes {EXAMPLE_SHAPE}")
         obstacles, seed = marker.kwargs["obstacles"], marker.kwargs.get("seed")
         pairs = isinstance(obstacles, (list, tuple)) and all(

@@ -93,8 +93,9 @@ def test_pair(drt_scenarios):
         ("obstacles=(4, 4)", "drt_example takes obstacles=[(row, col), ...]"),
         ("obstacles=[('4', 4)]", "drt_example takes obstacles=[(row, col), ...]"),
         ("obstacles=[(4, 4)], seed=-2", "and optionally seed=N (N >= 0)"),
-        ("obstacles=[(4, 4)], sede=3", "drt_example takes obstacles="),
+        ("obstacles=[(4, 4)], sede=3", "(obstacles=[(4, 4)], sede=3) is not allowed: sede is not a keyword of"),
         ("seed=3", "drt_example takes obstacles="),
+        ("[(4, 3)]", "drt_example([(4, 3)]) is not allowed: drt_example takes keywords only, obstacles="),  # trial 19
     ],
 )
 def test_bad_examples_are_usage_errors_naming_the_test(pytester, marker, expected):
