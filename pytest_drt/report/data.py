@@ -139,8 +139,15 @@ def report_entry(nodeid: str, outcome: str, duration: float, campaigns: list[dic
 
 
 def ordered_tests(tests: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The tests in node id order, the report's."""
-    return sorted(tests, key=lambda test: test["nodeid"])
+    """The tests in node id order, the report's, a parametrized test's cases by their ids
+    (``[RRT]`` before ``[RRTConnect]``: plain string order puts ``]`` after every letter)."""
+    return sorted(tests, key=lambda test: nodeid_key(test["nodeid"]))
+
+
+def nodeid_key(nodeid: str) -> tuple[str, str]:
+    """A node id's sort key: the test's name, then its parameters' id without the closing bracket."""
+    name, _, case = nodeid.partition("[")
+    return name, case.removesuffix("]")
 
 
 def document(tests: list[dict[str, Any]], base_seed: int, interrupted: bool) -> dict[str, Any]:

@@ -6,7 +6,7 @@ from collections import Counter
 from typing import Any
 
 from ..wording import kind_counts, longest_length, percent, plural, rate_text, ratio_number, regression_line
-from .data import lengths_of
+from .data import lengths_of, nodeid_key
 
 WAIVED_LINES = 10
 """At most this many waived layouts are listed under the table."""
@@ -28,7 +28,7 @@ def outcome_rank(outcome: str) -> int:
 def page_order(tests: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The tests as the page lists them: failed, then interrupted, then passed (then the rest),
     each group in node id order."""
-    return sorted(tests, key=lambda test: (outcome_rank(test["outcome"]), test["nodeid"]))
+    return sorted(tests, key=lambda test: (outcome_rank(test["outcome"]), nodeid_key(test["nodeid"])))
 
 
 def outcome_counts(tests: list[dict[str, Any]]) -> list[tuple[str, int]]:

@@ -331,3 +331,15 @@ def test_a_failure_whose_minimal_layout_is_the_layout_found_is_drawn_once():
     _, page = page_of(("t.py::t", "failed", [shrunk]))
     block = page[page.index('<div class="failure">') : page.index("<h3>Path length per scenario</h3>")]
     assert block.count("<img ") == 2 and "minimal: the layout as found" not in block
+
+
+def test_a_parametrized_test_s_cases_are_ordered_by_their_ids():
+    """test_budget[RRTConnect] came before test_budget[RRT]: "]" sorts after every letter (user
+    trial 18)."""
+    from pytest_drt.report.data import ordered_tests
+
+    names = ["t.py::test_budget[RRTConnect]", "t.py::test_budget[RRT]", "t.py::test_budget", "t.py::test_a"]
+    tests = [{"nodeid": name, "outcome": "passed"} for name in names]
+    expected = ["t.py::test_a", "t.py::test_budget", "t.py::test_budget[RRT]", "t.py::test_budget[RRTConnect]"]
+    assert [test["nodeid"] for test in ordered_tests(tests)] == expected
+    assert [test["nodeid"] for test in page_order(tests)] == expected
