@@ -96,20 +96,31 @@ def length_line(scenario: Data, settings: Data) -> str:
             f" ({ratio_number(length / optimum, ratio)} x optimum)"
         )
     said = f"path length {length:.4f} " + " and ".join(parts) if parts else f"path length {length:.4f}"
-    if scenario["kind"] == "collision" and (exists := path_exists(scenario, settings)).startswith("; no path"):
-        said += f"{exists}: the planner should have returned None"  # it cut through instead (user trial 19)
+    if scenario["kind"] == "collision" and robot_has_path(scenario, settings) is False:
+        said += f"{path_exists(scenario, settings)}: the planner should have returned None"  # (user trial 19)
     if scenario["kind"] == "budget" and ratio is None and optimum is not None and budget is not None:
         said += f" ({shortest_note(length, budget, optimum)})"
     return said
 
 
+def robot_has_path(scenario: Data, settings: Data) -> bool | None:
+    """Whether the robot has a path in the scenario's layout, when its data knows (its optimum, or
+    the shortest path the report drew for it: :func:`pytest_drt.outcome.with_optimum`); else None."""
+    if scenario.get("optimum") is not None:
+        return True
+    rows, cols = settings["grid"]
+    if "optimum_path" in scenario and scenario["optimum_path"] is None and rows * cols <= OPTIMUM_CELLS:
+        return False
+    return None
+
+
 def path_exists(scenario: Data, settings: Data) -> str:
     """Whether the robot has a path in a layout where the planner gave none (an ``error``, a
     ``timeout``, a ``crash``), when the data knows: ``""`` when it does not."""
-    if scenario.get("optimum") is not None:
+    has_path = robot_has_path(scenario, settings)
+    if has_path:
         return f"; a path exists: the shortest for the robot here is {scenario['optimum']:.4f}"
-    rows, cols = settings["grid"]
-    if "optimum_path" in scenario and scenario["optimum_path"] is None and rows * cols <= OPTIMUM_CELLS:
+    if has_path is False:
         radius = settings["robot_radius"]
         robot = f"a robot of radius {radius:g}" if radius else "the robot"
         return f"; no path exists here for {robot}"

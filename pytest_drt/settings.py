@@ -642,7 +642,7 @@ class Settings:
     def shrink_needed(self) -> int:
         """Of the ``shrink_seeds`` seeds, how many a candidate layout must fail on to count as failing
         with a kind ``min_fail_rate`` judges (:meth:`needed` for any kind)."""
-        return max(1, math.ceil(self.min_fail_rate * self.shrink_seeds))
+        return self.needed("budget")  # any kind min_fail_rate judges
 
     def fail_rate(self, kind: str) -> float:
         """The confirmed rate at which a failure of ``kind`` fails the test: ``min_fail_rate`` for the
@@ -650,8 +650,8 @@ class Settings:
         return self.min_fail_rate if kind in RATED_KINDS else 0.0
 
     def needed(self, kind: str) -> int:
-        """:attr:`shrink_needed` for a failure of ``kind``: 1 for a wrong answer."""
-        return self.shrink_needed if kind in RATED_KINDS else 1
+        """:attr:`shrink_needed` for a failure of ``kind``, by its :meth:`fail_rate` (1 for a wrong answer)."""
+        return max(1, math.ceil(self.fail_rate(kind) * self.shrink_seeds))
 
     def to_dict(self) -> dict[str, Any]:
         """The settings as JSON-ready plain data (tuples become lists)."""
